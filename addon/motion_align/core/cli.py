@@ -1,0 +1,216 @@
+"""Command line: ``python -m motion_align {align,check,demo} ...``."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Sequence
+
+from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align
+from .bvh import load_bvh, save_retimed_bvh
+from .consistency import consistency_check
+from .motion import Motion
+from .warp import Warp
+
+
+def _frames_range(text: str) -> tuple[int, int]:
+    try:
+        lo, hi = (int(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected LO:HI frame counts, got {text!r}") from None
+    return lo, hi
+
+
+def _add_align_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--method", default="srvt_r3", choices=METHODS, help="alignment procedure")
+    p.add_argument(
+        "--joints",
+        default=None,
+        help="comma-separated joint names used on both sides (default: all shared joints)",
+    )
+    p.add_argument(
+        "--combine",
+        default=DEFAULT_OPTIONS["combine"],
+        choices=COMBINES,
+        help="how per-joint features or warps are combined (default: %(default)s)",
+    )
+    p.add_argument(
+        "--neighbourhood",
+        type=int,
+        default=DEFAULT_OPTIONS["neighbourhood"],
+        help="DP slope neighbourhood size (default: %(default)s, 35 slopes)",
+    )
+    p.add_argument(
+        "--smoothing",
+        type=int,
+        default=DEFAULT_OPTIONS["smoothing"],
+        help="Savitzky-Golay half-window in frames before differentiation (-1 = automatic)",
+    )
+
+
+def _align_kwargs(args: argparse.Namespace) -> dict:
+    joints = None if args.joints is None else [j.strip() for j in args.joints.split(",") if j]
+    return {
+        "method": args.method,
+        "joints": joints,
+        "combine": args.combine,
+        "neighbourhood": args.neighbourhood,
+        "smoothing": args.smoothing,
+    }
+
+
+def summary(reference: Motion, target: Motion, warp: Warp, ref_name: str, tgt_name: str) -> str:
+    """One line: what was aligned, how, the energy and the time."""
+    info = warp.info
+    return (
+        f"aligned {tgt_name} ({target.frames} frames) to {ref_name} ({reference.frames} frames): "
+        f"{info['method']}/{info['combine']} over {len(info['joints'])} joints, "
+        f"energy {warp.energy:.4g}, {info['cells']} DP cells, {1e3 * info['seconds']:.1f} ms"
+    )
+
+
+def run_align(
+    reference_path: str,
+    target_path: str,
+    warp_out: str | None,
+    bvh_out: str | None,
+    **kwargs,
+) -> str:
+    """Aligns two BVH files, writes the outputs asked for and returns the summary line."""
+    reference = load_bvh(reference_path)
+    target = load_bvh(target_path)
+    warp = align(reference, target, **kwargs)
+    warp.info.update(
+        reference=os.path.basename(reference_path), target=os.path.basename(target_path)
+    )
+    for out in (warp_out, bvh_out):
+        if out and os.path.dirname(out):
+            os.makedirs(os.path.dirname(out), exist_ok=True)
+    if warp_out:
+        warp.save(warp_out)
+    if bvh_out:
+        save_retimed_bvh(target, warp, bvh_out, frame_time=1.0 / reference.fps)
+    return summary(
+        reference, target, warp, os.path.basename(reference_path), os.path.basename(target_path)
+    )
+
+
+def _cmd_align(args: argparse.Namespace) -> int:
+    print(
+        run_align(args.reference, args.target, args.warp_out, args.bvh_out, **_align_kwargs(args))
+    )
+    for label, path in (("warp", args.warp_out), ("retimed BVH", args.bvh_out)):
+        if path:
+            print(f"  {label}: {path}")
+    return 0
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    kwargs = _align_kwargs(args)
+    method = kwargs.pop("method")
+    joints = kwargs.pop("joints")
+    if joints:
+        kwargs["joints"] = joints
+    for path in args.files:
+        motion = load_bvh(path)
+        result = consistency_check(
+            motion,
+            method=method,
+            runs=args.runs,
+            frames=args.frames,
+            seed=args.seed,
+            strength=args.strength,
+            **kwargs,
+        )
+        print(
+            f"{os.path.basename(path)}: {method}, {args.runs} runs, "
+            f"{args.frames[0]}-{args.frames[1]} frames, seed {args.seed}"
+        )
+        print(result.table())
+        print()
+    return 0
+
+
+DEMO_PAIRS = (
+    ("karate_right_arm_1.bvh", "karate_right_arm_2.bvh", "karate"),
+    ("cmu_131_01_start_walk_stop.bvh", "cmu_131_02_start_walk_stop.bvh", "cmu_131"),
+)
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    os.makedirs(args.out, exist_ok=True)
+    start = time.perf_counter()
+    for ref, tgt, name in DEMO_PAIRS:
+        line = run_align(
+            os.path.join(args.data, ref),
+            os.path.join(args.data, tgt),
+            os.path.join(args.out, f"{name}_warp.json"),
+            os.path.join(args.out, f"{name}_aligned.bvh"),
+            method="srvt_r3",
+        )
+        print(line)
+        print(f"  wrote {args.out}/{name}_warp.json and {args.out}/{name}_aligned.bvh")
+    motion = load_bvh(os.path.join(args.data, DEMO_PAIRS[0][0]))
+    result = consistency_check(motion, method="srvt_r3")
+    print(f"consistency check on {DEMO_PAIRS[0][0]} (srvt_r3, 7 runs, 50-185 frames):")
+    print(result.table())
+    print(f"demo done in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``python -m motion_align``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m motion_align",
+        description="Temporal alignment of motion capture (BVH): compute the time warp that "
+        "plays a target motion in sync with a reference, and retime the target.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("align", help="align TARGET to REFERENCE; write the warp and retimed BVH")
+    p.add_argument("reference", help="reference BVH (its timing is kept)")
+    p.add_argument("target", help="target BVH (retimed)")
+    _add_align_options(p)
+    p.add_argument("--warp-out", help="write the warp as JSON here")
+    p.add_argument("--bvh-out", help="write the target retimed onto the reference timeline here")
+    p.set_defaults(func=_cmd_align)
+
+    p = sub.add_parser(
+        "check", help="consistency check (paper 3.3): recover known random warps of FILE"
+    )
+    p.add_argument("files", nargs="+", metavar="FILE", help="BVH file(s)")
+    _add_align_options(p)
+    p.add_argument("--runs", type=int, default=7, help="number of runs (default: %(default)s)")
+    p.add_argument(
+        "--frames",
+        type=_frames_range,
+        default=(50, 185),
+        help="frame counts LO:HI spread over the runs (default: 50:185)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the first run's warp")
+    p.add_argument(
+        "--strength",
+        type=float,
+        default=0.5,
+        help="random warp strength: std of its log-slope (default: %(default)s)",
+    )
+    p.set_defaults(func=_cmd_check)
+
+    p = sub.add_parser("demo", help="align the bundled sample pairs and write out/")
+    p.add_argument("--data", default="tests/data", help="folder of the sample BVH files")
+    p.add_argument("--out", default="out", help="output folder (default: %(default)s)")
+    p.set_defaults(func=_cmd_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit status (2 with a one-line message on bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, OSError) as exc:
+        print(f"motion_align: error: {exc}", file=sys.stderr)
+        return 2

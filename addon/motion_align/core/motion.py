@@ -1,0 +1,91 @@
+"""Motions: joint positions over time, Z up, frame k at t = k / (K - 1)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .native import _native
+
+
+class Motion:
+    """A motion of N joints over K frames.
+
+    Attributes:
+        positions: float64 array of shape (K, N, 3), world coordinates, Z up.
+        joint_names: N distinct names (generated as ``joint0`` ... when not given).
+        fps: frames per second of the recording.
+    """
+
+    def __init__(
+        self,
+        positions: np.ndarray | Sequence,
+        joint_names: Sequence[str] | None = None,
+        fps: float = 30.0,
+        *,
+        _bvh: object | None = None,
+    ) -> None:
+        try:
+            array = np.array(positions, dtype=np.float64, copy=True, order="C")
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"positions must be numbers of shape (K, N, 3): {exc}") from None
+        if array.ndim != 3 or array.shape[2] != 3:
+            raise ValueError(f"positions must have shape (K, N, 3), got {array.shape}")
+        if joint_names is None:
+            names = [f"joint{j}" for j in range(array.shape[1])]
+        else:
+            if isinstance(joint_names, str):
+                raise ValueError("joint_names must be a sequence of names, not one string")
+            names = [str(n) for n in joint_names]
+        try:
+            fps = float(fps)
+        except (TypeError, ValueError):
+            raise ValueError(f"fps must be a number, got {fps!r}") from None
+        _native.validate_motion(array, names, fps, "motion", min_frames=0)
+        self.positions: np.ndarray = array
+        self.joint_names: list[str] = names
+        self.fps: float = fps
+        self._bvh = _bvh
+
+    @property
+    def frames(self) -> int:
+        """Number of frames K."""
+        return int(self.positions.shape[0])
+
+    @property
+    def joints(self) -> int:
+        """Number of joints N."""
+        return int(self.positions.shape[1])
+
+    @property
+    def duration(self) -> float:
+        """Duration in seconds, (K - 1) / fps."""
+        return (self.frames - 1) / self.fps
+
+    def index(self, name: str) -> int:
+        """Index of a joint by name; ValueError listing the known names otherwise."""
+        try:
+            return self.joint_names.index(name)
+        except ValueError:
+            raise ValueError(
+                f"unknown joint name {name!r}; known: {', '.join(self.joint_names)}"
+            ) from None
+
+    def joint(self, name: str) -> np.ndarray:
+        """Trajectory of one joint by name, shape (K, 3)."""
+        return self.positions[:, self.index(name), :]
+
+    def select(self, names: Sequence[str]) -> Motion:
+        """The motion restricted to the named joints, in that order."""
+        index = [self.index(name) for name in names]
+        return Motion(self.positions[:, index, :], [self.joint_names[i] for i in index], self.fps)
+
+    def resampled(self, frames: int) -> Motion:
+        """The same motion over the same time span on `frames` frames (linear interpolation)."""
+        from .warp import Warp
+
+        return Warp.linear(frames, self.frames).apply(self)
+
+    def __repr__(self) -> str:
+        return f"Motion(frames={self.frames}, joints={self.joints}, fps={self.fps:g})"

@@ -1,0 +1,12 @@
+add_library(motion_align_core STATIC
+  src/motion.cpp
+  src/warp.cpp
+  src/features.cpp
+  src/dp.cpp
+  src/align.cpp
+  src/bvh.cpp)
+add_library(motion_align::core ALIAS motion_align_core)
+target_include_directories(motion_align_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(motion_align_core PUBLIC Eigen3::Eigen Threads::Threads)
+target_compile_options(motion_align_core PRIVATE ${MOTION_ALIGN_WARNINGS})

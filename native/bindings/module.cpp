@@ -1,0 +1,242 @@
+// motion_align._native: thin pybind11 layer (numpy <-> Eigen, shape checks, GIL released).
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "motion_align/align.hpp"
+#include "motion_align/bvh.hpp"
+#include "motion_align/dp.hpp"
+#include "motion_align/features.hpp"
+#include "motion_align/motion.hpp"
+#include "motion_align/warp.hpp"
+
+namespace py = pybind11;
+namespace ma = motion_align;
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::string shape_of(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// (K, N, 3) float array -> K x 3N positions.
+ma::Positions to_positions(const py::object& obj, const char* what) {
+  DoubleArray a;
+  try {
+    a = DoubleArray::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = DoubleArray();
+  }
+  if (!a) throw std::invalid_argument(std::string(what) + ": positions must be a float array");
+  if (a.ndim() != 3 || a.shape(2) != 3) {
+    throw std::invalid_argument(std::string(what) + ": positions must have shape (K, N, 3), got " +
+                                shape_of(a));
+  }
+  ma::Positions p(a.shape(0), 3 * a.shape(1));
+  if (p.size() > 0) std::copy(a.data(), a.data() + p.size(), p.data());
+  return p;
+}
+
+py::array_t<double> from_positions(const ma::Positions& p) {
+  py::array_t<double> out({static_cast<py::ssize_t>(p.rows()),
+                           static_cast<py::ssize_t>(p.cols() / 3), static_cast<py::ssize_t>(3)});
+  if (p.size() > 0) std::copy(p.data(), p.data() + p.size(), out.mutable_data());
+  return out;
+}
+
+ma::Motion to_motion(const py::object& positions, const std::vector<std::string>& names, double fps,
+                     const char* what) {
+  ma::Motion m;
+  m.positions = to_positions(positions, what);
+  m.joint_names = names;
+  m.fps = fps;
+  return m;
+}
+
+Eigen::VectorXd to_vector(const py::object& obj, const char* what) {
+  DoubleArray a = DoubleArray::ensure(obj);
+  if (!a || a.ndim() != 1) {
+    throw std::invalid_argument(std::string(what) + " must be a 1-D float array");
+  }
+  return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
+}
+
+py::array_t<double> to_numpy(const Eigen::VectorXd& v) {
+  py::array_t<double> out(v.size());
+  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
+  return out;
+}
+
+ma::RowMatrix to_matrix(const py::object& obj, const char* what) {
+  DoubleArray a = DoubleArray::ensure(obj);
+  if (!a || a.ndim() != 2) throw std::invalid_argument(std::string(what) + " must be a 2-D array");
+  return Eigen::Map<const ma::RowMatrix>(a.data(), a.shape(0), a.shape(1));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_native, m) {
+  m.doc() = "Compiled core of motion_align (C++17, Eigen). Use the motion_align package API.";
+
+  py::class_<ma::Warp>(m, "Warp")
+      .def(py::init([](const py::object& samples, int target_frames) {
+             return ma::Warp(to_vector(samples, "samples"), target_frames);
+           }),
+           py::arg("samples"), py::arg("target_frames"))
+      .def_property_readonly("samples", [](const ma::Warp& w) { return to_numpy(w.samples()); })
+      .def_property_readonly("reference_frames", &ma::Warp::reference_frames)
+      .def_property_readonly("target_frames", &ma::Warp::target_frames)
+      .def("__call__", &ma::Warp::operator(), py::arg("reference_frame"))
+      .def("gamma", &ma::Warp::gamma, py::arg("t"))
+      .def_static("identity", &ma::Warp::identity, py::arg("frames"))
+      .def_static("linear", &ma::Warp::linear, py::arg("reference_frames"),
+                  py::arg("target_frames"));
+
+  m.def("inverse", &ma::inverse, py::arg("warp"));
+  m.def("compose", &ma::compose, py::arg("outer"), py::arg("inner"));
+  m.def("resample", &ma::resample, py::arg("warp"), py::arg("reference_frames"),
+        py::arg("target_frames"));
+  m.def("l1_distance_percent", &ma::l1_distance_percent, py::arg("gamma"), py::arg("eta"));
+  m.def(
+      "random_warp",
+      [](int reference_frames, int target_frames, double strength, int modes, std::uint64_t seed) {
+        ma::RandomWarpOptions o;
+        o.strength = strength;
+        o.modes = modes;
+        o.seed = seed;
+        return ma::random_warp(reference_frames, target_frames, o);
+      },
+      py::arg("reference_frames"), py::arg("target_frames"), py::arg("strength") = 0.5,
+      py::arg("modes") = 3, py::arg("seed") = 0);
+  m.def(
+      "reparameterize",
+      [](const py::object& positions, const ma::Warp& warp) {
+        ma::Motion motion;
+        motion.positions = to_positions(positions, "motion");
+        if (motion.frames() < 2) throw std::invalid_argument("motion: needs at least 2 frames");
+        ma::Motion out;
+        {
+          py::gil_scoped_release release;
+          out = ma::reparameterize(motion, warp);
+        }
+        return from_positions(out.positions);
+      },
+      py::arg("positions"), py::arg("warp"));
+
+  m.def("method_names", &ma::method_names);
+  m.def(
+      "align",
+      [](const py::object& ref_positions, const std::vector<std::string>& ref_names, double ref_fps,
+         const py::object& tgt_positions, const std::vector<std::string>& tgt_names, double tgt_fps,
+         const std::string& method, const std::vector<std::string>& joints,
+         const std::string& combine, int neighbourhood, int smoothing, double speed_guard,
+         int threads, const std::vector<int>& window_lo, const std::vector<int>& window_hi) {
+        const ma::Motion ref = to_motion(ref_positions, ref_names, ref_fps, "reference");
+        const ma::Motion tgt = to_motion(tgt_positions, tgt_names, tgt_fps, "target");
+        ma::AlignOptions o;
+        o.method = method;
+        o.joints = joints;
+        o.combine = ma::parse_combine(combine);
+        o.dp.neighbourhood = neighbourhood;
+        o.dp.window = ma::Window{window_lo, window_hi};
+        o.srvt.smoothing = smoothing;
+        o.srvt.speed_guard = speed_guard;
+        o.threads = threads;
+        ma::AlignResult r;
+        {
+          py::gil_scoped_release release;
+          r = ma::align(ref, tgt, o);
+        }
+        py::dict out;
+        out["warp"] = r.warp;
+        out["energy"] = r.energy;
+        out["cells"] = r.cells;
+        out["joints_used"] = r.joints_used;
+        out["joint_warps"] = r.joint_warps;
+        return out;
+      },
+      py::arg("ref_positions"), py::arg("ref_names"), py::arg("ref_fps"), py::arg("tgt_positions"),
+      py::arg("tgt_names"), py::arg("tgt_fps"), py::arg("method"), py::arg("joints"),
+      py::arg("combine"), py::arg("neighbourhood"), py::arg("smoothing"), py::arg("speed_guard"),
+      py::arg("threads"), py::arg("window_lo"), py::arg("window_hi"));
+
+  m.def(
+      "validate_motion",
+      [](const py::object& positions, const std::vector<std::string>& names, double fps,
+         const std::string& what, int min_frames) {
+        ma::validate_motion(to_motion(positions, names, fps, what.c_str()), what, min_frames);
+      },
+      py::arg("positions"), py::arg("joint_names"), py::arg("fps"), py::arg("what") = "motion",
+      py::arg("min_frames") = 3);
+
+  m.def(
+      "srvt",
+      [](const py::object& trajectory, int smoothing, double speed_guard) {
+        const ma::RowMatrix x = to_matrix(trajectory, "trajectory");
+        ma::SrvtOptions o;
+        o.smoothing = smoothing;
+        o.speed_guard = speed_guard;
+        if (x.rows() < 2) throw std::invalid_argument("trajectory: needs at least 2 frames");
+        py::gil_scoped_release release;
+        return ma::srvt(x, o);
+      },
+      py::arg("trajectory"), py::arg("smoothing") = -1, py::arg("speed_guard") = 1e-3);
+  m.def(
+      "elastic_dp",
+      [](const py::object& q1, const py::object& q2, int neighbourhood) {
+        const ma::RowMatrix a = to_matrix(q1, "q1");
+        const ma::RowMatrix b = to_matrix(q2, "q2");
+        ma::DpOptions o;
+        o.neighbourhood = neighbourhood;
+        ma::DpResult r;
+        {
+          py::gil_scoped_release release;
+          r = ma::elastic_dp(a, b, o);
+        }
+        py::dict out;
+        out["warp"] = r.warp;
+        out["energy"] = r.energy;
+        out["cells"] = r.cells;
+        out["path"] = r.path;
+        return out;
+      },
+      py::arg("q1"), py::arg("q2"), py::arg("neighbourhood") = 7);
+
+  py::class_<ma::BvhData>(m, "BvhData")
+      .def_property_readonly("frames", &ma::BvhData::frames)
+      .def_property_readonly("frame_time", [](const ma::BvhData& b) { return b.frame_time; })
+      .def_property_readonly("joint_names",
+                             [](const ma::BvhData& b) {
+                               std::vector<std::string> names;
+                               for (const auto& j : b.joints) names.push_back(j.name);
+                               return names;
+                             })
+      .def_property_readonly("channels", [](const ma::BvhData& b) { return b.channels; });
+  m.def("read_bvh", &ma::read_bvh, py::arg("path"), py::call_guard<py::gil_scoped_release>());
+  m.def("parse_bvh", &ma::parse_bvh, py::arg("text"), py::arg("source") = "<string>",
+        py::call_guard<py::gil_scoped_release>());
+  m.def(
+      "bvh_to_motion",
+      [](const ma::BvhData& bvh) {
+        ma::Motion mo;
+        {
+          py::gil_scoped_release release;
+          mo = ma::bvh_to_motion(bvh);
+        }
+        return py::make_tuple(from_positions(mo.positions), mo.joint_names, mo.fps);
+      },
+      py::arg("bvh"));
+  m.def("retime_bvh", &ma::retime_bvh, py::arg("bvh"), py::arg("warp"), py::arg("frame_time") = 0.0,
+        py::call_guard<py::gil_scoped_release>());
+  m.def("format_bvh", &ma::format_bvh, py::arg("bvh"));
+  m.def("write_bvh", &ma::write_bvh, py::arg("path"), py::arg("bvh"),
+        py::call_guard<py::gil_scoped_release>());
+}

@@ -1,0 +1,64 @@
+// BVH (Biovision hierarchy) reading, forward kinematics and writing.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "motion_align/motion.hpp"
+#include "motion_align/warp.hpp"
+
+namespace motion_align {
+
+/// A BVH channel.
+enum class Channel { Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation };
+
+/// One joint of a BVH hierarchy; End Sites are joints with no channels named "<parent>_end".
+struct BvhJoint {
+  std::string name;
+  int parent = -1;                  ///< index of the parent joint, -1 for a root.
+  Eigen::Vector3d offset{0, 0, 0};  ///< offset from the parent, file units, file axes.
+  std::vector<Channel> channels;    ///< in file order.
+  int first_channel = 0;            ///< column of the first channel in BvhData::channels.
+  bool end_site = false;
+};
+
+/// A parsed BVH file: hierarchy and per-frame channel values (rotations in degrees).
+struct BvhData {
+  std::vector<BvhJoint> joints;  ///< parents precede children.
+  double frame_time = 1.0 / 30;  ///< seconds per frame (> 0).
+  /// F x C channel values, row f = frame f, columns in hierarchy order.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> channels;
+  int frames() const { return static_cast<int>(channels.rows()); }
+};
+
+/// Parses BVH text: any channel order, any number of roots, End Sites, CRLF or LF, tabs.
+/// Throws std::invalid_argument "<source>:<line>: <problem>" for malformed input.
+BvhData parse_bvh(const std::string& text, const std::string& source = "<string>");
+/// Reads and parses a file; throws std::invalid_argument if it cannot be read.
+BvhData read_bvh(const std::string& path);
+
+/// Forward kinematics: world positions of every joint (End Sites included) at every frame.
+/// Each joint's local transform is translation(offset + position channels) followed by its
+/// rotation channels composed in file order (intrinsic, as in every BVH reader). BVH axes are Y
+/// up; the result is Z up: (x, y, z)_bvh -> (x, -z, y). fps = 1 / frame_time.
+Motion bvh_to_motion(const BvhData& bvh);
+
+/// The BVH played on another timeline: frame k of the result is `bvh` at fractional frame
+/// warp(k); position channels interpolate linearly, each joint's rotation by quaternion slerp
+/// and is written back as Euler angles in its own channel order (the solution nearest to the
+/// source angles, so curves stay continuous). Requires warp.target_frames() == bvh.frames().
+/// frame_time <= 0 keeps the source's.
+BvhData retime_bvh(const BvhData& bvh, const Warp& warp, double frame_time = 0.0);
+
+/// BVH text of `bvh` (6 significant decimals, LF line ends).
+std::string format_bvh(const BvhData& bvh);
+/// Writes format_bvh(bvh) to `path`; throws std::invalid_argument if it cannot be written.
+void write_bvh(const std::string& path, const BvhData& bvh);
+
+/// Rotation of Euler angles (degrees) composed in the given order of rotation channels
+/// (intrinsic: R = R_axis0(a0) R_axis1(a1) R_axis2(a2)). Exposed for tests.
+Eigen::Matrix3d euler_to_matrix(const std::vector<Channel>& rotation_order,
+                                const std::vector<double>& degrees);
+
+}  // namespace motion_align

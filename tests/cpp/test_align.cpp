@@ -1,0 +1,79 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "motion_align/align.hpp"
+#include "motion_align/bvh.hpp"
+
+namespace ma = motion_align;
+
+namespace {
+
+constexpr double kReflexivityPercent = 0.01;
+
+ma::Motion sample(const char* name) {
+  return ma::bvh_to_motion(ma::read_bvh(std::string(MOTION_ALIGN_TEST_DATA "/") + name));
+}
+
+ma::Motion downsampled(const ma::Motion& m, int frames) {
+  return ma::reparameterize(m, ma::Warp::linear(frames, m.frames()));
+}
+
+}  // namespace
+
+TEST(Align, ReflexivityOnASample) {
+  const ma::Motion m = downsampled(sample("karate_right_arm_1.bvh"), 120);
+  for (ma::Combine c : {ma::Combine::Stacked, ma::Combine::Median, ma::Combine::Mean}) {
+    ma::AlignOptions o;
+    o.combine = c;
+    const ma::AlignResult r = ma::align(m, m, o);
+    EXPECT_LE(ma::l1_distance_percent(r.warp, ma::Warp::identity(120)), kReflexivityPercent);
+  }
+}
+
+TEST(Align, RecoversAKnownWarp) {
+  const ma::Motion m = downsampled(sample("karate_right_arm_1.bvh"), 150);
+  const ma::Warp psi = ma::random_warp(140, 150, {0.5, 3, 11});
+  const ma::Motion t = ma::reparameterize(m, psi);
+  const ma::AlignResult r = ma::align(m, t);
+  EXPECT_EQ(r.warp.reference_frames(), 150);
+  EXPECT_EQ(r.warp.target_frames(), 140);
+  EXPECT_LE(ma::l1_distance_percent(r.warp, ma::inverse(psi)), 1.0);
+}
+
+TEST(Align, CombineKeepsMonotonicity) {
+  std::vector<ma::Warp> warps;
+  for (std::uint64_t s = 0; s < 6; ++s) warps.push_back(ma::random_warp(40, 60, {1.0, 4, s}));
+  for (ma::Combine c : {ma::Combine::Median, ma::Combine::Mean}) {
+    const ma::Warp w = ma::combine_warps(warps, c);
+    for (int k = 1; k < 40; ++k) EXPECT_GT(w.samples()[k], w.samples()[k - 1]);
+  }
+  EXPECT_THROW(ma::combine_warps({}, ma::Combine::Median), std::invalid_argument);
+  EXPECT_THROW(ma::parse_combine("average"), std::invalid_argument);
+}
+
+TEST(Align, RejectsBadInput) {
+  ma::Motion m = downsampled(sample("karate_right_arm_1.bvh"), 20);
+  ma::Motion nan = m;
+  nan.positions(3, 4) = NAN;
+  EXPECT_THROW(ma::align(m, nan), std::invalid_argument);
+  ma::Motion two = downsampled(m, 2);
+  EXPECT_THROW(ma::align(m, two), std::invalid_argument);
+  ma::Motion none;
+  none.positions.resize(20, 0);
+  EXPECT_THROW(ma::align(m, none), std::invalid_argument);
+  ma::Motion fewer = ma::select_joints(m, {0, 1, 2});
+  fewer.joint_names = {"a", "b", "c"};
+  EXPECT_THROW(ma::align(m, fewer), std::invalid_argument);
+  ma::AlignOptions o;
+  o.joints = {"NoSuchJoint"};
+  EXPECT_THROW(ma::align(m, m, o), std::invalid_argument);
+  o = {};
+  o.method = "nope";
+  EXPECT_THROW(ma::align(m, m, o), std::invalid_argument);
+  o = {};
+  o.dp.neighbourhood = 0;
+  EXPECT_THROW(ma::align(m, m, o), std::invalid_argument);
+}

@@ -1,0 +1,170 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "motion_align/dp.hpp"
+
+namespace ma = motion_align;
+
+namespace {
+
+constexpr double kEnergyTolerance = 1e-9;
+
+ma::RowMatrix random_features(int rows, int dim, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ma::RowMatrix q(rows, dim);
+  for (int i = 0; i < rows; ++i) {
+    for (int c = 0; c < dim; ++c) q(i, c) = u(rng);
+  }
+  return q;
+}
+
+// Energy of a path computed independently of the DP's stencils: the integral of
+// |q1(t) - sqrt(gamma') q2(gamma(t))|^2 over [0, 1], split at every breakpoint of q1, of q2 o
+// gamma and of the path, where the integrand is constant.
+double path_energy(const ma::RowMatrix& q1, const ma::RowMatrix& q2,
+                   const std::vector<std::pair<int, int>>& path) {
+  const double n1 = static_cast<double>(q1.rows());  // cells
+  const double n2 = static_cast<double>(q2.rows());
+  double energy = 0.0;
+  for (std::size_t e = 1; e < path.size(); ++e) {
+    const double t0 = path[e - 1].first / n1, t1 = path[e].first / n1;
+    const double s0 = path[e - 1].second / n2, s1 = path[e].second / n2;
+    const double slope = (s1 - s0) / (t1 - t0);
+    std::vector<double> cuts{t0, t1};
+    for (int k = path[e - 1].first; k <= path[e].first; ++k) cuts.push_back(k / n1);
+    for (int l = path[e - 1].second; l <= path[e].second; ++l) {
+      cuts.push_back(t0 + (l / n2 - s0) / slope);
+    }
+    std::sort(cuts.begin(), cuts.end());
+    for (std::size_t c = 1; c < cuts.size(); ++c) {
+      const double a = std::max(cuts[c - 1], t0), b = std::min(cuts[c], t1);
+      if (b <= a + 1e-15) continue;
+      const double mid = 0.5 * (a + b);
+      const int k = std::min(static_cast<int>(mid * n1), static_cast<int>(n1) - 1);
+      const double s = s0 + slope * (mid - t0);
+      const int l = std::min(static_cast<int>(s * n2), static_cast<int>(n2) - 1);
+      energy += (b - a) * (q1.row(k) - std::sqrt(slope) * q2.row(l)).squaredNorm();
+    }
+  }
+  return energy;
+}
+
+// Minimum energy over every path of the neighbourhood, by exhaustive enumeration.
+double brute_force(const ma::RowMatrix& q1, const ma::RowMatrix& q2, int size,
+                   std::vector<std::pair<int, int>>* best_path) {
+  const int n = static_cast<int>(q1.rows()) + 1, m = static_cast<int>(q2.rows()) + 1;
+  const auto slopes = ma::slope_neighbourhood(size);
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<int, int>> path{{0, 0}};
+  std::function<void()> walk = [&]() {
+    const auto [i, j] = path.back();
+    if (i == n - 1 && j == m - 1) {
+      const double e = path_energy(q1, q2, path);
+      if (e < best) {
+        best = e;
+        *best_path = path;
+      }
+      return;
+    }
+    for (const auto& s : slopes) {
+      if (i + s.a < n && j + s.b < m) {
+        path.emplace_back(i + s.a, j + s.b);
+        walk();
+        path.pop_back();
+      }
+    }
+  };
+  walk();
+  return best;
+}
+
+}  // namespace
+
+TEST(Dp, NeighbourhoodIsCoprimeWithDiagonalFirst) {
+  const auto s = ma::slope_neighbourhood(7);
+  EXPECT_EQ(s.size(), 35u);
+  EXPECT_EQ(s[0].a, 1);
+  EXPECT_EQ(s[0].b, 1);
+  EXPECT_EQ(ma::slope_neighbourhood(1).size(), 1u);
+  EXPECT_THROW(ma::slope_neighbourhood(0), std::invalid_argument);
+  EXPECT_THROW(ma::slope_neighbourhood(17), std::invalid_argument);
+}
+
+TEST(Dp, StencilWeightsSumToSegmentLengthTimesRootSlope) {
+  const int n = 11, m = 21;
+  for (const auto& s : ma::slope_neighbourhood(7)) {
+    double total = 0.0;
+    for (const auto& t : ma::slope_stencil(s, n, m)) total += t.weight;
+    const double h1 = 1.0 / (n - 1), h2 = 1.0 / (m - 1);
+    EXPECT_NEAR(total, s.a * h1 * std::sqrt((s.b * h2) / (s.a * h1)), 1e-12);
+  }
+}
+
+TEST(Dp, MatchesBruteForceOnSmallGrids) {
+  std::mt19937_64 rng(42);
+  for (int trial = 0; trial < 12; ++trial) {
+    const int n = 4 + trial % 4;        // 4..7 frames
+    const int m = 4 + (trial / 2) % 5;  // 4..8 frames
+    const int size = 2 + trial % 3;     // neighbourhoods 2..4
+    const ma::RowMatrix q1 = random_features(n - 1, 3, rng);
+    const ma::RowMatrix q2 = random_features(m - 1, 3, rng);
+    std::vector<std::pair<int, int>> best_path;
+    const double best = brute_force(q1, q2, size, &best_path);
+    ma::DpOptions options;
+    options.neighbourhood = size;
+    const ma::DpResult dp = ma::elastic_dp(q1, q2, options);
+    EXPECT_NEAR(dp.energy, best, kEnergyTolerance) << "trial " << trial;
+    EXPECT_NEAR(path_energy(q1, q2, dp.path), dp.energy, kEnergyTolerance);
+    EXPECT_EQ(dp.path, best_path) << "trial " << trial;
+  }
+}
+
+TEST(Dp, IdentityIsOptimalForEqualFeatures) {
+  std::mt19937_64 rng(7);
+  const ma::RowMatrix q = random_features(30, 3, rng);
+  const ma::DpResult dp = ma::elastic_dp(q, q);
+  EXPECT_NEAR(dp.energy, 0.0, 1e-12);
+  for (int k = 0; k <= 30; ++k) EXPECT_EQ(dp.warp.samples()[k], k);
+}
+
+TEST(Dp, WindowRestrictsThePathAndCountsCells) {
+  std::mt19937_64 rng(3);
+  const int n = 20, m = 25;
+  const ma::RowMatrix q1 = random_features(n - 1, 3, rng);
+  const ma::RowMatrix q2 = random_features(m - 1, 3, rng);
+  ma::DpOptions options;
+  options.window = ma::full_window(n, m);
+  for (int i = 0; i < n; ++i) {
+    const int centre = static_cast<int>(std::lround(i * (m - 1.0) / (n - 1)));
+    options.window.lo[i] = std::max(0, centre - 2);
+    options.window.hi[i] = std::min(m - 1, centre + 2);
+  }
+  const ma::DpResult banded = ma::elastic_dp(q1, q2, options);
+  for (const auto& [i, j] : banded.path) {
+    EXPECT_GE(j, options.window.lo[i]);
+    EXPECT_LE(j, options.window.hi[i]);
+  }
+  const ma::DpResult full = ma::elastic_dp(q1, q2);
+  EXPECT_LT(banded.cells, full.cells);
+  EXPECT_GE(banded.energy, full.energy - 1e-12);
+  ma::DpOptions bad;
+  bad.window = ma::full_window(n, m);
+  bad.window.lo[0] = 1;
+  EXPECT_THROW(ma::elastic_dp(q1, q2, bad), std::invalid_argument);
+}
+
+TEST(Dp, RejectsBadInput) {
+  ma::RowMatrix a = ma::RowMatrix::Ones(5, 3), b = ma::RowMatrix::Ones(5, 2);
+  EXPECT_THROW(ma::elastic_dp(a, b), std::invalid_argument);
+  b = ma::RowMatrix::Ones(5, 3);
+  b(2, 1) = NAN;
+  EXPECT_THROW(ma::elastic_dp(a, b), std::invalid_argument);
+  // Frame counts whose ratio exceeds the neighbourhood have no path.
+  ma::DpOptions o;
+  o.neighbourhood = 2;
+  EXPECT_THROW(ma::elastic_dp(ma::RowMatrix::Ones(2, 3), ma::RowMatrix::Ones(20, 3), o),
+               std::invalid_argument);
+}

@@ -1,0 +1,34 @@
+"""Shared fixtures: the project's BVH samples (tests/data) and small motions."""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "addon"))
+
+import motion_align as ma  # noqa: E402
+
+DATA = ROOT / "tests" / "data"
+SAMPLES = sorted(p.name for p in DATA.glob("*.bvh"))
+#: Real take pairs of the same action (reference, target).
+PAIRS = (
+    ("karate_right_arm_1.bvh", "karate_right_arm_2.bvh"),
+    ("cmu_131_01_start_walk_stop.bvh", "cmu_131_02_start_walk_stop.bvh"),
+    ("cmu_07_01_walk.bvh", "cmu_08_02_walk.bvh"),
+)
+
+
+@pytest.fixture(scope="session")
+def samples() -> dict[str, ma.Motion]:
+    """Every BVH sample, loaded once."""
+    return {name: ma.load_bvh(DATA / name) for name in SAMPLES}
+
+
+@pytest.fixture(scope="session")
+def karate(samples) -> ma.Motion:
+    """The first karate take resampled to 120 frames (fast tests)."""
+    return samples["karate_right_arm_1.bvh"].resampled(120)

@@ -1,0 +1,102 @@
+"""The command line: align, check, demo, help and errors."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import motion_align as ma
+from conftest import DATA, ROOT
+
+
+def run(*args: str, cwd=None) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "addon"))
+    return subprocess.run(
+        [sys.executable, "-m", "motion_align", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=600,
+    )
+
+
+def test_help():
+    r = run("--help")
+    assert r.returncode == 0
+    for word in ("align", "check", "demo"):
+        assert word in r.stdout
+    r = run("align", "--help")
+    assert "--warp-out" in r.stdout and "--bvh-out" in r.stdout and "--method" in r.stdout
+
+
+def test_align_writes_warp_and_bvh(tmp_path):
+    warp_path = tmp_path / "w.json"
+    bvh_path = tmp_path / "sub" / "aligned.bvh"
+    r = run(
+        "align",
+        str(DATA / "karate_right_arm_1.bvh"),
+        str(DATA / "karate_right_arm_2.bvh"),
+        "--warp-out",
+        str(warp_path),
+        "--bvh-out",
+        str(bvh_path),
+    )
+    assert r.returncode == 0, r.stderr
+    line = r.stdout.splitlines()[0]
+    assert "238 frames" in line and "202 frames" in line and "energy" in line and "ms" in line
+    data = json.loads(warp_path.read_text())
+    assert data["format"] == "motion_align.warp"
+    assert data["reference_frames"] == 202 and data["target_frames"] == 238
+    assert len(data["samples"]) == 202
+    assert ma.load_bvh(bvh_path).frames == 202
+
+
+def test_align_with_joints_and_combine(tmp_path):
+    r = run(
+        "align",
+        str(DATA / "karate_right_arm_1.bvh"),
+        str(DATA / "karate_right_arm_2.bvh"),
+        "--joints",
+        "RightArm,RightForearm,RightHand",
+        "--combine",
+        "median",
+    )
+    assert r.returncode == 0, r.stderr
+    assert "srvt_r3/median over 3 joints" in r.stdout
+
+
+def test_check_prints_the_table():
+    r = run("check", str(DATA / "karate_right_arm_1.bvh"), "--runs", "3", "--frames", "60:90")
+    assert r.returncode == 0, r.stderr
+    assert "| run | frames |" in r.stdout
+    assert r.stdout.count("\n| ") >= 4
+
+
+def test_errors_are_one_line_and_exit_2(tmp_path):
+    bad = tmp_path / "bad.bvh"
+    bad.write_text("HIERARCHY\nROOT x\n")
+    r = run("align", str(bad), str(DATA / "karate_right_arm_1.bvh"))
+    assert r.returncode == 2
+    assert "bad.bvh:2: unexpected end of file" in r.stderr and "Traceback" not in r.stderr
+    r = run("align", str(DATA / "karate_right_arm_1.bvh"), str(DATA / "cmu_07_01_walk.bvh"))
+    assert r.returncode == 2 and "joints" in r.stderr
+    r = run("align", "x.bvh", "y.bvh", "--method", "nope")
+    assert r.returncode == 2 and "invalid choice" in r.stderr
+    r = run("check", str(DATA / "karate_right_arm_1.bvh"), "--frames", "fifty")
+    assert r.returncode == 2 and "LO:HI" in r.stderr
+
+
+def test_demo(tmp_path):
+    r = run("demo", "--data", str(DATA), "--out", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    names = sorted(os.listdir(tmp_path / "out"))
+    assert names == [
+        "cmu_131_aligned.bvh",
+        "cmu_131_warp.json",
+        "karate_aligned.bvh",
+        "karate_warp.json",
+    ]
+    assert "consistency check" in r.stdout
