@@ -4,7 +4,9 @@ add_library(motion_align_core STATIC
   src/features.cpp
   src/dp.cpp
   src/align.cpp
-  src/bvh.cpp)
+  src/bvh.cpp
+  src/keyframes.cpp
+  src/skeleton.cpp)
 add_library(motion_align::core ALIAS motion_align_core)
 target_include_directories(motion_align_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -11,7 +11,9 @@
 #include "motion_align/bvh.hpp"
 #include "motion_align/dp.hpp"
 #include "motion_align/features.hpp"
+#include "motion_align/keyframes.hpp"
 #include "motion_align/motion.hpp"
+#include "motion_align/skeleton.hpp"
 #include "motion_align/warp.hpp"
 
 namespace py = pybind11;
@@ -132,28 +134,70 @@ PYBIND11_MODULE(_native, m) {
       py::arg("positions"), py::arg("warp"));
 
   m.def("method_names", &ma::method_names);
+  py::class_<ma::AlignOptions>(m, "AlignOptions")
+      .def(py::init<>())
+      .def_readwrite("method", &ma::AlignOptions::method)
+      .def_readwrite("joints", &ma::AlignOptions::joints)
+      .def_property(
+          "combine",
+          [](const ma::AlignOptions& o) { return std::string(ma::combine_name(o.combine)); },
+          [](ma::AlignOptions& o, const std::string& c) { o.combine = ma::parse_combine(c); })
+      .def_readwrite("anchored", &ma::AlignOptions::anchored)
+      .def_readwrite("keyframe_joints", &ma::AlignOptions::keyframe_joints)
+      .def_readwrite("keyframe_smoothing", &ma::AlignOptions::keyframe_smoothing)
+      .def_readwrite("keyframe_events", &ma::AlignOptions::keyframe_events)
+      .def_readwrite("keyframe_swing", &ma::AlignOptions::keyframe_swing)
+      .def_readwrite("threads", &ma::AlignOptions::threads)
+      .def_property(
+          "smoothing", [](const ma::AlignOptions& o) { return o.srvt.smoothing; },
+          [](ma::AlignOptions& o, int v) { o.srvt.smoothing = v; })
+      .def_property(
+          "speed_guard", [](const ma::AlignOptions& o) { return o.srvt.speed_guard; },
+          [](ma::AlignOptions& o, double v) {
+            o.srvt.speed_guard = v;
+            o.moving.speed_guard = v;
+          })
+      .def_property(
+          "frame_smoothing", [](const ma::AlignOptions& o) { return o.moving.smoothing; },
+          [](ma::AlignOptions& o, int v) { o.moving.smoothing = v; })
+      .def_property(
+          "torsion_guard", [](const ma::AlignOptions& o) { return o.moving.torsion_guard; },
+          [](ma::AlignOptions& o, double v) { o.moving.torsion_guard = v; })
+      .def_property(
+          "neighbourhood", [](const ma::AlignOptions& o) { return o.dp.neighbourhood; },
+          [](ma::AlignOptions& o, int v) { o.dp.neighbourhood = v; })
+      .def_property(
+          "tolerance", [](const ma::AlignOptions& o) { return o.dp.tolerance; },
+          [](ma::AlignOptions& o, double v) { o.dp.tolerance = v; })
+      .def_property(
+          "spread", [](const ma::AlignOptions& o) { return o.dp.spread; },
+          [](ma::AlignOptions& o, double v) { o.dp.spread = v; })
+      .def_property(
+          "anchors", [](const ma::AlignOptions& o) { return o.dp.anchors; },
+          [](ma::AlignOptions& o, const std::vector<std::pair<double, double>>& v) {
+            o.dp.anchors = v;
+          })
+      .def_property(
+          "window",
+          [](const ma::AlignOptions& o) { return std::make_pair(o.dp.window.lo, o.dp.window.hi); },
+          [](ma::AlignOptions& o, const std::pair<std::vector<int>, std::vector<int>>& w) {
+            o.dp.window = ma::Window{w.first, w.second};
+          })
+      .def_property(
+          "keep_energy_field", [](const ma::AlignOptions& o) { return o.dp.keep_energy_field; },
+          [](ma::AlignOptions& o, bool v) { o.dp.keep_energy_field = v; });
+
   m.def(
       "align",
       [](const py::object& ref_positions, const std::vector<std::string>& ref_names, double ref_fps,
          const py::object& tgt_positions, const std::vector<std::string>& tgt_names, double tgt_fps,
-         const std::string& method, const std::vector<std::string>& joints,
-         const std::string& combine, int neighbourhood, int smoothing, double speed_guard,
-         int threads, const std::vector<int>& window_lo, const std::vector<int>& window_hi) {
+         const ma::AlignOptions& options) {
         const ma::Motion ref = to_motion(ref_positions, ref_names, ref_fps, "reference");
         const ma::Motion tgt = to_motion(tgt_positions, tgt_names, tgt_fps, "target");
-        ma::AlignOptions o;
-        o.method = method;
-        o.joints = joints;
-        o.combine = ma::parse_combine(combine);
-        o.dp.neighbourhood = neighbourhood;
-        o.dp.window = ma::Window{window_lo, window_hi};
-        o.srvt.smoothing = smoothing;
-        o.srvt.speed_guard = speed_guard;
-        o.threads = threads;
         ma::AlignResult r;
         {
           py::gil_scoped_release release;
-          r = ma::align(ref, tgt, o);
+          r = ma::align(ref, tgt, options);
         }
         py::dict out;
         out["warp"] = r.warp;
@@ -161,12 +205,38 @@ PYBIND11_MODULE(_native, m) {
         out["cells"] = r.cells;
         out["joints_used"] = r.joints_used;
         out["joint_warps"] = r.joint_warps;
+        out["keyframes"] = r.keyframes;
+        out["keyframe_joints"] = r.keyframe_joints;
+        out["energy_field"] = r.energy_field;
         return out;
       },
       py::arg("ref_positions"), py::arg("ref_names"), py::arg("ref_fps"), py::arg("tgt_positions"),
-      py::arg("tgt_names"), py::arg("tgt_fps"), py::arg("method"), py::arg("joints"),
-      py::arg("combine"), py::arg("neighbourhood"), py::arg("smoothing"), py::arg("speed_guard"),
-      py::arg("threads"), py::arg("window_lo"), py::arg("window_hi"));
+      py::arg("tgt_names"), py::arg("tgt_fps"), py::arg("options"));
+
+  m.def(
+      "elevation_events",
+      [](const py::object& z, int smoothing) {
+        return ma::elevation_events(to_vector(z, "z"), smoothing);
+      },
+      py::arg("z"), py::arg("smoothing") = -1);
+  m.def(
+      "default_keyframe_joints",
+      [](const py::object& positions, const std::vector<std::string>& names) {
+        ma::Motion mo;
+        mo.positions = to_positions(positions, "motion");
+        mo.joint_names = names;
+        return ma::default_keyframe_joints(mo);
+      },
+      py::arg("positions"), py::arg("joint_names"));
+  m.def(
+      "default_gram_joints",
+      [](const py::object& positions, const std::vector<std::string>& names) {
+        ma::Motion mo;
+        mo.positions = to_positions(positions, "motion");
+        mo.joint_names = names;
+        return ma::default_gram_joints(mo);
+      },
+      py::arg("positions"), py::arg("joint_names"));
 
   m.def(
       "validate_motion",

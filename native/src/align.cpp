@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <stdexcept>
-#include <thread>
 #include <unordered_set>
 
+#include "motion_align/keyframes.hpp"
+#include "motion_align/skeleton.hpp"
 #include "parallel.hpp"
 
 namespace motion_align {
@@ -20,34 +19,34 @@ struct JointPairs {
   std::vector<std::string> names;
 };
 
+std::string joint_label(const Motion& m, int j) {
+  return m.joint_names.empty() ? "#" + std::to_string(j) : m.joint_names[j];
+}
+
+JointPairs pairs_by_name(const Motion& reference, const Motion& target,
+                         const std::vector<std::string>& joints) {
+  std::unordered_set<std::string> seen;
+  for (const auto& name : joints) {
+    if (!seen.insert(name).second) {
+      throw std::invalid_argument("joints: '" + name + "' is listed twice");
+    }
+  }
+  return {joint_indices(reference, joints, "reference"), joint_indices(target, joints, "target"),
+          joints};
+}
+
 JointPairs resolve_joints(const Motion& reference, const Motion& target,
                           const std::vector<std::string>& joints) {
+  if (!joints.empty()) return pairs_by_name(reference, target, joints);
   JointPairs pairs;
-  if (!joints.empty()) {
-    std::unordered_set<std::string> seen;
-    for (const auto& name : joints) {
-      if (!seen.insert(name).second) {
-        throw std::invalid_argument("joints: '" + name + "' is listed twice");
-      }
-    }
-    pairs.reference = joint_indices(reference, joints, "reference");
-    pairs.target = joint_indices(target, joints, "target");
-    pairs.names = joints;
-    return pairs;
-  }
   const bool named = !reference.joint_names.empty() && !target.joint_names.empty();
   if (named) {
     std::unordered_set<std::string> target_names(target.joint_names.begin(),
                                                  target.joint_names.end());
-    const bool all_there = std::all_of(reference.joint_names.begin(), reference.joint_names.end(),
-                                       [&](const std::string& n) { return target_names.count(n); });
-    if (all_there) {
-      pairs.reference.resize(reference.joints());
-      for (int j = 0; j < reference.joints(); ++j) pairs.reference[j] = j;
-      pairs.target = joint_indices(target, reference.joint_names, "target");
-      pairs.names = reference.joint_names;
-      return pairs;
-    }
+    const bool all_there =
+        std::all_of(reference.joint_names.begin(), reference.joint_names.end(),
+                    [&](const std::string& n) { return target_names.count(n) > 0; });
+    if (all_there) return pairs_by_name(reference, target, reference.joint_names);
   }
   if (reference.joints() != target.joints()) {
     throw std::invalid_argument("reference has " + std::to_string(reference.joints()) +
@@ -58,44 +57,65 @@ JointPairs resolve_joints(const Motion& reference, const Motion& target,
   for (int j = 0; j < reference.joints(); ++j) {
     pairs.reference.push_back(j);
     pairs.target.push_back(j);
-    pairs.names.push_back(reference.joint_names.empty() ? "#" + std::to_string(j)
-                                                        : reference.joint_names[j]);
+    pairs.names.push_back(joint_label(reference, j));
   }
   return pairs;
 }
 
-// Columns of the selected joints of a features matrix with 3 columns per joint.
-RowMatrix joint_columns(const RowMatrix& features, const std::vector<int>& joints) {
-  RowMatrix out(features.rows(), 3 * static_cast<Eigen::Index>(joints.size()));
-  for (std::size_t n = 0; n < joints.size(); ++n) {
-    out.middleCols(3 * n, 3) = features.middleCols(3 * joints[n], 3);
+RowMatrix method_features(const std::string& method, const Motion& m, const AlignOptions& options) {
+  if (method == "srvt_r3") return srvt_r3(m, options.srvt);
+  if (method == "moving_frames") return moving_frames(m, options.moving);
+  return srvt_s2(m, options.srvt);
+}
+
+// Drops anchors that no path through the neighbourhood can join to its neighbours.
+std::vector<std::pair<double, double>> feasible_anchors(
+    const std::vector<std::pair<double, double>>& anchors, int n, int m, int size) {
+  std::vector<std::pair<double, double>> kept;
+  std::pair<long, long> last{0, 0};
+  for (std::size_t r = 0; r <= anchors.size(); ++r) {
+    const bool end = r == anchors.size();
+    const std::pair<long, long> node =
+        end ? std::pair<long, long>{n - 1, m - 1}
+            : std::pair<long, long>{std::lround(anchors[r].first), std::lround(anchors[r].second)};
+    const long di = node.first - last.first, dj = node.second - last.second;
+    const bool ok = di >= 1 && dj >= 1 && dj <= size * di && di <= size * dj;
+    if (end) {
+      if (!ok && !kept.empty()) {  // the last anchor cannot reach the end: drop it and retry
+        kept.pop_back();
+        return feasible_anchors(kept, n, m, size);
+      }
+    } else if (ok && node.first < n - 1 && node.second < m - 1) {
+      kept.push_back(anchors[r]);
+      last = node;
+    }
   }
-  return out;
+  return kept;
 }
 
 }  // namespace
 
 Combine parse_combine(const std::string& name) {
+  if (name == "stacked") return Combine::Stacked;
   if (name == "median") return Combine::Median;
   if (name == "mean") return Combine::Mean;
-  if (name == "stacked") return Combine::Stacked;
-  throw std::invalid_argument("unknown combine '" + name + "'; valid: 'median', 'mean', 'stacked'");
+  throw std::invalid_argument("unknown combine '" + name + "'; valid: 'stacked', 'median', 'mean'");
 }
 
 const char* combine_name(Combine combine) {
   switch (combine) {
+    case Combine::Stacked:
+      return "stacked";
     case Combine::Median:
       return "median";
     case Combine::Mean:
       return "mean";
-    case Combine::Stacked:
-      return "stacked";
   }
   return "?";
 }
 
 std::vector<std::string> method_names() {
-  return {"srvt_r3"};
+  return {"keyframes", "srvt_r3", "gram", "moving_frames", "srvt_s2"};
 }
 
 Warp combine_warps(const std::vector<Warp>& warps, Combine combine,
@@ -143,6 +163,79 @@ Warp combine_warps(const std::vector<Warp>& warps, Combine combine,
   return Warp(std::move(out), m);
 }
 
+std::vector<std::pair<double, double>> keyframe_correspondences(const Motion& reference,
+                                                                const Motion& target,
+                                                                const AlignOptions& options,
+                                                                std::vector<std::string>* used) {
+  if (options.keyframe_events != "extrema" && options.keyframe_events != "three") {
+    throw std::invalid_argument("unknown keyframe_events '" + options.keyframe_events +
+                                "'; valid: 'extrema', 'three'");
+  }
+  if (!(std::isfinite(options.keyframe_swing) && options.keyframe_swing > 0 &&
+        options.keyframe_swing <= 1)) {
+    throw std::invalid_argument("keyframe_swing must be in (0, 1]");
+  }
+  const int smoothing = options.keyframe_smoothing;
+  std::vector<int> ref_idx, tgt_idx;
+  std::vector<std::string> names = options.keyframe_joints;
+  if (names.empty() && !reference.joint_names.empty()) {
+    names = default_keyframe_joints(reference);
+  }
+  if (!names.empty() && !reference.joint_names.empty()) {
+    ref_idx = joint_indices(reference, names, "keyframe_joints: reference");
+    tgt_idx = joint_indices(target, names, "keyframe_joints: target");
+  } else {  // unnamed motions: the joints the defaults pick on the reference, by position
+    if (reference.joints() != target.joints()) {
+      throw std::invalid_argument("keyframes: unnamed motions need as many joints");
+    }
+    names = default_keyframe_joints(reference);
+    for (const auto& n : names) ref_idx.push_back(std::stoi(n.substr(1)));
+    tgt_idx = ref_idx;
+  }
+  if (used) *used = names;
+  if (options.keyframe_events == "extrema") {
+    // One elevation signal: the pointwise median over joints of each joint's elevation, scaled to
+    // [0, 1] by its range (over both motions), so every joint weighs alike.
+    Eigen::MatrixXd sr(reference.frames(), ref_idx.size()), st(target.frames(), ref_idx.size());
+    for (std::size_t j = 0; j < ref_idx.size(); ++j) {
+      const Eigen::VectorXd zr = reference.positions.col(3 * ref_idx[j] + 2);
+      const Eigen::VectorXd zt = target.positions.col(3 * tgt_idx[j] + 2);
+      const double lo = std::min(zr.minCoeff(), zt.minCoeff());
+      const double range = std::max(zr.maxCoeff(), zt.maxCoeff()) - lo;
+      const double scale = range > 0 ? 1.0 / range : 0.0;
+      sr.col(j) = (zr.array() - lo) * scale;
+      st.col(j) = (zt.array() - lo) * scale;
+    }
+    auto rowwise_median = [](const Eigen::MatrixXd& x) {
+      Eigen::VectorXd out(x.rows());
+      std::vector<double> v(x.cols());
+      for (Eigen::Index k = 0; k < x.rows(); ++k) {
+        for (Eigen::Index c = 0; c < x.cols(); ++c) v[c] = x(k, c);
+        std::sort(v.begin(), v.end());
+        const std::size_t h = v.size() / 2;
+        out[k] = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+      }
+      return out;
+    };
+    const Eigen::VectorXd zr = rowwise_median(sr), zt = rowwise_median(st);
+    const double range =
+        std::max(zr.maxCoeff(), zt.maxCoeff()) - std::min(zr.minCoeff(), zt.minCoeff());
+    if (range > 0) {
+      const double swing = options.keyframe_swing * range;
+      auto matched = match_extrema(elevation_extrema(zr, swing, smoothing),
+                                   elevation_extrema(zt, swing, smoothing), reference.frames(),
+                                   target.frames(), range);
+      if (!matched.empty()) return matched;
+    }
+  }
+  std::vector<std::array<double, 3>> re, te;
+  for (std::size_t j = 0; j < ref_idx.size(); ++j) {
+    re.push_back(elevation_events(reference.positions.col(3 * ref_idx[j] + 2), smoothing));
+    te.push_back(elevation_events(target.positions.col(3 * tgt_idx[j] + 2), smoothing));
+  }
+  return match_keyframes(re, te, reference.frames(), target.frames());
+}
+
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options) {
   const auto methods = method_names();
   if (std::find(methods.begin(), methods.end(), options.method) == methods.end()) {
@@ -153,34 +246,79 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
   validate_motion(reference, "reference");
   validate_motion(target, "target");
   if (options.threads < 0) throw std::invalid_argument("threads must be >= 0");
+  const int n = reference.frames();
+  const int m = target.frames();
   slope_neighbourhood(options.dp.neighbourhood);  // validates
-  if (!options.dp.window.lo.empty()) {
-    validate_window(options.dp.window, reference.frames(), target.frames());
+  if (!options.dp.window.lo.empty() || !options.dp.window.hi.empty()) {
+    validate_window(options.dp.window, n, m);
   }
-  const JointPairs pairs = resolve_joints(reference, target, options.joints);
-
-  const RowMatrix q1_all = srvt_r3(reference, options.srvt);
-  const RowMatrix q2_all = srvt_r3(target, options.srvt);
-  const RowMatrix q1 = joint_columns(q1_all, pairs.reference);
-  const RowMatrix q2 = joint_columns(q2_all, pairs.target);
+  if (!(std::isfinite(options.dp.tolerance) && options.dp.tolerance >= 0 &&
+        options.dp.tolerance <= 1)) {
+    throw std::invalid_argument("tolerance must be in [0, 1]");
+  }
 
   AlignResult result;
+  DpOptions dp = options.dp;
+  dp.threads = options.threads;
+  const bool wants_keyframes = options.method == "keyframes" || options.anchored;
+  if (wants_keyframes && dp.anchors.empty()) {
+    result.keyframes =
+        keyframe_correspondences(reference, target, options, &result.keyframe_joints);
+  }
+  if (options.method == "keyframes") {
+    result.warp = keyframe_warp(result.keyframes, n, m);
+    result.joints_used = result.keyframe_joints;
+    return result;
+  }
+  if (!dp.anchors.empty()) {
+    result.keyframes = dp.anchors;  // explicit anchors, validated by the DP
+  } else if (options.anchored) {
+    dp.anchors = feasible_anchors(result.keyframes, n, m, dp.neighbourhood);
+    result.keyframes = dp.anchors;
+  }
+
+  if (options.method == "gram") {
+    const std::vector<std::string> active = options.joints.empty() && !reference.joint_names.empty()
+                                                ? default_gram_joints(reference)
+                                                : options.joints;
+    const JointPairs pairs = resolve_joints(reference, target, active);
+    const RowMatrix cost = gram_frame_costs(select_joints(reference, pairs.reference),
+                                            select_joints(target, pairs.target));
+    DpResult r = frame_cost_dp(cost, dp);
+    result.warp = r.warp;
+    result.energy = r.energy;
+    result.cells = r.cells;
+    result.joints_used = pairs.names;
+    result.energy_field = std::move(r.energy_field);
+    return result;
+  }
+
+  const JointPairs pairs = resolve_joints(reference, target, options.joints);
   result.joints_used = pairs.names;
+  const RowMatrix q1 =
+      method_features(options.method, select_joints(reference, pairs.reference), options);
+  const RowMatrix q2 =
+      method_features(options.method, select_joints(target, pairs.target), options);
+
   if (options.combine == Combine::Stacked) {
-    DpResult dp = elastic_dp(q1, q2, options.dp);
-    result.warp = dp.warp;
-    result.energy = dp.energy;
-    result.cells = dp.cells;
+    DpResult r = elastic_dp(q1, q2, dp);
+    result.warp = r.warp;
+    result.energy = r.energy;
+    result.cells = r.cells;
+    result.energy_field = std::move(r.energy_field);
     return result;
   }
 
   const int joints = static_cast<int>(pairs.names.size());
   std::vector<DpResult> per_joint(joints);
   std::vector<double> weight(joints);
+  DpOptions joint_dp = dp;
+  joint_dp.threads = 1;  // parallel over joints instead
+  joint_dp.keep_energy_field = false;
   parallel_for(joints, options.threads, [&](int j) {
     const RowMatrix a = q1.middleCols(3 * j, 3);
     const RowMatrix b = q2.middleCols(3 * j, 3);
-    per_joint[j] = elastic_dp(a, b, options.dp);
+    per_joint[j] = elastic_dp(a, b, joint_dp);
     weight[j] = std::sqrt(a.squaredNorm() / a.rows() * b.squaredNorm() / b.rows());
   });
   // Joints that barely move carry no timing information: leave them out of the combination.
@@ -196,11 +334,8 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
       kept_weights.push_back(weight[j]);
     }
   }
-  if (warps.empty()) {
-    result.warp = Warp::linear(reference.frames(), target.frames());
-  } else {
-    result.warp = combine_warps(warps, options.combine, kept_weights);
-  }
+  result.warp =
+      warps.empty() ? Warp::linear(n, m) : combine_warps(warps, options.combine, kept_weights);
   return result;
 }
 

@@ -7,11 +7,240 @@
 #include <stdexcept>
 #include <string>
 
+#include "parallel.hpp"
+
 namespace motion_align {
 namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::uint8_t kNoPredecessor = 255;
+
+// A (n-1) x (m-1) block of a row-major matrix, the scores of an n x m node grid.
+struct GridView {
+  const double* data;
+  Eigen::Index stride;
+  int n;
+  int m;
+};
+
+struct KernelOut {
+  double best = kNegInf;
+  std::vector<std::pair<int, int>> path;
+  std::int64_t cells = 0;
+};
+
+// Maximises the sum over path edges of sum_t weight_t * score[k + u_t][l + v_t] from (0, 0) to
+// (n-1, m-1) inside `window`. Writes each window cell's best score to `field` (row stride
+// `field_stride`) when it is not null.
+KernelOut run_kernel(const GridView& score, const std::vector<Slope>& slopes,
+                     const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
+                     double* field, Eigen::Index field_stride) {
+  const int n = score.n;
+  const int m = score.m;
+  int max_a = 1;
+  for (const Slope& s : slopes) max_a = std::max(max_a, s.a);
+  // Rolling buffer of the last max_a + 1 rows of scores (full width, -inf outside windows).
+  const int rows = max_a + 1;
+  std::vector<double> best(static_cast<std::size_t>(rows) * m, kNegInf);
+  auto row_of = [&](int i) { return best.data() + static_cast<std::size_t>(i % rows) * m; };
+  // One byte of back-pointer per window cell.
+  std::vector<std::int64_t> offset(n + 1, 0);
+  for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + (window.hi[i] - window.lo[i] + 1);
+  std::vector<std::uint8_t> back(static_cast<std::size_t>(offset[n]), kNoPredecessor);
+  std::vector<double> candidate(m);
+
+  row_of(0)[0] = 0.0;
+  if (field) {
+    for (int j = window.lo[0]; j <= window.hi[0]; ++j) field[j] = j == 0 ? 0.0 : kNaN;
+  }
+  for (int i = 1; i < n; ++i) {
+    double* cur = row_of(i);
+    std::fill(cur, cur + m, kNegInf);
+    const int lo = window.lo[i];
+    const int hi = window.hi[i];
+    std::uint8_t* bp = back.data() + offset[i] - lo;
+    for (std::size_t s = 0; s < slopes.size(); ++s) {
+      const int a = slopes[s].a;
+      const int b = slopes[s].b;
+      if (i - a < 0) continue;
+      const int k = i - a;
+      const int j_begin = std::max(lo, window.lo[k] + b);
+      const int j_end = std::min(hi, window.hi[k] + b);  // inclusive
+      if (j_begin > j_end) continue;
+      const double* prev = row_of(k);
+      double* cand = candidate.data();
+      for (int j = j_begin; j <= j_end; ++j) cand[j] = prev[j - b];
+      for (const StencilTerm& t : stencils[s]) {
+        const double* g = score.data + (k + t.u) * score.stride + t.v - b;
+        const double w = t.weight;
+        for (int j = j_begin; j <= j_end; ++j) cand[j] += w * g[j];
+      }
+      for (int j = j_begin; j <= j_end; ++j) {
+        if (cand[j] > cur[j]) {
+          cur[j] = cand[j];
+          bp[j] = static_cast<std::uint8_t>(s);
+        }
+      }
+    }
+    if (field) {
+      double* f = field + i * field_stride;
+      for (int j = lo; j <= hi; ++j) f[j] = cur[j] == kNegInf ? kNaN : cur[j];
+    }
+  }
+
+  KernelOut out;
+  out.best = row_of(n - 1)[m - 1];
+  out.cells = offset[n] - offset[1];
+  if (out.best == kNegInf) return out;
+  int i = n - 1;
+  int j = m - 1;
+  out.path.emplace_back(i, j);
+  while (i > 0 || j > 0) {
+    const std::uint8_t s = back[offset[i] + j - window.lo[i]];
+    if (s == kNoPredecessor) throw std::logic_error("dp: broken back-pointer chain");
+    i -= slopes[s].a;
+    j -= slopes[s].b;
+    out.path.emplace_back(i, j);
+  }
+  std::reverse(out.path.begin(), out.path.end());
+  return out;
+}
+
+std::string no_path_message(int n, int m, int size, const char* where) {
+  return "dp: no path from (0, 0) to (" + std::to_string(n - 1) + ", " + std::to_string(m - 1) +
+         ")" + where + " with neighbourhood " + std::to_string(size) +
+         ": the frame counts differ by more than the steepest slope allows, or the window or "
+         "anchors are too narrow";
+}
+
+// Rounded, validated anchors.
+std::vector<std::pair<int, int>> integer_anchors(const DpOptions& options, int n, int m) {
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t r = 0; r < options.anchors.size(); ++r) {
+    const auto [x, y] = options.anchors[r];
+    const std::string which =
+        "anchor " + std::to_string(r) + " (" + std::to_string(x) + ", " + std::to_string(y) + ")";
+    if (!std::isfinite(x) || !std::isfinite(y)) {
+      throw std::invalid_argument(which + " is not finite");
+    }
+    const int i = static_cast<int>(std::lround(x));
+    const int j = static_cast<int>(std::lround(y));
+    if (i <= 0 || i >= n - 1 || j <= 0 || j >= m - 1) {
+      throw std::invalid_argument(which + " must lie strictly inside the grid (0, " +
+                                  std::to_string(n - 1) + ") x (0, " + std::to_string(m - 1) + ")");
+    }
+    if (!out.empty() && (i <= out.back().first || j <= out.back().second)) {
+      throw std::invalid_argument(which +
+                                  " is out of order: anchors must increase strictly in "
+                                  "both frames");
+    }
+    out.emplace_back(i, j);
+  }
+  return out;
+}
+
+struct Solved {
+  double best = 0.0;
+  std::vector<std::pair<int, int>> path;
+  std::int64_t cells = 0;
+  RowMatrix field;  // best score per cell (NaN outside), if kept
+  Window window;
+};
+
+Solved solve(const RowMatrix& score, DpCost cost, const DpOptions& options) {
+  const int n = static_cast<int>(score.rows()) + 1;
+  const int m = static_cast<int>(score.cols()) + 1;
+  const std::vector<Slope> slopes = slope_neighbourhood(options.neighbourhood);
+  if (!options.window.lo.empty() || !options.window.hi.empty()) {
+    validate_window(options.window, n, m);
+  }
+  if (!(std::isfinite(options.tolerance) && options.tolerance >= 0 && options.tolerance <= 1)) {
+    throw std::invalid_argument("tolerance must be in [0, 1], got " +
+                                std::to_string(options.tolerance));
+  }
+  if (!(std::isfinite(options.spread) && options.spread >= 0)) {
+    throw std::invalid_argument("spread must be finite and >= 0");
+  }
+  if (options.threads < 0) throw std::invalid_argument("threads must be >= 0");
+  const double h1 = 1.0 / (n - 1);
+  const double h2 = 1.0 / (m - 1);
+  std::vector<std::vector<StencilTerm>> stencils;
+  for (const Slope& s : slopes) stencils.push_back(slope_stencil(s, h1, h2, cost));
+  const auto anchors = integer_anchors(options, n, m);
+
+  Solved out;
+  if (options.keep_energy_field) out.field = RowMatrix::Constant(n, m, kNaN);
+  double* field = options.keep_energy_field ? out.field.data() : nullptr;
+
+  if (anchors.empty() || options.tolerance > 0) {
+    Window window = options.window.lo.empty() ? full_window(n, m) : options.window;
+    if (!anchors.empty()) {
+      window = anchored_window(options.anchors, options.tolerance, options.spread, n, m, window);
+    }
+    const KernelOut k =
+        run_kernel({score.data(), score.cols(), n, m}, slopes, stencils, window, field, m);
+    if (k.path.empty()) {
+      throw std::invalid_argument(no_path_message(n, m, options.neighbourhood, ""));
+    }
+    out.best = k.best;
+    out.path = k.path;
+    out.cells = k.cells;
+    out.window = std::move(window);
+    return out;
+  }
+
+  // Tolerance 0: independent sub-grids between consecutive anchors.
+  std::vector<std::pair<int, int>> nodes{{0, 0}};
+  nodes.insert(nodes.end(), anchors.begin(), anchors.end());
+  nodes.emplace_back(n - 1, m - 1);
+  const int segments = static_cast<int>(nodes.size()) - 1;
+  std::vector<KernelOut> parts(segments);
+  parallel_for(segments, options.threads, [&](int s) {
+    const auto [i0, j0] = nodes[s];
+    const auto [i1, j1] = nodes[s + 1];
+    const int sn = i1 - i0 + 1;
+    const int sm = j1 - j0 + 1;
+    Window w = full_window(sn, sm);
+    if (!options.window.lo.empty()) {
+      for (int i = 0; i < sn; ++i) {
+        w.lo[i] = std::clamp(options.window.lo[i0 + i] - j0, 0, sm - 1);
+        w.hi[i] = std::clamp(options.window.hi[i0 + i] - j0, 0, sm - 1);
+      }
+      if (w.lo[0] != 0 || w.hi[sn - 1] != sm - 1) {
+        throw std::invalid_argument("anchor (" + std::to_string(i1) + ", " + std::to_string(j1) +
+                                    ") lies outside the window");
+      }
+    }
+    const GridView view{score.data() + i0 * score.cols() + j0, score.cols(), sn, sm};
+    parts[s] = run_kernel(view, slopes, stencils, w, field ? field + i0 * m + j0 : nullptr, m);
+    if (parts[s].path.empty()) {
+      throw std::invalid_argument(
+          no_path_message(sn, sm, options.neighbourhood,
+                          (" between anchors (" + std::to_string(i0) + ", " + std::to_string(j0) +
+                           ") and (" + std::to_string(i1) + ", " + std::to_string(j1) + ")")
+                              .c_str()));
+    }
+  });
+  out.path.emplace_back(0, 0);
+  double offset = 0.0;
+  for (int s = 0; s < segments; ++s) {
+    const auto [i0, j0] = nodes[s];
+    const auto [i1, j1] = nodes[s + 1];
+    for (std::size_t p = 1; p < parts[s].path.size(); ++p) {
+      out.path.emplace_back(parts[s].path[p].first + i0, parts[s].path[p].second + j0);
+    }
+    if (field && s > 0) out.field.block(i0, j0, i1 - i0 + 1, j1 - j0 + 1).array() += offset;
+    offset += parts[s].best;
+    out.cells += parts[s].cells;
+  }
+  out.best = offset;
+  return out;
+}
+
+void require_finite(const RowMatrix& a, const char* what) {
+  if (!a.allFinite()) throw std::invalid_argument(std::string(what) + ": non-finite values");
+}
 
 }  // namespace
 
@@ -62,11 +291,49 @@ std::int64_t window_cells(const Window& window) {
   return cells;
 }
 
-std::vector<StencilTerm> slope_stencil(const Slope& slope, int reference_frames,
-                                       int target_frames) {
-  const double h1 = 1.0 / (reference_frames - 1);
-  const double h2 = 1.0 / (target_frames - 1);
-  const double root_m = std::sqrt((slope.b * h2) / (slope.a * h1));
+Window anchored_window(const std::vector<std::pair<double, double>>& anchors, double tolerance,
+                       double spread, int reference_frames, int target_frames, const Window& base) {
+  const int n = reference_frames;
+  const int m = target_frames;
+  // Knots of the piecewise-linear warp through the anchors.
+  std::vector<double> x{0.0}, y{0.0};
+  for (const auto& [a, b] : anchors) {
+    x.push_back(a);
+    y.push_back(b);
+  }
+  x.push_back(n - 1);
+  y.push_back(m - 1);
+  Window w = base.lo.empty() ? full_window(n, m) : base;
+  std::size_t seg = 0;
+  for (int i = 0; i < n; ++i) {
+    while (seg + 2 < x.size() && x[seg + 1] <= i) ++seg;
+    const double g = y[seg] + (i - x[seg]) * (y[seg + 1] - y[seg]) / (x[seg + 1] - x[seg]);
+    // Distance (normalised time) to the nearest knot: the corridor is pinched at the anchors
+    // and widens between them.
+    const double d = std::min(i - x[seg], x[seg + 1] - i) / (n - 1);
+    const double radius = std::max(1.0, (tolerance + spread * d) * (m - 1));
+    w.lo[i] = std::max(w.lo[i], static_cast<int>(std::floor(g - radius)));
+    w.hi[i] = std::min(w.hi[i], static_cast<int>(std::ceil(g + radius)));
+  }
+  for (int i = 1; i < n; ++i) w.lo[i] = std::max(w.lo[i], w.lo[i - 1]);
+  for (int i = n - 2; i >= 0; --i) w.hi[i] = std::min(w.hi[i], w.hi[i + 1]);
+  w.lo[0] = 0;
+  w.hi[n - 1] = m - 1;
+  for (int i = 0; i < n; ++i) {
+    w.lo[i] = std::clamp(w.lo[i], 0, m - 1);
+    w.hi[i] = std::clamp(w.hi[i], 0, m - 1);
+    if (w.lo[i] > w.hi[i]) {
+      throw std::invalid_argument("anchors conflict with the window at reference frame " +
+                                  std::to_string(i));
+    }
+  }
+  validate_window(w, n, m);
+  return w;
+}
+
+std::vector<StencilTerm> slope_stencil(const Slope& slope, double h1, double h2, DpCost cost) {
+  const double m = (slope.b * h2) / (slope.a * h1);
+  const double factor = cost == DpCost::Elastic ? std::sqrt(m) : 0.5 * (1.0 + m);
   std::vector<StencilTerm> terms;
   // In units of 1/b of a reference cell: reference cell u covers [u b, (u+1) b], target cell v
   // (pulled back along the segment) covers [v a, (v+1) a].
@@ -75,7 +342,7 @@ std::vector<StencilTerm> slope_stencil(const Slope& slope, int reference_frames,
       const int overlap =
           std::min((u + 1) * slope.b, (v + 1) * slope.a) - std::max(u * slope.b, v * slope.a);
       if (overlap > 0) {
-        terms.push_back({u, v, h1 * root_m * overlap / static_cast<double>(slope.b)});
+        terms.push_back({u, v, h1 * factor * overlap / static_cast<double>(slope.b)});
       }
     }
   }
@@ -101,94 +368,43 @@ Warp warp_from_path(const std::vector<std::pair<int, int>>& path) {
   return Warp(std::move(g), path.back().second + 1);
 }
 
-DpResult elastic_dp_gram(const RowMatrix& gram, double q1_norm2, double q2_norm2,
-                         const DpOptions& options) {
+DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
+                         const Eigen::VectorXd& q2_norm2, const DpOptions& options) {
   if (gram.rows() < 1 || gram.cols() < 1) {
     throw std::invalid_argument("elastic_dp: features need at least 2 frames on each side");
   }
+  if (q1_norm2.size() != gram.rows() || q2_norm2.size() != gram.cols()) {
+    throw std::invalid_argument("elastic_dp: one squared norm per frame interval needed");
+  }
+  require_finite(gram, "elastic_dp: features");
+  if (!q1_norm2.allFinite() || !q2_norm2.allFinite()) {
+    throw std::invalid_argument("elastic_dp: features: non-finite values");
+  }
+  Solved s = solve(gram, DpCost::Elastic, options);
   const int n = static_cast<int>(gram.rows()) + 1;
   const int m = static_cast<int>(gram.cols()) + 1;
-  if (!gram.allFinite() || !std::isfinite(q1_norm2) || !std::isfinite(q2_norm2)) {
-    throw std::invalid_argument("elastic_dp: non-finite feature values");
-  }
-  const std::vector<Slope> slopes = slope_neighbourhood(options.neighbourhood);
-  const Window window = options.window.lo.empty() ? full_window(n, m) : options.window;
-  validate_window(window, n, m);
-
-  std::vector<std::vector<StencilTerm>> stencils;
-  stencils.reserve(slopes.size());
-  int max_a = 1;
-  for (const Slope& s : slopes) {
-    stencils.push_back(slope_stencil(s, n, m));
-    max_a = std::max(max_a, s.a);
-  }
-
-  // Rolling buffer of the last max_a + 1 rows of energies (full width, -inf outside windows).
-  const int rows = max_a + 1;
-  std::vector<double> energy(static_cast<std::size_t>(rows) * m, kNegInf);
-  auto row_of = [&](int i) { return energy.data() + static_cast<std::size_t>(i % rows) * m; };
-  // One byte of back-pointer per window cell.
-  std::vector<std::int64_t> offset(n + 1, 0);
-  for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + (window.hi[i] - window.lo[i] + 1);
-  std::vector<std::uint8_t> back(static_cast<std::size_t>(offset[n]), kNoPredecessor);
-  std::vector<double> candidate(m);
-
-  row_of(0)[0] = 0.0;
-  for (int i = 1; i < n; ++i) {
-    double* cur = row_of(i);
-    std::fill(cur, cur + m, kNegInf);
-    const int lo = window.lo[i];
-    const int hi = window.hi[i];
-    std::uint8_t* bp = back.data() + offset[i] - lo;
-    for (std::size_t s = 0; s < slopes.size(); ++s) {
-      const int a = slopes[s].a;
-      const int b = slopes[s].b;
-      if (i - a < 0) continue;
-      const int k = i - a;
-      const int j_begin = std::max(lo, window.lo[k] + b);
-      const int j_end = std::min(hi, window.hi[k] + b);  // inclusive
-      if (j_begin > j_end) continue;
-      const double* prev = row_of(k);
-      double* cand = candidate.data();
-      for (int j = j_begin; j <= j_end; ++j) cand[j] = prev[j - b];
-      for (const StencilTerm& t : stencils[s]) {
-        const double* g = gram.data() + static_cast<std::size_t>(k + t.u) * gram.cols() + t.v - b;
-        const double w = t.weight;
-        for (int j = j_begin; j <= j_end; ++j) cand[j] += w * g[j];
-      }
-      for (int j = j_begin; j <= j_end; ++j) {
-        if (cand[j] > cur[j]) {
-          cur[j] = cand[j];
-          bp[j] = static_cast<std::uint8_t>(s);
-        }
+  const double h1 = 1.0 / (n - 1);
+  const double h2 = 1.0 / (m - 1);
+  DpResult r;
+  r.energy = std::max(0.0, h1 * q1_norm2.sum() + h2 * q2_norm2.sum() - 2.0 * s.best);
+  r.path = std::move(s.path);
+  r.warp = warp_from_path(r.path);
+  r.cells = s.cells;
+  r.window = std::move(s.window);
+  if (options.keep_energy_field) {
+    // Energy of the best path to (i, j): |q1|^2 on [0, t_i] + |q2|^2 on [0, s_j] - 2 cross.
+    Eigen::VectorXd p1 = Eigen::VectorXd::Zero(n), p2 = Eigen::VectorXd::Zero(m);
+    for (int i = 1; i < n; ++i) p1[i] = p1[i - 1] + h1 * q1_norm2[i - 1];
+    for (int j = 1; j < m; ++j) p2[j] = p2[j - 1] + h2 * q2_norm2[j - 1];
+    r.energy_field = std::move(s.field);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < m; ++j) {
+        double& e = r.energy_field(i, j);
+        if (!std::isnan(e)) e = std::max(0.0, p1[i] + p2[j] - 2.0 * e);
       }
     }
   }
-
-  const double best = row_of(n - 1)[m - 1];
-  if (best == kNegInf) {
-    throw std::invalid_argument("elastic_dp: no path from (0, 0) to (" + std::to_string(n - 1) +
-                                ", " + std::to_string(m - 1) +
-                                ") within the window and neighbourhood " +
-                                std::to_string(options.neighbourhood) +
-                                " (frame counts too different or window too narrow)");
-  }
-  DpResult result;
-  int i = n - 1;
-  int j = m - 1;
-  result.path.emplace_back(i, j);
-  while (i > 0 || j > 0) {
-    const std::uint8_t s = back[offset[i] + j - window.lo[i]];
-    if (s == kNoPredecessor) throw std::logic_error("elastic_dp: broken back-pointer chain");
-    i -= slopes[s].a;
-    j -= slopes[s].b;
-    result.path.emplace_back(i, j);
-  }
-  std::reverse(result.path.begin(), result.path.end());
-  result.warp = warp_from_path(result.path);
-  result.energy = std::max(0.0, q1_norm2 + q2_norm2 - 2.0 * best);
-  result.cells = offset[n] - offset[1];
-  return result;
+  return r;
 }
 
 DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options) {
@@ -200,13 +416,28 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   if (q1.rows() < 1 || q2.rows() < 1) {
     throw std::invalid_argument("elastic_dp: features need at least 2 frames on each side");
   }
-  if (!q1.allFinite() || !q2.allFinite()) {
-    throw std::invalid_argument("elastic_dp: non-finite feature values");
-  }
+  require_finite(q1, "elastic_dp: features");
+  require_finite(q2, "elastic_dp: features");
   const RowMatrix gram = q1 * q2.transpose();
-  const double q1n = q1.squaredNorm() / static_cast<double>(q1.rows());
-  const double q2n = q2.squaredNorm() / static_cast<double>(q2.rows());
-  return elastic_dp_gram(gram, q1n, q2n, options);
+  return elastic_dp_gram(gram, q1.rowwise().squaredNorm(), q2.rowwise().squaredNorm(), options);
+}
+
+DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
+  if (cost.rows() < 1 || cost.cols() < 1) {
+    throw std::invalid_argument("frame_cost_dp: needs at least 2 frames on each side");
+  }
+  require_finite(cost, "frame_cost_dp: cost");
+  if ((cost.array() < 0).any()) throw std::invalid_argument("frame_cost_dp: negative cost");
+  const RowMatrix score = -cost;
+  Solved s = solve(score, DpCost::Frame, options);
+  DpResult r;
+  r.energy = std::max(0.0, -s.best);
+  r.path = std::move(s.path);
+  r.warp = warp_from_path(r.path);
+  r.cells = s.cells;
+  r.window = std::move(s.window);
+  if (options.keep_energy_field) r.energy_field = -s.field;
+  return r;
 }
 
 }  // namespace motion_align

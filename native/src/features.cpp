@@ -7,34 +7,71 @@
 #include <string>
 
 namespace motion_align {
+namespace {
 
-RowMatrix savitzky_golay(const RowMatrix& signal, int half_window, int degree) {
+// SRVT of vectors v (rows) in groups of `group` columns: v / (|v|^2 + eps^2)^(1/4), with eps
+// relative to each group's RMS norm.
+void srvt_in_place(RowMatrix& v, int group, double guard) {
+  for (Eigen::Index c = 0; c < v.cols(); c += group) {
+    auto block = v.middleCols(c, group);
+    const double rms = std::sqrt(block.rowwise().squaredNorm().mean());
+    const double eps = std::max(guard * rms, 1e-12);
+    for (Eigen::Index k = 0; k < block.rows(); ++k) {
+      const double s2 = block.row(k).squaredNorm();
+      block.row(k) /= std::pow(s2 + eps * eps, 0.25);
+    }
+  }
+}
+
+void check_guard(double guard, const char* what) {
+  if (!(std::isfinite(guard) && guard >= 0)) {
+    throw std::invalid_argument(std::string(what) + " must be finite and >= 0");
+  }
+}
+
+void check_smoothing(int smoothing) {
+  if (smoothing < -1) throw std::invalid_argument("smoothing must be >= 0, or -1 for automatic");
+}
+
+Eigen::Vector3d row3(const RowMatrix& m, Eigen::Index k, Eigen::Index j) {
+  return m.block<1, 3>(k, 3 * j).transpose();
+}
+
+}  // namespace
+
+RowMatrix savitzky_golay(const RowMatrix& signal, int half_window, int degree, int derivative) {
   if (half_window < 0) throw std::invalid_argument("savitzky_golay: half_window must be >= 0");
-  if (degree < 0) throw std::invalid_argument("savitzky_golay: degree must be >= 0");
-  const int k_frames = static_cast<int>(signal.rows());
-  const int h = std::min(half_window, (k_frames - 1) / 2);
-  if (h == 0) return signal;
-  const int len = 2 * h + 1;
+  if (degree < 0 || degree > 6) throw std::invalid_argument("savitzky_golay: degree in [0, 6]");
+  if (derivative < 0 || derivative > degree) {
+    throw std::invalid_argument("savitzky_golay: derivative must be in [0, degree]");
+  }
+  const int frames = static_cast<int>(signal.rows());
+  if (frames < 2) throw std::invalid_argument("savitzky_golay: needs at least 2 frames");
+  if (half_window == 0 && derivative == 0) return signal;
+  const int len = std::min(std::max(2 * half_window + 1, degree + 1), frames);
   const int p = std::min(degree, len - 1);
-  // weights.row(r): the fit on a window of `len` frames evaluated at its r-th frame.
-  Eigen::MatrixXd weights(len, len);
+  if (derivative > p) return RowMatrix::Zero(signal.rows(), signal.cols());
+  const double scale = 0.5 * (len - 1);  // x in [-1, 1] over the window, for conditioning
+  double factorial = 1.0;
+  for (int i = 2; i <= derivative; ++i) factorial *= i;
+  // d-th derivative in t units: c_d d! / scale^d * (K - 1)^d.
+  const double unit = factorial * std::pow((frames - 1) / scale, derivative);
+  Eigen::MatrixXd weights(len, len);  // row r: the filter evaluated at the r-th frame of a window
   for (int r = 0; r < len; ++r) {
     Eigen::MatrixXd v(len, p + 1);
     for (int i = 0; i < len; ++i) {
       double x = 1.0;
       for (int c = 0; c <= p; ++c) {
         v(i, c) = x;
-        x *= static_cast<double>(i - r) / h;  // scaled for conditioning
+        x *= (i - r) / scale;
       }
     }
-    const Eigen::MatrixXd pinv = v.completeOrthogonalDecomposition().pseudoInverse();
-    weights.row(r) = pinv.row(0);
+    weights.row(r) = unit * v.completeOrthogonalDecomposition().pseudoInverse().row(derivative);
   }
   RowMatrix out(signal.rows(), signal.cols());
-  for (int k = 0; k < k_frames; ++k) {
-    const int start = std::clamp(k - h, 0, k_frames - len);
-    const int r = k - start;
-    out.row(k) = weights.row(r) * signal.middleRows(start, len);
+  for (int k = 0; k < frames; ++k) {
+    const int start = std::clamp(k - len / 2, 0, frames - len);
+    out.row(k) = weights.row(k - start) * signal.middleRows(start, len);
   }
   return out;
 }
@@ -45,36 +82,141 @@ RowMatrix cell_velocities(const RowMatrix& signal) {
   return (signal.bottomRows(signal.rows() - 1) - signal.topRows(signal.rows() - 1)) * scale;
 }
 
-int resolved_smoothing(const SrvtOptions& options, int frames) {
-  if (options.smoothing >= 0) return options.smoothing;
-  return std::max(1, static_cast<int>(std::lround(frames / 100.0)));
+int resolved_smoothing(int smoothing, int frames, double divisor, int minimum) {
+  if (smoothing >= 0) return smoothing;
+  return std::max(minimum, static_cast<int>(std::lround(frames / divisor)));
 }
 
 RowMatrix srvt(const RowMatrix& trajectory, const SrvtOptions& options) {
-  if (options.smoothing < -1) throw std::invalid_argument("srvt: smoothing must be >= 0 or -1");
-  if (!(std::isfinite(options.speed_guard) && options.speed_guard >= 0)) {
-    throw std::invalid_argument("srvt: speed_guard must be finite and >= 0");
-  }
+  check_smoothing(options.smoothing);
+  check_guard(options.speed_guard, "speed_guard");
   const int frames = static_cast<int>(trajectory.rows());
-  const RowMatrix smooth = savitzky_golay(trajectory, resolved_smoothing(options, frames), 2);
-  RowMatrix v = cell_velocities(smooth);
+  const int h = resolved_smoothing(options.smoothing, frames);
+  RowMatrix v = cell_velocities(savitzky_golay(trajectory, h, 2));
   const int dim = static_cast<int>(v.cols());
-  // Guard per 3-column group (one joint) so that each joint keeps its own scale.
-  const int group = dim % 3 == 0 ? 3 : dim;
-  for (int c = 0; c < dim; c += group) {
-    auto block = v.middleCols(c, group);
-    const double rms = std::sqrt(block.rowwise().squaredNorm().mean());
-    const double eps = std::max(options.speed_guard * rms, 1e-12);
-    for (Eigen::Index k = 0; k < block.rows(); ++k) {
-      const double s2 = block.row(k).squaredNorm();
-      block.row(k) /= std::pow(s2 + eps * eps, 0.25);
-    }
-  }
+  srvt_in_place(v, dim % 3 == 0 ? 3 : dim, options.speed_guard);
   return v;
 }
 
 RowMatrix srvt_r3(const Motion& motion, const SrvtOptions& options) {
   return srvt(motion.positions, options);
+}
+
+RowMatrix moving_frames(const Motion& motion, const MovingFrameOptions& options) {
+  check_smoothing(options.smoothing);
+  check_guard(options.torsion_guard, "torsion_guard");
+  check_guard(options.speed_guard, "speed_guard");
+  const int frames = motion.frames();
+  const int joints = motion.joints();
+  const int h = resolved_smoothing(options.smoothing, frames, 40.0, 2);
+  const RowMatrix d1 = savitzky_golay(motion.positions, h, 4, 1);
+  const RowMatrix d2 = savitzky_golay(motion.positions, h, 4, 2);
+  const RowMatrix d3 = savitzky_golay(motion.positions, h, 4, 3);
+  RowMatrix w(frames, 3 * joints);
+  for (int j = 0; j < joints; ++j) {
+    // Scales of the guards: RMS of |c'| and of |c' x c''| over the trajectory.
+    double speed2 = 0.0, cross2 = 0.0;
+    for (int k = 0; k < frames; ++k) {
+      speed2 += row3(d1, k, j).squaredNorm();
+      cross2 += row3(d1, k, j).cross(row3(d2, k, j)).squaredNorm();
+    }
+    const double eps_speed = std::max(1e-3 * std::sqrt(speed2 / frames), 1e-12);
+    const double eps_cross = std::max(options.torsion_guard * std::sqrt(cross2 / frames), 1e-12);
+    for (int k = 0; k < frames; ++k) {
+      const Eigen::Vector3d a = row3(d1, k, j);
+      const Eigen::Vector3d cr = a.cross(row3(d2, k, j));
+      const double speed = a.norm();
+      // |c'| tau and |c'| kappa = |c' x c''| / |c'|^2, both regularised.
+      const double tau = cr.dot(row3(d3, k, j)) / (cr.squaredNorm() + eps_cross * eps_cross);
+      const double kappa_speed = cr.norm() / (speed * speed + eps_speed * eps_speed);
+      w.block<1, 3>(k, 3 * j) << speed * tau, 0.0, kappa_speed;
+    }
+  }
+  RowMatrix q = 0.5 * (w.topRows(frames - 1) + w.bottomRows(frames - 1));
+  srvt_in_place(q, 3, options.speed_guard);
+  return q;
+}
+
+RowMatrix srvt_s2(const Motion& motion, const SrvtOptions& options) {
+  check_smoothing(options.smoothing);
+  check_guard(options.speed_guard, "speed_guard");
+  const int frames = motion.frames();
+  const int joints = motion.joints();
+  const RowMatrix p =
+      savitzky_golay(motion.positions, resolved_smoothing(options.smoothing, frames), 2);
+  RowMatrix u(frames, 3 * joints);
+  for (int k = 0; k < frames; ++k) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int j = 0; j < joints; ++j) centre += row3(p, k, j);
+    centre /= joints;
+    for (int j = 0; j < joints; ++j) {
+      const Eigen::Vector3d v = row3(p, k, j) - centre;
+      const double n = v.norm();
+      u.block<1, 3>(k, 3 * j) = (n > 1e-12 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitZ());
+    }
+  }
+  const RowMatrix du = cell_velocities(u);
+  RowMatrix q(frames - 1, 3 * joints);
+  for (int k = 0; k < frames - 1; ++k) {
+    for (int j = 0; j < joints; ++j) {
+      Eigen::Vector3d mid = row3(u, k, j) + row3(u, k + 1, j);
+      const double n = mid.norm();
+      mid = n > 1e-12 ? Eigen::Vector3d(mid / n) : row3(u, k, j);
+      // u x u' has norm |u'| (u' is tangent): the SRVT guard below divides by |u'|^(1/2).
+      q.block<1, 3>(k, 3 * j) = mid.cross(row3(du, k, j)).transpose();
+    }
+  }
+  srvt_in_place(q, 3, options.speed_guard);
+  return q;
+}
+
+RowMatrix gram_frame_costs(const Motion& reference, const Motion& target) {
+  if (reference.joints() != target.joints()) {
+    throw std::invalid_argument("gram: the motions need the same joints");
+  }
+  const int joints = reference.joints();
+  // Per coordinate a: (K - 1) x N matrix of centred interval-midpoint coordinates.
+  auto midpoints = [joints](const Motion& m, int a) {
+    Eigen::MatrixXd x(m.frames() - 1, joints);
+    for (int k = 0; k + 1 < m.frames(); ++k) {
+      for (int j = 0; j < joints; ++j) {
+        x(k, j) = 0.5 * (m.positions(k, 3 * j + a) + m.positions(k + 1, 3 * j + a));
+      }
+    }
+    x.colwise() -= x.rowwise().mean();
+    return x;
+  };
+  Eigen::MatrixXd x1[3], x2[3];
+  for (int a = 0; a < 3; ++a) {
+    x1[a] = midpoints(reference, a);
+    x2[a] = midpoints(target, a);
+  }
+  // cross[a][b](k, l) = sum_j X1[k][j][a] X2[l][j][b]: the 3 x 3 matrix X1^T X2 of every pair.
+  Eigen::MatrixXd cross[3][3];
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) cross[a][b] = x1[a] * x2[b].transpose();
+  }
+  Eigen::VectorXd n1 = Eigen::VectorXd::Zero(x1[0].rows());
+  Eigen::VectorXd n2 = Eigen::VectorXd::Zero(x2[0].rows());
+  for (int a = 0; a < 3; ++a) {
+    n1 += x1[a].rowwise().squaredNorm();
+    n2 += x2[a].rowwise().squaredNorm();
+  }
+  RowMatrix cost(n1.size(), n2.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  for (Eigen::Index k = 0; k < cost.rows(); ++k) {
+    for (Eigen::Index l = 0; l < cost.cols(); ++l) {
+      Eigen::Matrix3d m;
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) m(a, b) = cross[a][b](k, l);
+      }
+      // Nuclear norm: sum of the singular values = sum of sqrt(eigenvalues of M^T M).
+      eig.computeDirect(m.transpose() * m, Eigen::EigenvaluesOnly);
+      const double nuclear = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().sum();
+      cost(k, l) = std::max(0.0, n1[k] + n2[l] - 2.0 * nuclear);
+    }
+  }
+  return cost;
 }
 
 }  // namespace motion_align

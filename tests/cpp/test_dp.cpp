@@ -97,8 +97,8 @@ TEST(Dp, StencilWeightsSumToSegmentLengthTimesRootSlope) {
   const int n = 11, m = 21;
   for (const auto& s : ma::slope_neighbourhood(7)) {
     double total = 0.0;
-    for (const auto& t : ma::slope_stencil(s, n, m)) total += t.weight;
     const double h1 = 1.0 / (n - 1), h2 = 1.0 / (m - 1);
+    for (const auto& t : ma::slope_stencil(s, h1, h2)) total += t.weight;
     EXPECT_NEAR(total, s.a * h1 * std::sqrt((s.b * h2) / (s.a * h1)), 1e-12);
   }
 }

@@ -135,7 +135,11 @@ def test_unknown_joint_names(karate):
 
 
 def test_unknown_method_and_options(karate):
-    with pytest.raises(ValueError, match="unknown method 'dtw'; valid methods: srvt_r3"):
+    with pytest.raises(
+        ValueError,
+        match="unknown method 'dtw'; valid methods: keyframes, srvt_r3, gram, moving_frames, "
+        "srvt_s2",
+    ):
         ma.align(karate, karate, method="dtw")
     with pytest.raises(ValueError, match="unknown option.*bogus.*valid options"):
         ma.align(karate, karate, bogus=1)

@@ -6,6 +6,8 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from .motion import Motion
 from .native import _native
 from .warp import Warp
@@ -21,9 +23,23 @@ DEFAULT_OPTIONS: dict[str, Any] = {
     "neighbourhood": 7,
     "smoothing": -1,
     "speed_guard": 1e-3,
+    "frame_smoothing": -1,
+    "torsion_guard": 0.1,
+    "anchored": False,
+    "tolerance": 0.1,
+    "spread": 1.0,
+    "anchors": None,
+    "keyframe_joints": None,
+    "keyframe_smoothing": -1,
+    "keyframe_events": "three",
+    "keyframe_swing": 0.2,
     "threads": 0,
     "window": None,
+    "keep_energy_field": False,
 }
+
+_INT_OPTIONS = ("neighbourhood", "smoothing", "frame_smoothing", "keyframe_smoothing", "threads")
+_FLOAT_OPTIONS = ("speed_guard", "torsion_guard", "tolerance", "spread", "keyframe_swing")
 
 
 def _resolve_options(method: str, options: dict[str, Any]) -> dict[str, Any]:
@@ -38,11 +54,71 @@ def _resolve_options(method: str, options: dict[str, Any]) -> dict[str, Any]:
     resolved = {**DEFAULT_OPTIONS, **options}
     if resolved["combine"] not in COMBINES:
         raise ValueError(f"unknown combine {resolved['combine']!r}; valid: {', '.join(COMBINES)}")
-    for name in ("neighbourhood", "smoothing", "threads"):
+    for name in _INT_OPTIONS:
         value = resolved[name]
-        if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
             raise ValueError(f"{name} must be an integer, got {value!r}")
+    for name in _FLOAT_OPTIONS:
+        value = resolved[name]
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+            raise ValueError(f"{name} must be a number, got {value!r}")
     return resolved
+
+
+def _names(value: Any, what: str) -> list[str]:
+    if value is None:
+        return []
+    if isinstance(value, str):
+        raise ValueError(f"{what} must be a list of names, not one string")
+    names = [str(j) for j in value]
+    if not names:
+        raise ValueError(f"{what} is empty")
+    return names
+
+
+def _anchors(value: Any) -> list[tuple[float, float]]:
+    if value is None:
+        return []
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError("anchors must be (reference frame, target frame) pairs") from None
+    if array.size == 0:
+        return []
+    if array.ndim != 2 or array.shape[1] != 2:
+        raise ValueError(f"anchors must be (reference frame, target frame) pairs, got {value!r}")
+    return [(float(a), float(b)) for a, b in array]
+
+
+def native_options(method: str, joints: Sequence[str] | None, **options: Any) -> Any:
+    """The C++ AlignOptions for align()'s arguments (validated; ValueError otherwise)."""
+    opts = _resolve_options(method, options)
+    o = _native.AlignOptions()
+    o.method = method
+    o.joints = _names(joints, "joints")
+    o.combine = opts["combine"]
+    o.neighbourhood = int(opts["neighbourhood"])
+    o.smoothing = int(opts["smoothing"])
+    o.speed_guard = float(opts["speed_guard"])
+    o.frame_smoothing = int(opts["frame_smoothing"])
+    o.torsion_guard = float(opts["torsion_guard"])
+    o.anchored = bool(opts["anchored"])
+    o.tolerance = float(opts["tolerance"])
+    o.spread = float(opts["spread"])
+    o.anchors = _anchors(opts["anchors"])
+    o.keyframe_joints = _names(opts["keyframe_joints"], "keyframe_joints")
+    o.keyframe_smoothing = int(opts["keyframe_smoothing"])
+    o.keyframe_events = str(opts["keyframe_events"])
+    o.keyframe_swing = float(opts["keyframe_swing"])
+    o.threads = int(opts["threads"])
+    o.keep_energy_field = bool(opts["keep_energy_field"])
+    if opts["window"] is not None:
+        try:
+            lo, hi = opts["window"]
+            o.window = ([int(v) for v in lo], [int(v) for v in hi])
+        except (TypeError, ValueError):
+            raise ValueError("window must be (lo, hi): two lists of column bounds") from None
+    return o
 
 
 def align(
@@ -60,28 +136,20 @@ def align(
     Args:
         reference: the motion whose timing is kept.
         target: the motion to retime.
-        method: one of METHODS.
-        joints: joint names used on both sides; default: every reference joint, matched by name.
-        **options: combine ('stacked', 'median' or 'mean'), neighbourhood (DP slope
-            neighbourhood, default 7), smoothing (Savitzky-Golay half-window in frames, -1 =
-            automatic), speed_guard, threads (0 = all cores), window ((lo, hi) lists of column
-            bounds per reference frame).
+        method: one of METHODS (keyframes, srvt_r3, gram, moving_frames, srvt_s2).
+        joints: joint names used on both sides; default: every reference joint, matched by name
+            (for gram: the paper's active set where names allow).
+        **options: see DEFAULT_OPTIONS and the README: combine, neighbourhood, smoothing,
+            speed_guard, frame_smoothing, torsion_guard, anchored, tolerance, anchors
+            ([(ref_frame, tgt_frame), ...]), keyframe_joints, keyframe_smoothing, threads, window,
+            keep_energy_field.
 
     Raises:
         ValueError: unknown method or option, or invalid motions (the message names the problem).
     """
     if not isinstance(reference, Motion) or not isinstance(target, Motion):
         raise ValueError("reference and target must be motion_align.Motion objects")
-    opts = _resolve_options(method, options)
-    if joints is not None:
-        if isinstance(joints, str):
-            raise ValueError("joints must be a list of names, not one string")
-        joints = [str(j) for j in joints]
-        if not joints:
-            raise ValueError("joints is empty")
-    lo, hi = (
-        ([], []) if opts["window"] is None else (list(opts["window"][0]), list(opts["window"][1]))
-    )
+    o = native_options(method, joints, **options)
     start = time.perf_counter()
     out = _native.align(
         reference.positions,
@@ -90,24 +158,24 @@ def align(
         target.positions,
         target.joint_names,
         target.fps,
-        method,
-        joints or [],
-        opts["combine"],
-        opts["neighbourhood"],
-        opts["smoothing"],
-        float(opts["speed_guard"]),
-        opts["threads"],
-        lo,
-        hi,
+        o,
     )
     seconds = time.perf_counter() - start
     info = {
         "method": method,
-        "combine": opts["combine"],
+        "combine": o.combine,
+        "anchored": bool(o.anchored or o.anchors),
+        "tolerance": o.tolerance,
         "joints": list(out["joints_used"]),
+        "keyframes": [list(k) for k in out["keyframes"]],
+        "keyframe_joints": list(out["keyframe_joints"]),
         "cells": int(out["cells"]),
         "seconds": seconds,
         "reference_frames": reference.frames,
         "target_frames": target.frames,
     }
-    return Warp(out["warp"], energy=out["energy"], info=info)
+    warp = Warp(out["warp"], energy=out["energy"], info=info)
+    warp.joint_warps = [Warp(w) for w in out["joint_warps"]]
+    field = out["energy_field"]
+    warp.energy_field = field if field.size else None
+    return warp

@@ -23,8 +23,8 @@ class Warp:
     piecewise linear in between.
 
     Attributes:
-        energy: elastic energy of the alignment that produced it (``nan`` if not aligned).
-        info: what produced it (method, joints, cells, seconds, ...).
+        energy: energy of the alignment that produced it (``nan`` if not aligned).
+        info: what produced it (method, joints, keyframes, cells, seconds, ...).
     """
 
     def __init__(
@@ -49,6 +49,10 @@ class Warp:
         self._native = native
         self.energy = float(energy)
         self.info: dict[str, Any] = dict(info or {})
+        #: Per-joint warps of a median / mean combination (else empty).
+        self.joint_warps: list[Warp] = []
+        #: With align(..., keep_energy_field=True): the DP's (K_ref, K_tgt) energy field.
+        self.energy_field: np.ndarray | None = None
 
     @classmethod
     def identity(cls, frames: int) -> Warp:

@@ -1,7 +1,9 @@
-// align(): features + dynamic programming + combination over joints.
+// align(): the paper's alignment procedures, each a feature + a dynamic program, with keyframe
+// anchors and combination over joints.
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "motion_align/dp.hpp"
@@ -11,18 +13,18 @@
 
 namespace motion_align {
 
-/// How per-joint warps become one warp (paper section 3.2).
+/// How per-joint features or warps become one warp (paper section 3.2).
 enum class Combine {
-  Median,   ///< pointwise median of the per-joint warps (robust to a joint that misleads).
-  Mean,     ///< pointwise mean weighted by each joint's feature norm |q1| |q2|.
   Stacked,  ///< one DP over all joints' features stacked (G summed over joints).
+  Median,   ///< one DP per joint, pointwise median of the warps.
+  Mean,     ///< one DP per joint, pointwise mean weighted by each joint's feature norm.
 };
 
-/// Parses "median", "mean" or "stacked"; throws std::invalid_argument listing them otherwise.
+/// Parses "stacked", "median" or "mean"; throws std::invalid_argument listing them otherwise.
 Combine parse_combine(const std::string& name);
 const char* combine_name(Combine combine);
 
-/// The alignment procedures. Only "srvt_r3" is implemented so far.
+/// The alignment procedures: "keyframes", "srvt_r3", "gram", "moving_frames", "srvt_s2".
 std::vector<std::string> method_names();
 
 /// Options of align(). Defaults are the measured best on the project's samples (README).
@@ -30,29 +32,63 @@ struct AlignOptions {
   std::string method = "srvt_r3";
   /// Joints to use, by name, looked up in both motions. Empty: every joint of the reference,
   /// matched by name in the target when all its names are there, else by position when both have
-  /// as many joints (otherwise std::invalid_argument).
+  /// as many joints (otherwise std::invalid_argument). For "gram" the default is instead
+  /// default_gram_joints(reference).
   std::vector<std::string> joints;
+  /// Per-joint methods (srvt_r3, moving_frames, srvt_s2): how joints are combined.
   Combine combine = Combine::Stacked;
-  SrvtOptions srvt;
+  SrvtOptions srvt;           ///< srvt_r3 and srvt_s2 features.
+  MovingFrameOptions moving;  ///< moving_frames features.
+  /// Slope neighbourhood, window, anchors, tolerance (DpOptions). Explicit anchors are used as
+  /// given (and imply anchoring).
   DpOptions dp;
-  /// Worker threads for per-joint DPs: 0 = hardware concurrency.
+  /// Anchor the DP at the keyframe correspondences of the keyframe procedure (paper 3.4), within
+  /// dp.tolerance. Keyframes that no path through the neighbourhood can join are dropped.
+  bool anchored = false;
+  /// Joints of the keyframe procedure; empty: default_keyframe_joints(reference).
+  std::vector<std::string> keyframe_joints;
+  /// Savitzky-Golay half-window of the elevations (-1: automatic).
+  int keyframe_smoothing = -1;
+  /// Which elevation events make keyframes: "three", the paper's three events per joint (highest,
+  /// lowest after it, highest after that), median over joints; "extrema", every prominent
+  /// extremum (swings of at least keyframe_swing of the range) of the joints' median elevation,
+  /// matched in order, falling back to "three" when nothing matches. "three" is the default: on
+  /// periodic motions (walks) "extrema" matches the wrong cycles more often (README).
+  std::string keyframe_events = "three";
+  /// Smallest swing of a prominent extremum, as a fraction of the joint's vertical range (0, 1].
+  double keyframe_swing = 0.2;
+  /// Worker threads for per-joint DPs and anchored segments: 0 = hardware concurrency.
   int threads = 0;
 };
 
 /// What align() computed.
 struct AlignResult {
   Warp warp = Warp::identity(2);  ///< reference frames -> fractional target frames.
-  /// Elastic energy: of the stacked DP, or the sum of the per-joint energies.
+  /// Energy: of the DP (stacked or frame cost), or the sum of the per-joint energies; 0 for
+  /// keyframes.
   double energy = 0.0;
   std::int64_t cells = 0;                ///< DP cells computed, over all DPs.
   std::vector<std::string> joints_used;  ///< reference joint names (or "#j") in order.
-  std::vector<Warp> joint_warps;         ///< per-joint warps (empty for Stacked).
+  std::vector<Warp> joint_warps;         ///< per-joint warps (median / mean only).
+  /// Keyframe correspondences (reference frame, target frame): the keyframe warp's knots, or
+  /// the anchors of an anchored DP (empty otherwise).
+  std::vector<std::pair<double, double>> keyframes;
+  std::vector<std::string> keyframe_joints;  ///< joints the keyframes were read from.
+  /// With dp.keep_energy_field and a single DP (stacked or gram): its N x M energy field.
+  RowMatrix energy_field;
 };
 
 /// Aligns `target` to `reference`: returns gamma with target o gamma ~ reference. Both motions
 /// are validated (std::invalid_argument names the problem); the result is strictly increasing
 /// with exact endpoints.
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options = {});
+
+/// Keyframe correspondences of the keyframe procedure between two motions, with the keyframe
+/// options of `options` (keyframe_joints, empty: default_keyframe_joints(reference);
+/// keyframe_smoothing, keyframe_events, keyframe_swing). `used` receives the joint names.
+std::vector<std::pair<double, double>> keyframe_correspondences(
+    const Motion& reference, const Motion& target, const AlignOptions& options,
+    std::vector<std::string>* used = nullptr);
 
 /// Pointwise median or weighted mean of warps with the same frame counts (weights >= 0, not all
 /// zero, for the mean). Both keep strict monotonicity.

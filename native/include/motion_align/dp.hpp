@@ -36,12 +36,37 @@ void validate_window(const Window& window, int reference_frames, int target_fram
 /// Number of cells of the window (sum of its row widths).
 std::int64_t window_cells(const Window& window);
 
+/// What a DP path's edges score.
+enum class DpCost {
+  /// Elastic (SRVT-type features): maximise sum sqrt(m) int q1 . q2 o gamma; the matrix is
+  /// G = q1 q2^T over frame intervals.
+  Elastic,
+  /// Frame cost: minimise int C(t, gamma(t)) (dt + dgamma) / 2; the matrix is C over frame
+  /// intervals (cost between reference interval k and target interval l).
+  Frame,
+};
+
 /// Options of the dynamic program.
 struct DpOptions {
   /// Slope neighbourhood size K (steps (a, b) coprime, 1 <= a, b <= K). Default 7: 35 slopes.
   int neighbourhood = 7;
   /// Cells the path may visit; empty = full grid.
   Window window;
+  /// Anchors (reference frame, target frame) the path must pass near, strictly increasing in both
+  /// coordinates and strictly inside the grid (fractional frames are rounded to the nearest).
+  /// Empty: no anchors.
+  std::vector<std::pair<double, double>> anchors;
+  /// With anchors: the path passes within tolerance * (M - 1) target frames of each anchor, in
+  /// a corridor that widens between anchors (see anchored_window). 0 splits the grid into
+  /// independent sub-grids between consecutive anchors, which the path crosses exactly at the
+  /// anchors. In [0, 1].
+  double tolerance = 0.1;
+  /// How fast the corridor widens away from an anchor (anchored_window). >= 0.
+  double spread = 1.0;
+  /// Keep the accumulated energy of every cell in DpResult::energy_field (N x M).
+  bool keep_energy_field = false;
+  /// Threads for the independent sub-grids of tolerance-0 anchors (0 = hardware concurrency).
+  int threads = 1;
 };
 
 /// Result of a dynamic program.
@@ -51,36 +76,58 @@ struct DpResult {
   std::vector<std::pair<int, int>> path;
   /// The warp through the path nodes, linear in between.
   Warp warp = Warp::identity(2);
-  /// Elastic energy of the path: int |q1 - sqrt(gamma') q2 o gamma|^2 dt, exact for features
-  /// constant on frame intervals. >= 0 up to rounding.
+  /// Energy of the path, >= 0. Elastic: int |q1 - sqrt(gamma') q2 o gamma|^2 dt, exact for
+  /// features constant on frame intervals. Frame: int C (dt + dgamma) / 2.
   double energy = 0.0;
-  /// Cells whose optimal predecessor was computed.
+  /// Cells whose optimal predecessor was computed (the DP's work).
   std::int64_t cells = 0;
+  /// With keep_energy_field: N x M, the energy of the best path from (0, 0) to each cell (same
+  /// unit as `energy`), NaN at cells outside the window or unreachable. Else empty.
+  RowMatrix energy_field;
+  /// The window the DP ran on (after anchors), or empty for the full grid / split sub-grids.
+  Window window;
 };
 
 /// Elastic DP between features constant on frame intervals: q1 is (N-1) x d (reference), q2 is
 /// (M-1) x d (target), as made by srvt(). Maximises sum over path edges of
 /// sqrt(m) int q1 . q2 o gamma (the only path-dependent term of the energy), with each slope's
 /// exact integral a fixed stencil over G = q1 q2^T. Throws std::invalid_argument for empty or
-/// mismatched features, non-finite values or an invalid window.
+/// mismatched features, non-finite values, an invalid window or infeasible anchors.
 DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options = {});
 
-/// The same, from the cross-Gram matrix G = q1 q2^T ((N-1) x (M-1)) and the squared L2 norms
-/// |q1|^2 = h1 sum |q1_k|^2, |q2|^2 = h2 sum |q2_l|^2 (used only for the reported energy).
-DpResult elastic_dp_gram(const RowMatrix& gram, double q1_norm2, double q2_norm2,
-                         const DpOptions& options = {});
+/// The same from the cross-Gram matrix G = q1 q2^T ((N-1) x (M-1)) and the squared norms of the
+/// features on each interval, |q1_k|^2 (N-1) and |q2_l|^2 (M-1), which give the reported energy.
+DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
+                         const Eigen::VectorXd& q2_norm2, const DpOptions& options = {});
+
+/// Frame-cost DP: `cost` is (N-1) x (M-1), finite and >= 0, the cost between reference interval
+/// k and target interval l; the path minimises int C(t, gamma(t)) (dt + dgamma) / 2 with the same
+/// slope neighbourhood (so the warp stays strictly increasing).
+DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options = {});
+
+/// The corridor of an anchored DP: around the piecewise-linear warp g through (0, 0), the
+/// anchors and (N-1, M-1), row i keeps the target frames within
+/// max(1, (tolerance + spread * d(i)) * (M - 1)) of g(i), where d(i) is the normalised time to
+/// the nearest knot: pinched to the tolerance at each anchor, wider between anchors. Made
+/// monotone and intersected with `base` (empty = full grid). Throws std::invalid_argument if an
+/// anchor conflicts with `base`.
+Window anchored_window(const std::vector<std::pair<double, double>>& anchors, double tolerance,
+                       double spread, int reference_frames, int target_frames,
+                       const Window& base = {});
 
 /// The warp through increasing path nodes, linear in between.
 Warp warp_from_path(const std::vector<std::pair<int, int>>& path);
 
 /// Stencil of one slope: the overlaps of reference cell u (0..a-1) and target cell v (0..b-1)
-/// along the straight segment, with weights that include the step's length and sqrt(slope) for
-/// an N x M grid. Exposed for tests.
+/// along the straight segment, with weights for grid spacings h1 = 1/(N-1), h2 = 1/(M-1):
+/// Elastic, h1 * overlap * sqrt(m); Frame, h1 * overlap * (1 + m) / 2, with m = b h2 / (a h1)
+/// and overlap in reference-cell units. Exposed for tests.
 struct StencilTerm {
   int u;
   int v;
   double weight;
 };
-std::vector<StencilTerm> slope_stencil(const Slope& slope, int reference_frames, int target_frames);
+std::vector<StencilTerm> slope_stencil(const Slope& slope, double h1, double h2,
+                                       DpCost cost = DpCost::Elastic);
 
 }  // namespace motion_align

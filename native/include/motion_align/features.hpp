@@ -1,4 +1,5 @@
-// Features of joint trajectories: smoothed velocities and square-root velocity transforms.
+// Features of joint trajectories: smoothed derivatives, SRVTs in R^3, on SO(3) and on S^2, and
+// the Gram-matrix frame cost.
 #pragma once
 
 #include <Eigen/Core>
@@ -10,12 +11,15 @@ namespace motion_align {
 /// Row-major matrix, one row per frame or per frame interval ("cell").
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-/// Savitzky-Golay smoothing along time: each column of `signal` (K x d) is replaced by the value
-/// at each frame of the least-squares polynomial of degree `degree` fitted on the 2h+1 frames
-/// around it (windows are shifted inwards at the ends, so the output has K rows and the ends are
-/// not biased towards zero). h = 0 returns the input. Requires 0 <= h, degree >= 0,
-/// 2h + 1 > degree when h > 0.
-RowMatrix savitzky_golay(const RowMatrix& signal, int half_window, int degree = 2);
+/// Savitzky-Golay filter along time: each column of `signal` (K x d, frames at t = k / (K - 1))
+/// is replaced at each frame by the `derivative`-th time derivative (in units of t, so scaled by
+/// (K - 1)^derivative) of the least-squares polynomial of degree `degree` fitted on the 2h+1
+/// frames around it. Windows are shifted inwards at the ends, so the output has K rows and the
+/// ends are not biased. The window is widened to at least degree + 1 frames and clipped to K
+/// (the degree drops if K is smaller). h = 0 with derivative 0 returns the input. Requires
+/// h >= 0, 0 <= derivative <= degree <= 6, K >= 2.
+RowMatrix savitzky_golay(const RowMatrix& signal, int half_window, int degree = 2,
+                         int derivative = 0);
 
 /// Velocity on each frame interval of a K x d signal sampled at t = k / (K - 1):
 /// row k (k = 0 .. K-2) is (x[k+1] - x[k]) * (K - 1). Result (K - 1) x d.
@@ -34,14 +38,47 @@ struct SrvtOptions {
   double speed_guard = 1e-3;
 };
 
-/// The half-window `options.smoothing` resolves to for a K-frame motion.
-int resolved_smoothing(const SrvtOptions& options, int frames);
+/// The half-window `smoothing` resolves to for a K-frame motion (-1: round(K / divisor), at
+/// least `minimum`).
+int resolved_smoothing(int smoothing, int frames, double divisor = 100.0, int minimum = 1);
 
 /// SRVT q = c' / sqrt(|c'|) of a K x d trajectory (d = 3 for a joint in R^3), on frame
-/// intervals: result (K - 1) x d, row k constant on [t_k, t_{k+1}].
+/// intervals: result (K - 1) x d, row k constant on [t_k, t_{k+1}]. With d a multiple of 3 the
+/// guard applies per 3-column group (per joint).
 RowMatrix srvt(const RowMatrix& trajectory, const SrvtOptions& options = {});
 
 /// The SRVT of every joint of a motion, side by side: (K - 1) x 3N, columns 3j..3j+2 = joint j.
 RowMatrix srvt_r3(const Motion& motion, const SrvtOptions& options = {});
+
+/// Options of the moving-frame features.
+struct MovingFrameOptions {
+  /// Half-width of the Savitzky-Golay window (degree 4) giving the first three derivatives
+  /// (-1: automatic, round(K / 40), at least 2).
+  int smoothing = -1;
+  /// Torsion regulariser: tau = ((c' x c'') . c''') / (|c' x c''|^2 + eps^2) with eps = this
+  /// times the RMS of |c' x c''| over the trajectory, so tau stays bounded where the curvature
+  /// vanishes. Must be >= 0.
+  double torsion_guard = 0.1;
+  /// SRVT small-speed guard on |w|, relative to its RMS (see SrvtOptions::speed_guard).
+  double speed_guard = 1e-3;
+};
+
+/// Moving frames in SO(3) (paper 3.1, DESIGN 3): for each joint trajectory c, the Frenet frame
+/// F = [T N B] has body angular velocity w = |c'| (tau, 0, kappa); the feature is the SRVT on the
+/// Lie group q = w / sqrt(|w|), on frame intervals (mean of the two frames' w). Result
+/// (K - 1) x 3N, columns 3j..3j+2 = joint j.
+RowMatrix moving_frames(const Motion& motion, const MovingFrameOptions& options = {});
+
+/// Directions u_j = (p_j - c) / |p_j - c| of every joint from the body centre c (the mean of all
+/// joints at each frame), as curves on the sphere, and their SRVT for homogeneous spaces:
+/// q = (u x u') / sqrt(|u'|), on frame intervals. Result (K - 1) x 3N.
+RowMatrix srvt_s2(const Motion& motion, const SrvtOptions& options = {});
+
+/// Frame costs of the Gram-matrix procedure between the joints of two motions (same N): for
+/// frame intervals k and l, X1 and X2 are the N x 3 positions at the interval midpoints, centred
+/// on their mean; the cost is the Procrustes (Bures-Wasserstein) distance between the Gram
+/// matrices X X^T: |X1|^2 + |X2|^2 - 2 ||X1^T X2||_* (nuclear norm), >= 0. Result
+/// (K1 - 1) x (K2 - 1).
+RowMatrix gram_frame_costs(const Motion& reference, const Motion& target);
 
 }  // namespace motion_align
