@@ -31,13 +31,19 @@ struct KernelOut {
 };
 
 // Maximises the sum over path edges of sum_t weight_t * score[k + u_t][l + v_t] from (0, 0) to
-// (n-1, m-1) inside `window`. Writes each window cell's best score to `field` (row stride
-// `field_stride`) when it is not null.
+// (n-1, m-1) inside `window`, with a node on every row of `must_rows` (no step jumps over one).
+// Writes each window cell's best score to `field` (row stride `field_stride`) when not null.
 KernelOut run_kernel(const GridView& score, const std::vector<Slope>& slopes,
                      const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
-                     double* field, Eigen::Index field_stride) {
+                     double* field, Eigen::Index field_stride,
+                     const std::vector<int>& must_rows = {}) {
   const int n = score.n;
   const int m = score.m;
+  // barrier[i]: the last row a step into row i may start from no earlier than.
+  std::vector<int> barrier(n, 0);
+  for (int r : must_rows) {
+    for (int i = r + 1; i < n; ++i) barrier[i] = std::max(barrier[i], r);
+  }
   int max_a = 1;
   for (const Slope& s : slopes) max_a = std::max(max_a, s.a);
   // Rolling buffer of the last max_a + 1 rows of scores (full width, -inf outside windows).
@@ -63,7 +69,7 @@ KernelOut run_kernel(const GridView& score, const std::vector<Slope>& slopes,
     for (std::size_t s = 0; s < slopes.size(); ++s) {
       const int a = slopes[s].a;
       const int b = slopes[s].b;
-      if (i - a < 0) continue;
+      if (i - a < barrier[i]) continue;
       const int k = i - a;
       const int j_begin = std::max(lo, window.lo[k] + b);
       const int j_end = std::min(hi, window.hi[k] + b);  // inclusive
@@ -175,11 +181,13 @@ Solved solve(const RowMatrix& score, DpCost cost, const DpOptions& options) {
 
   if (anchors.empty() || options.tolerance > 0) {
     Window window = options.window.lo.empty() ? full_window(n, m) : options.window;
+    std::vector<int> must_rows;
     if (!anchors.empty()) {
       window = anchored_window(options.anchors, options.tolerance, options.spread, n, m, window);
+      for (const auto& a : anchors) must_rows.push_back(a.first);
     }
-    const KernelOut k =
-        run_kernel({score.data(), score.cols(), n, m}, slopes, stencils, window, field, m);
+    const KernelOut k = run_kernel({score.data(), score.cols(), n, m}, slopes, stencils, window,
+                                   field, m, must_rows);
     if (k.path.empty()) {
       throw std::invalid_argument(no_path_message(n, m, options.neighbourhood, ""));
     }

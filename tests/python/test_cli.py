@@ -98,5 +98,8 @@ def test_demo(tmp_path):
         "cmu_131_warp.json",
         "karate_aligned.bvh",
         "karate_warp.json",
+        "report",
     ]
-    assert "consistency check" in r.stdout
+    report = sorted(os.listdir(tmp_path / "out" / "report"))
+    assert report == ["correspondence.png", "elevation.png", "energy.png", "table.md"]
+    assert "| SRVT in R³ |" in r.stdout

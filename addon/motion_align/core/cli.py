@@ -48,17 +48,60 @@ def _add_align_options(p: argparse.ArgumentParser) -> None:
         default=DEFAULT_OPTIONS["smoothing"],
         help="Savitzky-Golay half-window in frames before differentiation (-1 = automatic)",
     )
+    p.add_argument(
+        "--anchored",
+        action="store_true",
+        help="anchor the DP at the keyframe correspondences (paper 3.4)",
+    )
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=DEFAULT_OPTIONS["tolerance"],
+        help="anchored DP: fraction of the frames the path may pass from each anchor "
+        "(default: %(default)s; 0 = exactly through them)",
+    )
+    p.add_argument(
+        "--anchors",
+        type=_anchor_list,
+        default=None,
+        help="explicit anchors REF:TGT,REF:TGT,... (frames that must match; implies anchoring)",
+    )
+    p.add_argument(
+        "--keyframe-joints",
+        default=None,
+        help="comma-separated joints of the keyframe procedure (default: the most vertical arm)",
+    )
+
+
+def _anchor_list(text: str) -> list[tuple[float, float]]:
+    try:
+        pairs = [p.split(":") for p in text.split(",") if p.strip()]
+        return [(float(a), float(b)) for a, b in pairs]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected REF:TGT frame pairs separated by commas, got {text!r}"
+        ) from None
+
+
+def _split_names(text: str | None) -> list[str] | None:
+    return None if text is None else [j.strip() for j in text.split(",") if j.strip()]
 
 
 def _align_kwargs(args: argparse.Namespace) -> dict:
-    joints = None if args.joints is None else [j.strip() for j in args.joints.split(",") if j]
-    return {
+    kwargs = {
         "method": args.method,
-        "joints": joints,
+        "joints": _split_names(args.joints),
         "combine": args.combine,
         "neighbourhood": args.neighbourhood,
         "smoothing": args.smoothing,
+        "anchored": args.anchored,
+        "tolerance": args.tolerance,
     }
+    if args.anchors:
+        kwargs["anchors"] = args.anchors
+    if args.keyframe_joints:
+        kwargs["keyframe_joints"] = _split_names(args.keyframe_joints)
+    return kwargs
 
 
 def summary(reference: Motion, target: Motion, warp: Warp, ref_name: str, tgt_name: str) -> str:
@@ -133,6 +176,25 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_table(args: argparse.Namespace) -> int:
+    from .report import write_report
+
+    motions = {os.path.basename(p): load_bvh(p) for p in args.files}
+    start = time.perf_counter()
+    paths = write_report(
+        motions,
+        args.out,
+        runs=args.runs,
+        frames=args.frames,
+        seed=args.seed,
+        progress=lambda msg: print(f"  {msg}", file=sys.stderr, flush=True),
+    )
+    with open(paths[0], encoding="utf-8") as f:
+        print(f.read())
+    print(f"wrote {', '.join(paths)} in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
 DEMO_PAIRS = (
     ("karate_right_arm_1.bvh", "karate_right_arm_2.bvh", "karate"),
     ("cmu_131_01_start_walk_stop.bvh", "cmu_131_02_start_walk_stop.bvh", "cmu_131"),
@@ -152,10 +214,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         )
         print(line)
         print(f"  wrote {args.out}/{name}_warp.json and {args.out}/{name}_aligned.bvh")
-    motion = load_bvh(os.path.join(args.data, DEMO_PAIRS[0][0]))
-    result = consistency_check(motion, method="srvt_r3")
-    print(f"consistency check on {DEMO_PAIRS[0][0]} (srvt_r3, 7 runs, 50-185 frames):")
-    print(result.table())
+    from .report import write_report
+
+    name = DEMO_PAIRS[0][0]
+    report = os.path.join(args.out, "report")
+    paths = write_report({name: load_bvh(os.path.join(args.data, name))}, report)
+    with open(paths[0], encoding="utf-8") as f:
+        print(f.read())
+    print(f"  wrote the paper's Table 1 and Figures 1, 3, 4 for {name} into {report}/")
     print(f"demo done in {time.perf_counter() - start:.1f} s")
     return 0
 
@@ -197,6 +263,22 @@ def build_parser() -> argparse.ArgumentParser:
         help="random warp strength: std of its log-slope (default: %(default)s)",
     )
     p.set_defaults(func=_cmd_check)
+
+    p = sub.add_parser(
+        "table",
+        help="the paper's experiment: Table 1 (every method, DP and anchored) and Figs. 1, 3, 4",
+    )
+    p.add_argument("files", nargs="+", metavar="FILE", help="BVH file(s)")
+    p.add_argument("--runs", type=int, default=7, help="runs per file (default: %(default)s)")
+    p.add_argument(
+        "--frames",
+        type=_frames_range,
+        default=(50, 185),
+        help="frame counts LO:HI spread over the runs (default: 50:185)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the first run's warp")
+    p.add_argument("--out", required=True, help="folder for table.md and the figures")
+    p.set_defaults(func=_cmd_table)
 
     p = sub.add_parser("demo", help="align the bundled sample pairs and write out/")
     p.add_argument("--data", default="tests/data", help="folder of the sample BVH files")

@@ -56,8 +56,9 @@ struct DpOptions {
   /// coordinates and strictly inside the grid (fractional frames are rounded to the nearest).
   /// Empty: no anchors.
   std::vector<std::pair<double, double>> anchors;
-  /// With anchors: the path passes within tolerance * (M - 1) target frames of each anchor, in
-  /// a corridor that widens between anchors (see anchored_window). 0 splits the grid into
+  /// With anchors: the path has a node on each anchor's reference frame, within
+  /// max(1, tolerance * (M - 1)) target frames (+1 for rounding) of the anchor, in a corridor
+  /// that widens between anchors (see anchored_window). 0 splits the grid into
   /// independent sub-grids between consecutive anchors, which the path crosses exactly at the
   /// anchors. In [0, 1].
   double tolerance = 0.1;

@@ -1,0 +1,158 @@
+"""The paper's procedures: reflexivity, consistency against the paper, symmetry, anchors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import motion_align as ma
+from conftest import PAIRS, SAMPLES
+from motion_align.core.report import PAPER
+from test_align import REFLEXIVITY_PERCENT, assert_valid_warp
+
+DP_METHODS = ("srvt_r3", "gram", "moving_frames", "srvt_s2")
+VARIANTS = [("keyframes", False)] + [(m, a) for m in DP_METHODS for a in (False, True)]
+SYMMETRY_GAP_PERCENT = 2.0  # issue 3: align(T, R) vs align(R, T)^-1 on real pairs
+ANCHOR_SLACK_POINTS = 0.05  # issue 3: anchored DP never worse than DP by more than this
+
+
+@pytest.mark.parametrize("name", SAMPLES)
+@pytest.mark.parametrize(("method", "anchored"), VARIANTS)
+def test_reflexivity(samples, name, method, anchored):
+    m = samples[name]
+    w = ma.align(m, m, method=method, anchored=anchored)
+    assert_valid_warp(w, m.frames, m.frames)
+    assert ma.l1_error(w, ma.Warp.identity(m.frames)) <= REFLEXIVITY_PERCENT
+
+
+@pytest.mark.parametrize(("method", "anchored"), VARIANTS)
+def test_random_inputs_give_valid_warps(method, anchored):
+    rng = np.random.default_rng(99)
+    for _ in range(10):
+        k1, k2 = (int(v) for v in rng.integers(8, 60, size=2))
+        if max(k1, k2) - 1 > 7 * (min(k1, k2) - 1):
+            continue
+        names = ["LeftHip", "LeftKnee", "Chest", "RightShoulder", "RightElbow", "RightHand"]
+        a = ma.Motion(np.cumsum(rng.normal(size=(k1, 6, 3)), axis=0), names)
+        b = ma.Motion(np.cumsum(rng.normal(size=(k2, 6, 3)), axis=0), names)
+        w = ma.align(a, b, method=method, anchored=anchored)
+        assert_valid_warp(w, k1, k2)
+        assert np.isfinite(w.energy)
+
+
+@pytest.fixture(scope="module")
+def consistency(samples):
+    """Consistency protocol for every method, DP and anchored, over every sample."""
+    out = {}
+    for method, anchored in VARIANTS:
+        results = [ma.consistency_check(samples[n], method, anchored=anchored) for n in SAMPLES]
+        out[method, anchored] = results
+    return out
+
+
+@pytest.mark.parametrize(("method", "anchored"), VARIANTS)
+def test_consistency_beats_the_paper(consistency, method, anchored):
+    results = consistency[method, anchored]
+    mean = float(np.mean([e for r in results for e in r.errors]))
+    paper_dp, _, paper_anchored, _ = PAPER[method]
+    assert mean <= (paper_anchored if anchored else paper_dp)
+
+
+@pytest.mark.parametrize("method", DP_METHODS)
+def test_anchored_is_as_accurate_and_visits_fewer_cells(consistency, method):
+    dp, anchored = consistency[method, False], consistency[method, True]
+    mean_dp = np.mean([e for r in dp for e in r.errors])
+    mean_anchored = np.mean([e for r in anchored for e in r.errors])
+    assert mean_anchored <= mean_dp + ANCHOR_SLACK_POINTS
+    for r_dp, r_an in zip(dp, anchored, strict=True):
+        for a, b in zip(r_dp.runs, r_an.runs, strict=True):
+            assert b.warp.info["cells"] < a.warp.info["cells"]
+
+
+@pytest.mark.parametrize(("ref", "tgt"), PAIRS)
+@pytest.mark.parametrize(("method", "anchored"), VARIANTS)
+def test_symmetry_on_real_pairs(samples, ref, tgt, method, anchored):
+    r, t = samples[ref], samples[tgt]
+    forward = ma.align(r, t, method=method, anchored=anchored)
+    backward = ma.align(t, r, method=method, anchored=anchored)
+    assert ma.l1_error(backward, forward.inverse()) < SYMMETRY_GAP_PERCENT
+
+
+def test_explicit_anchors_are_passed_exactly(karate):
+    target = ma.reparameterize(karate, ma.random_warp(110, karate.frames, seed=8))
+    anchors = [(30, 20), (80, 75)]
+    w = ma.align(karate, target, anchors=anchors, tolerance=0.0)
+    for i, j in anchors:
+        assert w.samples[i] == pytest.approx(j)
+    assert w.info["anchored"] and w.info["keyframes"] == [[30.0, 20.0], [80.0, 75.0]]
+    loose = ma.align(karate, target, anchors=anchors, tolerance=0.05)
+    for i, j in anchors:
+        assert abs(loose.samples[i] - j) <= 0.05 * (target.frames - 1) + 1
+
+
+def test_tolerance_zero_splits_into_sub_grids(karate):
+    target = ma.reparameterize(karate, ma.random_warp(110, karate.frames, seed=8))
+    full = ma.align(karate, target)
+    split = ma.align(karate, target, anchored=True, tolerance=0.0)
+    assert split.info["cells"] < full.info["cells"] / 2
+    assert_valid_warp(split, karate.frames, target.frames)
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"anchors": [(200, 5)]}, "strictly inside the grid"),
+        ({"anchors": [(50, 40), (40, 60)]}, "out of order"),
+        ({"anchors": [(1, 2, 3)]}, "pairs"),
+        ({"anchors": [(np.nan, 3)]}, "not finite"),
+        ({"anchored": True, "tolerance": 1.5}, r"tolerance must be in \[0, 1\]"),
+        ({"anchored": True, "tolerance": -0.1}, r"tolerance must be in \[0, 1\]"),
+        ({"anchored": True, "keyframe_joints": ["Nope"]}, "unknown joint name.*'Nope'"),
+        ({"keyframe_events": "some"}, "keyframe_events"),
+        ({"keyframe_swing": 0.0}, "keyframe_swing"),
+        ({"anchors": [(30, 20)], "tolerance": "wide"}, "tolerance must be a number"),
+    ],
+)
+def test_bad_anchor_options(karate, options, message):
+    method = (
+        "keyframes" if "keyframe_events" in options or "keyframe_swing" in options else ("srvt_r3")
+    )
+    with pytest.raises(ValueError, match=message):
+        ma.align(karate, karate, method=method, **options)
+
+
+def test_keyframes_report_their_joints(samples):
+    m = samples["karate_right_arm_1.bvh"]
+    w = ma.align(m, samples["karate_right_arm_2.bvh"], method="keyframes")
+    assert w.info["keyframe_joints"][0].startswith("Right")
+    assert 1 <= len(w.info["keyframes"]) <= 3
+    extrema = ma.align(m, m.resampled(150), method="keyframes", keyframe_events="extrema")
+    assert_valid_warp(extrema, m.frames, 150)
+
+
+def test_gram_uses_the_paper_joint_set(samples):
+    w = ma.align(samples["cmu_07_01_walk.bvh"], samples["cmu_08_02_walk.bvh"], method="gram")
+    assert w.info["joints"] == [
+        "LeftUpLeg",
+        "LeftLeg",
+        "LeftFoot",
+        "RightUpLeg",
+        "RightLeg",
+        "RightFoot",
+        "LowerBack",
+        "Spine1",
+        "RightHand",
+        "RightFingerBase",
+    ]
+
+
+def test_energy_field(karate):
+    target = ma.reparameterize(karate, ma.random_warp(100, karate.frames, seed=1))
+    w = ma.align(karate, target, keep_energy_field=True, anchored=True)
+    field = w.energy_field
+    assert field.shape == (karate.frames, 100)
+    inside = np.isfinite(field)
+    assert inside.sum() < field.size  # cells outside the corridor are masked
+    assert field[0, 0] == 0 and field[-1, -1] == pytest.approx(w.energy, rel=1e-9, abs=1e-9)
+    assert np.all(field[inside] >= 0)
+    assert ma.align(karate, target).energy_field is None
