@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pathlib
+
 import motion_align as ma
 from conftest import DATA
 from motion_align.core.report import write_report
@@ -16,7 +18,7 @@ def test_write_report(tmp_path):
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["correspondence.png", "elevation.png", "energy.png", "table.md"]
     for p in paths[1:]:
-        data = open(p, "rb").read()
+        data = pathlib.Path(p).read_bytes()
         assert data.startswith(PNG) and len(data) > 20_000
     table = (tmp_path / "table.md").read_text()
     for label in ("SRVT in R³", "Gram matrices", "Moving frames", "SRVT on S²", "Baseline"):
