@@ -71,6 +71,29 @@ def main() -> int:
             f"| {combine} | {1e3 * statistics.median(times):.2f} | {1e3 * min(times):.2f} | "
             f"{1e3 * max(times):.2f} | {err:.3f} |"
         )
+    print(f"\nEvery method, same pair, {REPEATS} repeats (median ms; paper: Macbook M1, Python)\n")
+    print("| method | DP ms | anchored DP ms | L1 % DP | L1 % anchored | paper DP / anchored |")
+    print("|---|---:|---:|---:|---:|---|")
+    paper = {
+        "srvt_r3": "23.2 s / 7.7 s",
+        "gram": "9 min 38 s / 2 min 49 s",
+        "moving_frames": "23.8 s / 8.2 s",
+        "srvt_s2": "23.3 s / 7.6 s",
+        "keyframes": "5 ms",
+    }
+    for method in ma.METHODS:
+        cols = []
+        for anchored in (False, True):
+            if method == "keyframes" and anchored:
+                cols += ["", ""]
+                continue
+            run = lambda m=method, a=anchored: ma.align(reference, target, method=m, anchored=a)  # noqa: E731
+            times = timed(run)
+            cols += [
+                f"{1e3 * statistics.median(times):.2f}",
+                f"{ma.l1_error(run(), psi.inverse()):.3f}",
+            ]
+        print(f"| {method} | {cols[0]} | {cols[2]} | {cols[1]} | {cols[3]} | {paper[method]} |")
     return 0
 
 
