@@ -9,7 +9,12 @@ CTEST     := $(shell test -x /usr/bin/ctest && echo /usr/bin/ctest || echo ctest
 JOBS      ?= $(shell nproc 2>/dev/null || echo 2)
 export PYTHONPATH := $(CURDIR)/addon
 
-.PHONY: setup build test test-cpp test-python demo bench lint format clean
+BLENDER   ?= blender
+XVFB      := xvfb-run -a -s "-screen 0 1600x1000x24"
+VERSION   := $(shell sed -n 's/^version = "\(.*\)"/\1/p' pyproject.toml)
+
+.PHONY: setup build test test-cpp test-python test-blender test-bpy test-blender-gui demo bench \
+        lint format clean addon-zip blend-samples screenshot
 
 setup:
 	@bash scripts/setup.sh
@@ -28,24 +33,61 @@ test-cpp: build
 test-python: build
 	@$(PY) -m pytest -q tests/python
 
-test: test-cpp test-python
+# Inside Debian's Blender 3.4 (legacy actions) ...
+test-blender: build
+	@$(BLENDER) -b --factory-startup --python-exit-code 1 \
+	  --python tests/blender/run_in_blender.py -- tests/blender -q
+
+# ... with the bpy module from PyPI (Blender 5.0, slotted actions) ...
+test-bpy: build
+	@.venv-bpy/bin/python -m pytest -q -p no:cacheprovider tests/blender
+
+# ... and the checks that need Blender's window (undo), on a virtual screen.
+test-blender-gui: build
+	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py
+
+test: test-cpp test-python test-blender test-bpy test-blender-gui
 
 demo: build
 	@$(PY) -m motion_align demo --data tests/data --out out
+	@echo "headless Blender: aligning blend_samples/cmu_131_pair.blend"
+	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
+	  --python tools/blender_align.py -- --save out/cmu_131_aligned.blend \
+	  --plot out/cmu_131_warp.png 2>&1 | grep -v '^Blender\|^Read\|^Info:\|^$$'
+
+# An add-on zip for Preferences > Add-ons > Install (Blender 3.4-4.1) or Get Extensions >
+# Install from Disk (4.2+), with the module compiled for Python 3.11.
+addon-zip: build
+	@$(PY) scripts/make_addon_zip.py --out out/motion_align-$(VERSION)-linux-x64-cp311.zip
+
+# Regenerates blend_samples/*.blend with Debian's Blender 3.4 (the oldest supported).
+blend-samples: build
+	@$(BLENDER) -b --factory-startup --python-exit-code 1 --python blend_samples/make_samples.py
+
+# The panel screenshot of the README.
+screenshot: build
+	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py -- \
+	  --screenshot docs/panel.png
 
 bench: build
 	@$(PY) bench/bench_align.py
+	@echo; echo "Blender (headless), the 1247-frame CMU 131 take against the 994-frame one:"
+	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
+	  --python tools/blender_align.py 2>&1 | grep '^aligned'
+	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
+	  --python tools/blender_align.py -- --retime RESAMPLE 2>&1 | grep '^aligned'
+
 
 CXX_SOURCES = $(wildcard native/include/motion_align/*.hpp native/src/*.cpp native/src/*.hpp \
                 native/bindings/*.cpp tests/cpp/*.cpp)
 
 lint: setup
-	@$(VENV)/bin/ruff check addon tests bench
-	@$(VENV)/bin/ruff format --check addon tests bench
+	@$(VENV)/bin/ruff check addon tests bench tools blend_samples scripts
+	@$(VENV)/bin/ruff format --check addon tests bench tools blend_samples scripts
 	@clang-format --dry-run -Werror $(CXX_SOURCES)
 
 format: setup
-	@$(VENV)/bin/ruff format addon tests bench
+	@$(VENV)/bin/ruff format addon tests bench tools blend_samples scripts
 	@clang-format -i $(CXX_SOURCES)
 
 clean:

@@ -17,12 +17,52 @@ from .core import (
     consistency_check,
     l1_error,
     load_bvh,
+    pose_distance,
     random_warp,
     reparameterize,
     save_retimed_bvh,
 )
 
 __version__ = "0.1.0"
+
+bl_info = {
+    "name": "Motion Align",
+    "author": "motion_align developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "View3D > Sidebar > Motion Align",
+    "description": "Synchronise two armatures' motions in time and retime the target's action",
+    "category": "Animation",
+}
+
+
+def _classes() -> tuple:
+    from .ui import operators, panels, properties
+
+    return properties.classes + operators.classes + panels.classes
+
+
+def register() -> None:
+    """Registers the add-on's settings, operators and panel (Blender calls this)."""
+    import bpy
+
+    from .ui import properties
+
+    for cls in _classes():
+        bpy.utils.register_class(cls)
+    properties.register_properties()
+
+
+def unregister() -> None:
+    """Unregisters everything register() added."""
+    import bpy
+
+    from .ui import properties
+
+    properties.unregister_properties()
+    for cls in reversed(_classes()):
+        bpy.utils.unregister_class(cls)
+
 
 __all__ = [
     "COMBINES",
@@ -37,6 +77,7 @@ __all__ = [
     "consistency_check",
     "l1_error",
     "load_bvh",
+    "pose_distance",
     "random_warp",
     "reparameterize",
     "save_retimed_bvh",

@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -289,7 +290,37 @@ PYBIND11_MODULE(_native, m) {
                                for (const auto& j : b.joints) names.push_back(j.name);
                                return names;
                              })
-      .def_property_readonly("channels", [](const ma::BvhData& b) { return b.channels; });
+      .def_property_readonly("channels", [](const ma::BvhData& b) { return b.channels; })
+      .def_property_readonly("joints", [](const ma::BvhData& b) {
+        py::list out;
+        for (const auto& j : b.joints) {
+          py::dict d;
+          d["name"] = j.name;
+          d["parent"] = j.parent;
+          d["offset"] = std::vector<double>{j.offset.x(), j.offset.y(), j.offset.z()};
+          d["end_site"] = j.end_site;
+          d["position_channels"] =
+              std::count_if(j.channels.begin(), j.channels.end(), [](ma::Channel c) {
+                return c == ma::Channel::Xposition || c == ma::Channel::Yposition ||
+                       c == ma::Channel::Zposition;
+              });
+          out.append(d);
+        }
+        return out;
+      });
+  m.def(
+      "bvh_local_transforms",
+      [](const ma::BvhData& bvh) {
+        const ma::BvhLocalTransforms t = ma::bvh_local_transforms(bvh);
+        const py::ssize_t f = bvh.frames(), j = static_cast<py::ssize_t>(bvh.joints.size());
+        py::array_t<double> rot({f, j, static_cast<py::ssize_t>(4)});
+        py::array_t<double> tra({f, j, static_cast<py::ssize_t>(3)});
+        std::copy(t.rotations.data(), t.rotations.data() + t.rotations.size(), rot.mutable_data());
+        std::copy(t.translations.data(), t.translations.data() + t.translations.size(),
+                  tra.mutable_data());
+        return py::make_tuple(rot, tra);
+      },
+      py::arg("bvh"));
   m.def("read_bvh", &ma::read_bvh, py::arg("path"), py::call_guard<py::gil_scoped_release>());
   m.def("parse_bvh", &ma::parse_bvh, py::arg("text"), py::arg("source") = "<string>",
         py::call_guard<py::gil_scoped_release>());

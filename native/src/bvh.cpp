@@ -393,6 +393,29 @@ Motion bvh_to_motion(const BvhData& bvh) {
   return motion;
 }
 
+BvhLocalTransforms bvh_local_transforms(const BvhData& bvh) {
+  const int frames = bvh.frames();
+  const int joints = static_cast<int>(bvh.joints.size());
+  Eigen::Matrix3d axes;  // (x, y, z)_bvh -> (x, -z, y)
+  axes << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  BvhLocalTransforms out;
+  out.rotations.resize(frames, 4 * joints);
+  out.translations.resize(frames, 3 * joints);
+  for (int f = 0; f < frames; ++f) {
+    for (int j = 0; j < joints; ++j) {
+      const Eigen::Isometry3d local = local_transform(bvh, j, f);
+      Eigen::Quaterniond q(axes * local.linear() * axes.transpose());
+      if (f > 0) {
+        const Eigen::Vector4d prev = out.rotations.block<1, 4>(f - 1, 4 * j).transpose();
+        if (prev.dot(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())) < 0) q.coeffs() *= -1;
+      }
+      out.rotations.block<1, 4>(f, 4 * j) << q.w(), q.x(), q.y(), q.z();
+      out.translations.block<1, 3>(f, 3 * j) = (axes * local.translation()).transpose();
+    }
+  }
+  return out;
+}
+
 BvhData retime_bvh(const BvhData& bvh, const Warp& warp, double frame_time) {
   if (warp.target_frames() != bvh.frames()) {
     throw std::invalid_argument("retime_bvh: warp targets " + std::to_string(warp.target_frames()) +

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import motion_align as ma
+
 from conftest import SAMPLES
 
 REFLEXIVITY_PERCENT = 0.01  # issue 2: align(R, R) is the identity within 0.01 %

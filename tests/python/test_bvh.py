@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import motion_align as ma
+
 from conftest import DATA, SAMPLES
 
 GOOD = """HIERARCHY

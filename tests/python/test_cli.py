@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import motion_align as ma
+
 from conftest import DATA, ROOT
 
 

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 import motion_align as ma
-from conftest import PAIRS, SAMPLES
 from motion_align.core.report import PAPER
+
+from conftest import PAIRS, SAMPLES
 from test_align import REFLEXIVITY_PERCENT, assert_valid_warp
 
 DP_METHODS = ("srvt_r3", "gram", "moving_frames", "srvt_s2")

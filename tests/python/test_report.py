@@ -5,8 +5,9 @@ from __future__ import annotations
 import pathlib
 
 import motion_align as ma
-from conftest import DATA
 from motion_align.core.report import write_report
+
+from conftest import DATA
 from test_cli import run
 
 PNG = b"\x89PNG\r\n\x1a\n"

@@ -3,7 +3,7 @@
 from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
-from .motion import Motion
+from .motion import Motion, pose_distance
 from .warp import Warp, l1_error, random_warp, reparameterize
 
 __all__ = [
@@ -18,6 +18,7 @@ __all__ = [
     "consistency_check",
     "l1_error",
     "load_bvh",
+    "pose_distance",
     "random_warp",
     "reparameterize",
     "save_retimed_bvh",

@@ -89,3 +89,19 @@ class Motion:
 
     def __repr__(self) -> str:
         return f"Motion(frames={self.frames}, joints={self.joints}, fps={self.fps:g})"
+
+
+def pose_distance(a: Motion, b: Motion, joints: Sequence[str] | None = None) -> float:
+    """Mean distance between the joints of two motions played frame by frame, after centring each
+    frame on its joints' mean (so that where the performers stand does not count). Both must have
+    as many frames; `joints` (default: the names both have) are matched by name."""
+    if a.frames != b.frames:
+        raise ValueError(f"pose_distance needs as many frames, got {a.frames} and {b.frames}")
+    names = list(joints) if joints is not None else [n for n in a.joint_names if n in b.joint_names]
+    if not names:
+        raise ValueError("pose_distance: the motions share no joint names")
+    pa = a.select(names).positions
+    pb = b.select(names).positions
+    pa = pa - pa.mean(axis=1, keepdims=True)
+    pb = pb - pb.mean(axis=1, keepdims=True)
+    return float(np.linalg.norm(pa - pb, axis=2).mean())

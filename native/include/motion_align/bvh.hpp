@@ -44,6 +44,16 @@ BvhData read_bvh(const std::string& path);
 /// up; the result is Z up: (x, y, z)_bvh -> (x, -z, y). fps = 1 / frame_time.
 Motion bvh_to_motion(const BvhData& bvh);
 
+/// Each joint's local transform at every frame in the library's axes (Z up), as used by
+/// bvh_to_motion: rotations F x J x 4 quaternions (w, x, y, z), continuous in sign over time, and
+/// translations F x J x 3 (offset + position channels). With C the axis change
+/// (x, y, z) -> (x, -z, y), the local rotation is C R C^T and the translation C t.
+struct BvhLocalTransforms {
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rotations;     ///< F x 4J
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> translations;  ///< F x 3J
+};
+BvhLocalTransforms bvh_local_transforms(const BvhData& bvh);
+
 /// The BVH played on another timeline: frame k of the result is `bvh` at fractional frame
 /// warp(k); position channels interpolate linearly, each joint's rotation by quaternion slerp
 /// and is written back as Euler angles in its own channel order (the solution nearest to the

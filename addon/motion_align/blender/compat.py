@@ -1,0 +1,84 @@
+"""Actions across Blender versions: legacy ``action.fcurves`` (<= 4.3) and slotted, layered
+actions (4.4+; ``action.fcurves`` is gone in 5.0). Everything else asks this module for "the
+F-curves this object plays" and for a new action to write into."""
+
+from __future__ import annotations
+
+import bpy
+
+#: Blender 4.4 introduced slotted actions; 5.0 removed the legacy ``Action.fcurves``.
+SLOTTED = bpy.app.version >= (4, 4, 0)
+
+
+def object_action(obj: bpy.types.Object) -> tuple[bpy.types.Action | None, object | None]:
+    """The action `obj` plays and its slot (``None`` before 4.4 or without a slot)."""
+    anim = obj.animation_data
+    if anim is None or anim.action is None:
+        return None, None
+    slot = getattr(anim, "action_slot", None) if SLOTTED else None
+    if SLOTTED and slot is None and len(anim.action.slots):
+        slot = anim.action.slots[0]
+    return anim.action, slot
+
+
+def action_fcurves(action: bpy.types.Action, slot: object | None = None) -> list:
+    """The F-curves of `action` for `slot` (all of them on legacy actions)."""
+    if not SLOTTED:
+        return list(action.fcurves)
+    if slot is None:
+        if not len(action.slots):
+            return []
+        slot = action.slots[0]
+    curves = []
+    for layer in action.layers:
+        for strip in layer.strips:
+            bag = strip.channelbag(slot)
+            if bag is not None:
+                curves.extend(bag.fcurves)
+    return curves
+
+
+def slot_name(slot: object | None, obj: bpy.types.Object) -> str:
+    """Display name of a slot, or the object's name."""
+    return getattr(slot, "name_display", None) or obj.name
+
+
+class ActionWriter:
+    """A new action to write F-curves into, with a slot named like the target's on 4.4+."""
+
+    def __init__(self, name: str, slot_like: str) -> None:
+        self.action = bpy.data.actions.new(name)
+        self.slot = None
+        self._bag = None
+        if SLOTTED:
+            self.slot = self.action.slots.new(id_type="OBJECT", name=slot_like)
+            layer = self.action.layers.new("Layer")
+            strip = layer.strips.new(type="KEYFRAME")
+            self._bag = strip.channelbag(self.slot, ensure=True)
+
+    def new_fcurve(self, data_path: str, index: int, group: str | None = None):
+        """An empty F-curve for `data_path[index]`, in the named group if given."""
+        if SLOTTED:
+            fc = self._bag.fcurves.new(data_path, index=index)
+            if group:
+                grp = self._bag.groups.get(group) or self._bag.groups.new(group)
+                fc.group = grp
+            return fc
+        return self.action.fcurves.new(data_path, index=index, action_group=group or "")
+
+    def discard(self) -> None:
+        """Removes the action (after a failure, so that nothing half-built remains)."""
+        bpy.data.actions.remove(self.action)
+
+
+def assign_action(obj: bpy.types.Object, action: bpy.types.Action, slot: object | None) -> None:
+    """Makes `obj` play `action` (through `slot` on 4.4+)."""
+    anim = obj.animation_data or obj.animation_data_create()
+    anim.action = action
+    if SLOTTED and slot is not None:
+        anim.action_slot = slot
+
+
+def fcurve_group_name(fc) -> str | None:
+    """The name of an F-curve's group, if any."""
+    return fc.group.name if fc.group is not None else None

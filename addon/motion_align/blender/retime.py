@@ -1,0 +1,108 @@
+"""Writing the retimed action: every F-curve of the target's action, copied through a TimeMap
+into a new action with foreach_get / foreach_set (no per-key Python loops)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.retime import TimeMap, remap_keys, resample_frames
+from . import compat
+
+#: Retime modes (see the README): keys moved through the warp, or one key per reference frame.
+MODES = ("REMAP", "RESAMPLE")
+_FLOAT_PAIRS = ("co", "handle_left", "handle_right")
+_ENUMS = ("interpolation", "handle_left_type", "handle_right_type", "easing")
+
+
+def _read(points, name: str, n: int, dtype) -> np.ndarray:
+    width = 2 if name in _FLOAT_PAIRS else 1
+    out = np.empty(n * width, dtype=dtype)
+    points.foreach_get(name, out)
+    return out.reshape(n, 2) if width == 2 else out
+
+
+def _write(points, name: str, values: np.ndarray) -> None:
+    points.foreach_set(name, np.ascontiguousarray(values).ravel())
+
+
+def _keys(fc) -> dict[str, np.ndarray]:
+    points = fc.keyframe_points
+    n = len(points)
+    keys = {name: _read(points, name, n, np.float32).astype(np.float64) for name in _FLOAT_PAIRS}
+    keys.update({name: _read(points, name, n, np.int32) for name in _ENUMS})
+    return keys
+
+
+def _retimed_keys(fc, timemap: TimeMap, mode: str) -> dict[str, np.ndarray]:
+    keys = _keys(fc)
+    co, hl, hr = remap_keys(keys["co"], keys["handle_left"], keys["handle_right"], timemap)
+    if mode == "REMAP":
+        return {**keys, "co": co, "handle_left": hl, "handle_right": hr}
+    # RESAMPLE: one key per reference frame of the aligned range, valued at phi(F); keys outside
+    # the aligned target range keep their shape, shifted.
+    x = keys["co"][:, 0]
+    outside = (x < timemap.target_start) | (x > timemap.target_end)
+    frames, source = resample_frames(timemap)
+    values = np.fromiter((fc.evaluate(s) for s in source), dtype=np.float64, count=source.size)
+    before = np.searchsorted(x, source, side="right") - 1  # the source key each sample follows
+    before = np.clip(before, 0, x.size - 1)
+    sampled = np.column_stack([frames, values])
+    out = {
+        "co": np.concatenate([co[outside], sampled]),
+        "handle_left": np.concatenate([hl[outside], sampled]),
+        "handle_right": np.concatenate([hr[outside], sampled]),
+        "interpolation": np.concatenate(
+            [keys["interpolation"][outside], keys["interpolation"][before]]
+        ),
+        "easing": np.concatenate([keys["easing"][outside], keys["easing"][before]]),
+        # Resampled keys get automatic (clamped) handles: -1 marks "keep the new key's default".
+        "handle_left_type": np.concatenate(
+            [keys["handle_left_type"][outside], np.full(frames.size, -1, np.int32)]
+        ),
+        "handle_right_type": np.concatenate(
+            [keys["handle_right_type"][outside], np.full(frames.size, -1, np.int32)]
+        ),
+    }
+    order = np.argsort(out["co"][:, 0], kind="stable")
+    return {name: values[order] for name, values in out.items()}
+
+
+def _write_keys(fc, keys: dict[str, np.ndarray]) -> None:
+    points = fc.keyframe_points
+    n = keys["co"].shape[0]
+    points.add(n)
+    for name in ("handle_left_type", "handle_right_type"):
+        default = _read(points, name, n, np.int32)  # a new key's default (automatic clamped)
+        wanted = keys[name]
+        _write(points, name, np.where(wanted < 0, default, wanted).astype(np.int32))
+    for name in ("interpolation", "easing"):
+        _write(points, name, keys[name].astype(np.int32))
+    for name in _FLOAT_PAIRS:
+        _write(points, name, keys[name].astype(np.float32))
+    fc.update()
+
+
+def build_retimed_action(
+    source_action, source_slot, obj, timemap: TimeMap, mode: str, name: str
+) -> compat.ActionWriter:
+    """A new action `name` with every F-curve of `source_action` (for `source_slot`) retimed.
+
+    The source is only read. The new action is complete when this returns; on any error it is
+    removed again and the error propagates, so a failure leaves nothing behind.
+    """
+    if mode not in MODES:
+        raise ValueError(f"unknown retime mode {mode!r}; valid: {', '.join(MODES)}")
+    writer = compat.ActionWriter(name, compat.slot_name(source_slot, obj))
+    try:
+        for fc in compat.action_fcurves(source_action, source_slot):
+            new = writer.new_fcurve(fc.data_path, fc.array_index, compat.fcurve_group_name(fc))
+            new.extrapolation = fc.extrapolation
+            new.mute = fc.mute
+            new.hide = fc.hide
+            new.lock = fc.lock
+            if len(fc.keyframe_points):
+                _write_keys(new, _retimed_keys(fc, timemap, mode))
+    except BaseException:
+        writer.discard()
+        raise
+    return writer

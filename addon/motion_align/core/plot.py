@@ -1,0 +1,74 @@
+"""A small picture of a warp (frame correspondence), drawn with numpy alone so that it works inside
+any Blender (whose Python may have no plotting library): the add-on shows it in its panel and
+saves it as PNG through Blender's own image writer."""
+
+from __future__ import annotations
+
+import numpy as np
+
+BACKGROUND = (255, 255, 255, 255)
+GRID = (225, 225, 225, 255)
+AXES = (120, 120, 120, 255)
+DIAGONAL = (170, 170, 170, 255)
+CURVE = (31, 119, 180, 255)
+KEYFRAME = (214, 39, 40, 255)
+
+
+def _line(img: np.ndarray, x0: float, y0: float, x1: float, y1: float, color, width: int) -> None:
+    """Draws a line in pixel coordinates (y up) by dense sampling with a square brush."""
+    h, w = img.shape[:2]
+    steps = int(max(abs(x1 - x0), abs(y1 - y0)) * 2) + 2
+    xs = np.linspace(x0, x1, steps)
+    ys = np.linspace(y0, y1, steps)
+    r = width // 2
+    for dx in range(-r, width - r):
+        for dy in range(-r, width - r):
+            cx = np.clip(np.rint(xs + dx).astype(int), 0, w - 1)
+            cy = np.clip(np.rint(ys + dy).astype(int), 0, h - 1)
+            img[h - 1 - cy, cx] = color
+
+
+def warp_plot_rgba(
+    samples: np.ndarray,
+    target_frames: int,
+    keyframes: list | None = None,
+    size: int = 256,
+    margin: int = 12,
+    dashed_identity: bool = True,
+) -> np.ndarray:
+    """RGBA uint8 image (size x size x 4) of a warp: reference frames along x, target frames
+    along y, both from 0 to their last frame; the linear correspondence dashed in grey, the warp in
+    blue, keyframes (reference frame, target frame) as red dots. Rows are top to bottom."""
+    samples = np.asarray(samples, dtype=np.float64)
+    if samples.ndim != 1 or samples.size < 2 or target_frames < 2:
+        raise ValueError("warp_plot_rgba needs a warp of at least 2 samples")
+    img = np.empty((size, size, 4), dtype=np.uint8)
+    img[:] = BACKGROUND
+    span = size - 1 - 2 * margin
+    for g in np.linspace(0, 1, 5):  # grid every quarter
+        p = margin + g * span
+        _line(img, p, margin, p, margin + span, GRID, 1)
+        _line(img, margin, p, margin + span, p, GRID, 1)
+    _line(img, margin, margin, margin + span, margin, AXES, 2)
+    _line(img, margin, margin, margin, margin + span, AXES, 2)
+    if dashed_identity:
+        for a in np.arange(0, 1, 0.08):
+            b = min(a + 0.04, 1.0)
+            _line(
+                img,
+                margin + a * span,
+                margin + a * span,
+                margin + b * span,
+                margin + b * span,
+                DIAGONAL,
+                1,
+            )
+    x = margin + span * np.arange(samples.size) / (samples.size - 1)
+    y = margin + span * samples / (target_frames - 1)
+    for i in range(samples.size - 1):
+        _line(img, x[i], y[i], x[i + 1], y[i + 1], CURVE, 3)
+    for r, t in keyframes or []:
+        cx = margin + span * r / (samples.size - 1)
+        cy = margin + span * t / (target_frames - 1)
+        _line(img, cx - 2, cy, cx + 2, cy, KEYFRAME, 6)  # a 6 x 6 dot
+    return img

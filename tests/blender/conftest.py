@@ -1,0 +1,50 @@
+"""Inside Blender (Debian's blender -b, or the bpy module from PyPI): the add-on registered once,
+and helpers to open the project's .blend samples."""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "addon"))
+
+try:
+    import bpy
+except ImportError:  # pragma: no cover - these tests need Blender
+    pytest.exit(
+        "tests/blender must run inside Blender (see tests/blender/run_in_blender.py) "
+        "or with the bpy module installed",
+        returncode=3,
+    )
+
+import motion_align as ma  # noqa: E402
+
+SAMPLES = ROOT / "blend_samples"
+DATA = ROOT / "tests" / "data"
+
+
+def pytest_report_header(config):
+    return f"Blender {bpy.app.version_string}, Python {sys.version.split()[0]}"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def addon():
+    """The add-on, registered for the whole session."""
+    ma.register()
+    yield ma
+    ma.unregister()
+
+
+@pytest.fixture
+def open_sample():
+    """Opens a blend_samples file and returns (scene, reference, target)."""
+
+    def _open(name: str):
+        bpy.ops.wm.open_mainfile(filepath=str(SAMPLES / name))
+        scene = bpy.context.scene
+        return scene, scene.motion_align.reference, scene.motion_align.target
+
+    return _open

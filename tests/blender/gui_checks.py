@@ -1,0 +1,134 @@
+"""Checks that need Blender's user interface (a window), run under a virtual screen:
+
+    xvfb-run -a -s "-screen 0 1600x1000x24" blender --factory-startup \\
+        --python tests/blender/gui_checks.py -- [--screenshot PATH]
+
+- Undo after `motion_align.align` restores the previous state (the operator pushes an undo step
+  like any Blender operator; ed.undo needs a window, which `blender -b` does not have).
+- The sidebar panel draws without errors after a run; with --screenshot, a picture of it.
+
+Prints "N passed, N failed" and exits with 1 if any check failed.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import traceback
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+
+import bpy  # noqa: E402
+
+import motion_align  # noqa: E402
+
+SAMPLE = os.path.join(ROOT, "blend_samples", "karate_pair.blend")
+ARGS = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
+SCREENSHOT = ARGS[ARGS.index("--screenshot") + 1] if "--screenshot" in ARGS else None
+results: list[tuple[str, str | None]] = []
+
+
+def check(name: str, fn) -> None:
+    try:
+        fn()
+        results.append((name, None))
+    except Exception:  # report every failure, keep going
+        results.append((name, traceback.format_exc()))
+
+
+def window_context():
+    win = bpy.context.window_manager.windows[0]
+    area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    return win, area, region
+
+
+def undo_restores_the_previous_state() -> None:
+    scene = bpy.context.scene
+    ref, tgt = scene.motion_align.reference.name, scene.motion_align.target.name
+    before = bpy.data.objects[tgt].animation_data.action.name
+    actions = len(bpy.data.actions)
+    bpy.ops.ed.undo_push(message="before align")
+    # From Python, an operator pushes its undo step when asked to, as a button press does.
+    assert bpy.ops.motion_align.align("EXEC_DEFAULT", True, reference=ref, target=tgt) == {
+        "FINISHED"
+    }
+    assert bpy.data.objects[tgt].animation_data.action.name != before
+    win, area, region = window_context()
+    with bpy.context.temp_override(window=win, area=area, region=region):
+        bpy.ops.ed.undo()
+    assert bpy.data.objects[tgt].animation_data.action.name == before
+    assert len(bpy.data.actions) == actions
+
+
+def panel_draws_and_screenshot() -> None:
+    scene = bpy.context.scene
+    scene.motion_align.anchored = True
+    assert bpy.ops.motion_align.align(
+        reference=scene.motion_align.reference.name,
+        target=scene.motion_align.target.name,
+        anchored=True,
+    ) == {"FINISHED"}
+    win, area, region = window_context()
+    area.spaces[0].show_region_ui = True
+    ui = next(r for r in area.regions if r.type == "UI")
+    if hasattr(ui, "active_panel_category"):  # Blender 4.2+
+        ui.active_panel_category = "Motion Align"
+    with bpy.context.temp_override(window=win, area=area, region=region):
+        bpy.ops.view3d.view_all()
+    for a in win.screen.areas:
+        a.tag_redraw()
+    bpy.app.timers.register(lambda: open_tab(win, ui), first_interval=0.5)
+
+
+def open_tab(win, ui):
+    """Older Blender has no API for the sidebar's tab: click it (xdotool on the virtual screen).
+    The tabs are the region's right-most strip; Motion Align is the last tab, below Item, Tool
+    and View."""
+    import shutil
+    import subprocess
+
+    if SCREENSHOT and not hasattr(ui, "active_panel_category") and shutil.which("xdotool"):
+        scale = bpy.context.preferences.system.ui_scale
+        x = ui.x + ui.width - int(10 * scale)
+        top = win.height - (ui.y + ui.height)
+        y = top + int(180 * scale)
+        subprocess.run(
+            ["xdotool", "mousemove", str(x), str(y), "sleep", "0.3", "click", "1"], check=False
+        )
+    bpy.app.timers.register(finish_screenshot, first_interval=1.0)
+    return None
+
+
+def finish_screenshot():
+    if SCREENSHOT:
+        win, area, _ = window_context()
+        os.makedirs(os.path.dirname(os.path.abspath(SCREENSHOT)), exist_ok=True)
+        with bpy.context.temp_override(window=win, area=area):
+            bpy.ops.screen.screenshot_area(filepath=os.path.abspath(SCREENSHOT))
+        check("screenshot written", lambda: os.path.getsize(SCREENSHOT) > 10_000 or 1 / 0)
+    finish()
+
+
+def finish() -> None:
+    failed = [(n, tb) for n, tb in results if tb]
+    for name, tb in results:
+        print(f"{'FAILED' if tb else 'ok'}: {name}")
+        if tb:
+            print(tb)
+    print(f"{len(results) - len(failed)} passed, {len(failed)} failed", flush=True)
+    os._exit(1 if failed else 0)
+
+
+def run():
+    check("undo restores the previous state", undo_restores_the_previous_state)
+    check("panel draws after a run", panel_draws_and_screenshot)
+    if results[-1][1]:
+        finish()
+    return None
+
+
+motion_align.register()
+bpy.ops.wm.open_mainfile(filepath=SAMPLE)
+bpy.app.timers.register(run, first_interval=1.0)

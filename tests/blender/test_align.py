@@ -1,0 +1,189 @@
+"""The add-on in real Blender: consistency, real pairs, safety, bad set-ups."""
+
+from __future__ import annotations
+
+import bpy
+import numpy as np
+import pytest
+
+import motion_align as ma
+from motion_align.blender import compat, jobs
+from motion_align.blender.sampling import sample_armature
+
+from helpers import action_snapshot, duplicate
+
+MEAN_HEIGHTS = 0.01  # issue 4: retimed target within 1 % of the skeleton height on average
+WORST_HEIGHTS = 0.03  # ... and 3 % at worst
+WARP_PERCENT = 0.5  # ... and the warp's L1 error
+POSE_DROP = 0.25  # real pairs: pose distance drops by at least 25 %
+
+
+def _height(motion: ma.Motion) -> float:
+    return float(np.ptp(motion.positions[0, :, 2]))
+
+
+@pytest.mark.parametrize("mode", ["REMAP", "RESAMPLE"])
+def test_consistency_through_the_add_on(open_sample, mode):
+    scene, ref, _ = open_sample("karate_pair.blend")
+    target = duplicate(ref, "karate_1_warped")
+    name, psi = jobs.reparameterize(target, seed=3, strength=0.5)
+    assert target.animation_data.action.name == name
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode=mode) == {
+        "FINISHED"
+    }
+    assert target.animation_data.action.name.endswith("_aligned")
+    warp_error = ma.l1_error(_last_warp(scene, ref, target), psi.inverse())
+    assert warp_error <= WARP_PERCENT
+    start, end = jobs.action_range(compat.object_action(ref)[0])
+    a = sample_armature(ref, start, end, scene)
+    b = sample_armature(target, start, end, scene)
+    distance = np.linalg.norm(a.positions - b.positions, axis=2)
+    height = _height(a)
+    assert distance.mean() <= MEAN_HEIGHTS * height
+    assert distance.max() <= WORST_HEIGHTS * height
+
+
+def _last_warp(scene, ref, target) -> ma.Warp:
+    """The warp of the last align, recomputed the way the operator computed it."""
+    tgt_action, tgt_slot = jobs.original_action(target)
+    r0, r1 = jobs.action_range(compat.object_action(ref)[0])
+    t0, t1 = jobs.action_range(tgt_action)
+    with jobs._Playing(target, tgt_action, tgt_slot):
+        b = sample_armature(target, t0, t1, scene)
+    a = sample_armature(ref, r0, r1, scene)
+    return ma.align(a, b, joints=jobs.shared_joints(ref, target))
+
+
+@pytest.mark.parametrize("blend", ["cmu_131_pair.blend", "cmu_07_08_walks.blend"])
+def test_real_pairs_play_closer_after_alignment(open_sample, blend):
+    scene, ref, target = open_sample(blend)
+    start, end = jobs.action_range(compat.object_action(ref)[0])
+    a = sample_armature(ref, start, end, scene)
+    before = ma.pose_distance(a, sample_armature(target, start, end, scene))
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    after = ma.pose_distance(a, sample_armature(target, start, end, scene))
+    print(f"{blend}: pose distance {before:.4f} -> {after:.4f} ({1 - after / before:.0%} less)")
+    assert after <= (1 - POSE_DROP) * before
+
+
+def test_original_action_is_untouched_and_revert_restores_it(open_sample):
+    _, ref, target = open_sample("karate_pair.blend")
+    original = target.animation_data.action
+    snapshot = action_snapshot(original)
+    for mode in ("REMAP", "RESAMPLE"):  # twice in a row
+        assert bpy.ops.motion_align.align(
+            reference=ref.name, target=target.name, retime_mode=mode
+        ) == {"FINISHED"}
+    assert target.animation_data.action is not original
+    assert action_snapshot(original) == snapshot
+    assert original.use_fake_user
+    assert sum(a.name.startswith(original.name + "_aligned") for a in bpy.data.actions) == 1
+    assert bpy.ops.motion_align.revert(target=target.name) == {"FINISHED"}
+    assert target.animation_data.action is original
+    assert action_snapshot(original) == snapshot
+    assert not any(a.name.startswith(original.name + "_aligned") for a in bpy.data.actions)
+    if compat.SLOTTED:
+        assert target.animation_data.action_slot is not None
+
+
+def test_retimed_action_keeps_every_curve(open_sample):
+    _, ref, target = open_sample("karate_pair.blend")
+    original = target.animation_data.action
+    before = action_snapshot(original)
+    bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode="REMAP")
+    retimed = target.animation_data.action
+    after = action_snapshot(retimed)
+    assert set(after) == set(before)
+    for key in before:  # remap keeps the key count
+        assert len(after[key]["co"]) == len(before[key]["co"])
+    if compat.SLOTTED:
+        assert target.animation_data.action_slot.identifier.startswith("OB")
+    bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode="RESAMPLE")
+    resampled = action_snapshot(target.animation_data.action)
+    frames = jobs.action_range(compat.object_action(ref)[0])
+    for key in before:  # resample: one key per reference frame
+        assert len(resampled[key]["co"]) // 8 == frames[1] - frames[0] + 1
+
+
+def _state():
+    return {
+        o.name: (
+            o.animation_data.action.name if o.animation_data and o.animation_data.action else None
+        )
+        for o in bpy.data.objects
+    }, len(bpy.data.actions)
+
+
+@pytest.mark.parametrize(
+    ("setup", "message"),
+    [
+        ("same", "same armature"),
+        ("no_action", "has no action"),
+        ("mesh", "not an armature"),
+        ("no_shared", "share no bone names"),
+        ("short_range", "at least 3 are needed"),
+        ("missing", "no object named"),
+    ],
+)
+def test_bad_setups_report_and_change_nothing(open_sample, setup, message, capsys):
+    scene, ref, target = open_sample("karate_pair.blend")
+    kwargs = {"reference": ref.name, "target": target.name}
+    if setup == "same":
+        kwargs["target"] = ref.name
+    elif setup == "no_action":
+        other = duplicate(target, "no_action")
+        other.animation_data_clear()
+        kwargs["target"] = other.name
+    elif setup == "mesh":
+        mesh = bpy.data.objects.new("mesh", bpy.data.meshes.new("mesh"))
+        scene.collection.objects.link(mesh)
+        kwargs["target"] = mesh.name
+    elif setup == "no_shared":
+        for bone in target.data.bones:
+            bone.name = "x_" + bone.name
+    elif setup == "short_range":
+        kwargs.update(target_start=10, target_end=11)
+    elif setup == "missing":
+        kwargs["target"] = "nobody"
+    before = _state()
+    with pytest.raises(RuntimeError, match=message):
+        bpy.ops.motion_align.align(**kwargs)
+    assert _state() == before
+
+
+def test_library_linked_target_is_refused(open_sample, tmp_path):
+    scene, ref, target = open_sample("karate_pair.blend")
+    library = tmp_path / "library.blend"
+    bpy.data.libraries.write(str(library), {target}, fake_user=True)
+    name = target.name
+    target.name = name + "_local"
+    with bpy.data.libraries.load(str(library), link=True) as (src, dst):
+        dst.objects = [n for n in src.objects if n == name]
+    linked = next(o for o in bpy.data.objects if o.library is not None)
+    scene.collection.objects.link(linked)
+    before = _state()
+    with pytest.raises(RuntimeError, match="linked from a library"):
+        bpy.ops.motion_align.align(reference=ref.name, target=linked.name)
+    assert _state() == before
+
+
+def test_consistency_check_operator(open_sample):
+    scene, ref, _ = open_sample("karate_pair.blend")
+    assert bpy.ops.motion_align.consistency_check(reference=ref.name, seed=2) == {"FINISHED"}
+    text = scene.motion_align.check_text
+    error = float(text.split("L1 error ")[1].split(" %")[0])
+    assert error <= WARP_PERCENT
+
+
+def test_panel_results_and_plot(open_sample):
+    scene, ref, target = open_sample("karate_pair.blend")
+    bpy.ops.motion_align.align(reference=ref.name, target=target.name, anchored=True)
+    s = scene.motion_align
+    assert s.has_result and s.result_method == "srvt_r3 anchored"
+    assert s.result_joints > 10 and s.result_seconds > 0
+    image = bpy.data.images["Motion Align warp"]
+    pixels = np.empty(len(image.pixels), dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    rgba = pixels.reshape(image.size[1], image.size[0], 4)
+    blue = (rgba[..., 2] > 0.6) & (rgba[..., 0] < 0.3)
+    assert blue.sum() > 200  # the warp curve is drawn

@@ -1,0 +1,79 @@
+"""Headless alignment inside Blender:
+
+    blender -b FILE.blend --python-exit-code 1 --python tools/blender_align.py -- \\
+        --reference A --target B [--method srvt_r3] [--anchored] [--tolerance 0.1] \\
+        [--retime REMAP|RESAMPLE] [--save OUT.blend] [--plot OUT.png]
+
+Registers the add-on from this checkout (or uses the installed one), runs the
+``motion_align.align`` operator exactly as the Align button does, prints its summary, and saves
+the file and the warp plot if asked. Exits non-zero with the operator's message on failure.
+Without --reference / --target it uses the armatures chosen in the file's Motion Align panel.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "addon"))
+
+import bpy  # noqa: E402
+
+import motion_align  # noqa: E402
+
+
+def parse(argv: list[str]) -> argparse.Namespace:
+    p = argparse.ArgumentParser(
+        prog="blender -b FILE --python tools/blender_align.py --",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument("--reference", default="", help="reference armature (object name)")
+    p.add_argument("--target", default="", help="target armature (object name)")
+    p.add_argument("--method", default="srvt_r3", choices=motion_align.METHODS)
+    p.add_argument("--anchored", action="store_true", help="anchor at elevation keyframes")
+    p.add_argument("--tolerance", type=float, default=0.1)
+    p.add_argument("--retime", default="REMAP", choices=("REMAP", "RESAMPLE"))
+    p.add_argument("--save", help="save the .blend here afterwards")
+    p.add_argument("--plot", help="save the warp plot (PNG) here")
+    return p.parse_args(argv)
+
+
+def main() -> int:
+    args = parse(sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else [])
+    if not hasattr(bpy.types.Scene, "motion_align"):
+        motion_align.register()
+    try:
+        result = bpy.ops.motion_align.align(
+            reference=args.reference,
+            target=args.target,
+            method=args.method,
+            anchored=args.anchored,
+            tolerance=args.tolerance,
+            retime_mode=args.retime,
+        )
+    except RuntimeError as exc:  # the operator's error report
+        print(f"motion_align: {str(exc).strip()}", file=sys.stderr)
+        return 1
+    if result != {"FINISHED"}:
+        return 1
+    settings = bpy.context.scene.motion_align
+    print(settings.result_text)
+    if args.plot:
+        from motion_align.blender.plot import IMAGE_NAME, save_png
+
+        os.makedirs(os.path.dirname(os.path.abspath(args.plot)), exist_ok=True)
+        save_png(bpy.data.images[IMAGE_NAME], args.plot)
+        print(f"  warp plot: {args.plot}")
+    if args.save:
+        os.makedirs(os.path.dirname(os.path.abspath(args.save)), exist_ok=True)
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save), compress=True)
+        print(f"  saved: {args.save}")
+    return 0
+
+
+if __name__ == "__main__":
+    code = main()
+    if code:
+        sys.exit(code)
