@@ -70,7 +70,10 @@ screenshot: build
 	  --screenshot docs/panel.png
 
 bench: build
-	@$(PY) bench/bench_align.py
+	@$(PY) bench/table1_times.py
+	@echo; $(PY) bench/peers.py
+	@echo; $(PY) bench/scaling.py
+	@echo; $(PY) bench/batch.py
 	@echo; echo "Blender (headless), the 1247-frame CMU 131 take against the 994-frame one:"
 	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
 	  --python tools/blender_align.py 2>&1 | grep '^aligned'

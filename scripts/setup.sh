@@ -10,7 +10,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 APT_PACKAGES=(g++ cmake make libeigen3-dev libgtest-dev clang-format
-              blender python3-numpy python3-pytest xvfb xauth libgl1-mesa-dri xdotool)
+              blender python3-numpy python3-pytest xvfb xauth libgl1-mesa-dri xdotool
+              assimp-testmodels)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

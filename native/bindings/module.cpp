@@ -149,6 +149,10 @@ PYBIND11_MODULE(_native, m) {
       .def_readwrite("keyframe_events", &ma::AlignOptions::keyframe_events)
       .def_readwrite("keyframe_swing", &ma::AlignOptions::keyframe_swing)
       .def_readwrite("threads", &ma::AlignOptions::threads)
+      .def_readwrite("coarse_to_fine", &ma::AlignOptions::coarse_to_fine)
+      .def_readwrite("coarse_to_fine_cells", &ma::AlignOptions::coarse_to_fine_cells)
+      .def_readwrite("band", &ma::AlignOptions::band)
+      .def_readwrite("max_memory_mb", &ma::AlignOptions::max_memory_mb)
       .def_property(
           "smoothing", [](const ma::AlignOptions& o) { return o.srvt.smoothing; },
           [](ma::AlignOptions& o, int v) { o.srvt.smoothing = v; })
@@ -209,6 +213,7 @@ PYBIND11_MODULE(_native, m) {
         out["keyframes"] = r.keyframes;
         out["keyframe_joints"] = r.keyframe_joints;
         out["energy_field"] = r.energy_field;
+        out["coarse_levels"] = r.coarse_levels;
         return out;
       },
       py::arg("ref_positions"), py::arg("ref_names"), py::arg("ref_fps"), py::arg("tgt_positions"),

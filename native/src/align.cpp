@@ -93,7 +93,58 @@ std::vector<std::pair<double, double>> feasible_anchors(
   return kept;
 }
 
+// Bytes a DP over `cells` cells of an n x m grid allocates (scores, back-pointers, rows).
+double dp_bytes(int n, int m, std::int64_t cells, const AlignOptions& options) {
+  double bytes = 8.0 * static_cast<double>(cells) + static_cast<double>(cells) +
+                 8.0 * (options.dp.neighbourhood + 2) * m;
+  if (options.dp.keep_energy_field) bytes += 8.0 * n * m;
+  return bytes;
+}
+
+void check_memory(int n, int m, const AlignOptions& options, std::int64_t cells) {
+  const double mb = dp_bytes(n, m, cells, options) / (1024.0 * 1024.0);
+  if (mb > options.max_memory_mb) {
+    throw std::invalid_argument(
+        "the dynamic program over " + std::to_string(n) + " x " + std::to_string(m) +
+        " frames needs about " + std::to_string(static_cast<long>(mb)) +
+        " MB, above max_memory_mb = " + std::to_string(static_cast<long>(options.max_memory_mb)) +
+        "; use coarse_to_fine='auto' (or 'on'), a narrower window, or raise max_memory_mb");
+  }
+}
+
 }  // namespace
+
+Window coarse_window(const Motion& reference, const Motion& target, const AlignOptions& options,
+                     AlignResult* result) {
+  const int n = reference.frames();
+  const int m = target.frames();
+  const int nc = (n + 1) / 2;
+  const int mc = (m + 1) / 2;
+  AlignOptions half = options;
+  half.coarse_to_fine = "auto";  // recurse while the half grid is still large
+  half.dp.keep_energy_field = false;
+  half.dp.window = {};
+  for (auto& [a, b] : half.dp.anchors) {
+    a *= (nc - 1.0) / (n - 1);
+    b *= (mc - 1.0) / (m - 1);
+  }
+  const AlignResult c = align(reparameterize(reference, Warp::linear(nc, n)),
+                              reparameterize(target, Warp::linear(mc, m)), half);
+  Window w = full_window(n, m);
+  const double radius = std::max(2, options.band);
+  for (int i = 0; i < n; ++i) {
+    const double g = c.warp(i * (nc - 1.0) / (n - 1)) * (m - 1.0) / (mc - 1);
+    w.lo[i] = std::clamp(static_cast<int>(std::floor(g - radius)), 0, m - 1);
+    w.hi[i] = std::clamp(static_cast<int>(std::ceil(g + radius)), 0, m - 1);
+  }
+  for (int i = 1; i < n; ++i) w.lo[i] = std::max(w.lo[i], w.lo[i - 1]);
+  for (int i = n - 2; i >= 0; --i) w.hi[i] = std::min(w.hi[i], w.hi[i + 1]);
+  w.lo[0] = 0;
+  w.hi[n - 1] = m - 1;
+  result->coarse_levels = c.coarse_levels + 1;
+  result->cells += c.cells;
+  return w;
+}
 
 Combine parse_combine(const std::string& name) {
   if (name == "stacked") return Combine::Stacked;
@@ -256,6 +307,16 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
         options.dp.tolerance <= 1)) {
     throw std::invalid_argument("tolerance must be in [0, 1]");
   }
+  if (options.coarse_to_fine != "auto" && options.coarse_to_fine != "on" &&
+      options.coarse_to_fine != "off") {
+    throw std::invalid_argument("unknown coarse_to_fine '" + options.coarse_to_fine +
+                                "'; valid: 'auto', 'on', 'off'");
+  }
+  if (options.band < 1) throw std::invalid_argument("band must be >= 1");
+  if (options.coarse_to_fine_cells < 1) {
+    throw std::invalid_argument("coarse_to_fine_cells must be >= 1");
+  }
+  if (!(options.max_memory_mb > 0)) throw std::invalid_argument("max_memory_mb must be > 0");
 
   AlignResult result;
   DpOptions dp = options.dp;
@@ -277,17 +338,38 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
     result.keyframes = dp.anchors;
   }
 
+  // Long clips: solve at half resolution first, then exactly inside a band around that path.
+  const std::int64_t grid = static_cast<std::int64_t>(n) * m;
+  const bool user_window = !dp.window.lo.empty();
+  const bool too_big = grid > options.coarse_to_fine_cells ||
+                       dp_bytes(n, m, grid, options) > options.max_memory_mb * 1024 * 1024;
+  const bool coarse =
+      !user_window && n >= 8 && m >= 8 &&
+      (options.coarse_to_fine == "on" || (options.coarse_to_fine == "auto" && too_big));
+  if (coarse) {
+    dp.window = coarse_window(reference, target, options, &result);
+  } else {
+    check_memory(n, m, options, user_window ? window_cells(dp.window) : grid);
+  }
+
   if (options.method == "gram") {
     const std::vector<std::string> active = options.joints.empty() && !reference.joint_names.empty()
                                                 ? default_gram_joints(reference)
                                                 : options.joints;
     const JointPairs pairs = resolve_joints(reference, target, active);
-    const RowMatrix cost = gram_frame_costs(select_joints(reference, pairs.reference),
-                                            select_joints(target, pairs.target));
-    DpResult r = frame_cost_dp(cost, dp);
+    const Motion a = select_joints(reference, pairs.reference);
+    const Motion b = select_joints(target, pairs.target);
+    DpResult r;
+    if (!dp.window.lo.empty() && window_cells(dp.window) < grid / 2) {
+      BandedMatrix costs = banded_layout(dp.window, dp.neighbourhood, n, m);
+      gram_frame_costs(a, b, costs);
+      r = frame_cost_dp(costs, dp);
+    } else {
+      r = frame_cost_dp(gram_frame_costs(a, b), dp);
+    }
     result.warp = r.warp;
     result.energy = r.energy;
-    result.cells = r.cells;
+    result.cells += r.cells;
     result.joints_used = pairs.names;
     result.energy_field = std::move(r.energy_field);
     return result;
@@ -304,7 +386,7 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
     DpResult r = elastic_dp(q1, q2, dp);
     result.warp = r.warp;
     result.energy = r.energy;
-    result.cells = r.cells;
+    result.cells += r.cells;
     result.energy_field = std::move(r.energy_field);
     return result;
   }

@@ -16,13 +16,31 @@ constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::uint8_t kNoPredecessor = 255;
 
-// A (n-1) x (m-1) block of a row-major matrix, the scores of an n x m node grid.
+// The scores of an n x m node grid: score row r (the cells between frames r and r+1), column c
+// is rows[r][c - col0[r]]. Full matrices, sub-blocks and bands are all views of this kind.
 struct GridView {
-  const double* data;
-  Eigen::Index stride;
+  std::vector<const double*> rows;
+  std::vector<int> col0;
   int n;
   int m;
 };
+
+GridView full_view(const double* data, Eigen::Index stride, int n, int m, int i0 = 0, int j0 = 0) {
+  GridView v{std::vector<const double*>(n - 1), std::vector<int>(n - 1, 0), n, m};
+  for (int r = 0; r < n - 1; ++r) v.rows[r] = data + (i0 + r) * stride + j0;
+  return v;
+}
+
+GridView band_view(const BandedMatrix& band, int i0 = 0, int j0 = 0, int n = -1, int m = -1) {
+  if (n < 0) n = band.rows + 1;
+  if (m < 0) m = band.cols + 1;
+  GridView v{std::vector<const double*>(n - 1), std::vector<int>(n - 1), n, m};
+  for (int r = 0; r < n - 1; ++r) {
+    v.rows[r] = band.data.data() + band.offset[i0 + r];
+    v.col0[r] = band.col_begin[i0 + r] - j0;
+  }
+  return v;
+}
 
 struct KernelOut {
   double best = kNegInf;
@@ -78,14 +96,16 @@ KernelOut run_kernel(const GridView& score, const std::vector<Slope>& slopes,
       double* cand = candidate.data();
       for (int j = j_begin; j <= j_end; ++j) cand[j] = prev[j - b];
       for (const StencilTerm& t : stencils[s]) {
-        const double* g = score.data + (k + t.u) * score.stride + t.v - b;
+        const double* g = score.rows[k + t.u];
+        const int off = t.v - b - score.col0[k + t.u];
         const double w = t.weight;
-        for (int j = j_begin; j <= j_end; ++j) cand[j] += w * g[j];
+        for (int j = j_begin; j <= j_end; ++j) cand[j] += w * g[j + off];
       }
+      const std::uint8_t tag = static_cast<std::uint8_t>(s);
       for (int j = j_begin; j <= j_end; ++j) {
         if (cand[j] > cur[j]) {
           cur[j] = cand[j];
-          bp[j] = static_cast<std::uint8_t>(s);
+          bp[j] = tag;
         }
       }
     }
@@ -154,9 +174,11 @@ struct Solved {
   Window window;
 };
 
-Solved solve(const RowMatrix& score, DpCost cost, const DpOptions& options) {
-  const int n = static_cast<int>(score.rows()) + 1;
-  const int m = static_cast<int>(score.cols()) + 1;
+// `whole` views the (n-1) x (m-1) scores; `sub(i0, j0, sn, sm)` views a sub-grid of them.
+template <typename SubView>
+Solved solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOptions& options) {
+  const int n = whole.n;
+  const int m = whole.m;
   const std::vector<Slope> slopes = slope_neighbourhood(options.neighbourhood);
   if (!options.window.lo.empty() || !options.window.hi.empty()) {
     validate_window(options.window, n, m);
@@ -186,8 +208,7 @@ Solved solve(const RowMatrix& score, DpCost cost, const DpOptions& options) {
       window = anchored_window(options.anchors, options.tolerance, options.spread, n, m, window);
       for (const auto& a : anchors) must_rows.push_back(a.first);
     }
-    const KernelOut k = run_kernel({score.data(), score.cols(), n, m}, slopes, stencils, window,
-                                   field, m, must_rows);
+    const KernelOut k = run_kernel(whole, slopes, stencils, window, field, m, must_rows);
     if (k.path.empty()) {
       throw std::invalid_argument(no_path_message(n, m, options.neighbourhood, ""));
     }
@@ -220,8 +241,8 @@ Solved solve(const RowMatrix& score, DpCost cost, const DpOptions& options) {
                                     ") lies outside the window");
       }
     }
-    const GridView view{score.data() + i0 * score.cols() + j0, score.cols(), sn, sm};
-    parts[s] = run_kernel(view, slopes, stencils, w, field ? field + i0 * m + j0 : nullptr, m);
+    parts[s] = run_kernel(sub(i0, j0, sn, sm), slopes, stencils, w,
+                          field ? field + i0 * m + j0 : nullptr, m);
     if (parts[s].path.empty()) {
       throw std::invalid_argument(
           no_path_message(sn, sm, options.neighbourhood,
@@ -376,21 +397,10 @@ Warp warp_from_path(const std::vector<std::pair<int, int>>& path) {
   return Warp(std::move(g), path.back().second + 1);
 }
 
-DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
-                         const Eigen::VectorXd& q2_norm2, const DpOptions& options) {
-  if (gram.rows() < 1 || gram.cols() < 1) {
-    throw std::invalid_argument("elastic_dp: features need at least 2 frames on each side");
-  }
-  if (q1_norm2.size() != gram.rows() || q2_norm2.size() != gram.cols()) {
-    throw std::invalid_argument("elastic_dp: one squared norm per frame interval needed");
-  }
-  require_finite(gram, "elastic_dp: features");
-  if (!q1_norm2.allFinite() || !q2_norm2.allFinite()) {
-    throw std::invalid_argument("elastic_dp: features: non-finite values");
-  }
-  Solved s = solve(gram, DpCost::Elastic, options);
-  const int n = static_cast<int>(gram.rows()) + 1;
-  const int m = static_cast<int>(gram.cols()) + 1;
+namespace {
+
+DpResult finish_elastic(Solved s, const Eigen::VectorXd& q1_norm2, const Eigen::VectorXd& q2_norm2,
+                        int n, int m, bool keep_field) {
   const double h1 = 1.0 / (n - 1);
   const double h2 = 1.0 / (m - 1);
   DpResult r;
@@ -399,7 +409,7 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
   r.warp = warp_from_path(r.path);
   r.cells = s.cells;
   r.window = std::move(s.window);
-  if (options.keep_energy_field) {
+  if (keep_field) {
     // Energy of the best path to (i, j): |q1|^2 on [0, t_i] + |q2|^2 on [0, s_j] - 2 cross.
     Eigen::VectorXd p1 = Eigen::VectorXd::Zero(n), p2 = Eigen::VectorXd::Zero(m);
     for (int i = 1; i < n; ++i) p1[i] = p1[i - 1] + h1 * q1_norm2[i - 1];
@@ -415,7 +425,18 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
   return r;
 }
 
-DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options) {
+DpResult finish_frame(Solved s, bool keep_field) {
+  DpResult r;
+  r.energy = std::max(0.0, -s.best);
+  r.path = std::move(s.path);
+  r.warp = warp_from_path(r.path);
+  r.cells = s.cells;
+  r.window = std::move(s.window);
+  if (keep_field) r.energy_field = -s.field;
+  return r;
+}
+
+void check_features(const RowMatrix& q1, const RowMatrix& q2) {
   if (q1.cols() != q2.cols()) {
     throw std::invalid_argument("elastic_dp: features have " + std::to_string(q1.cols()) + " and " +
                                 std::to_string(q2.cols()) + " columns");
@@ -426,8 +447,82 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   }
   require_finite(q1, "elastic_dp: features");
   require_finite(q2, "elastic_dp: features");
-  const RowMatrix gram = q1 * q2.transpose();
-  return elastic_dp_gram(gram, q1.rowwise().squaredNorm(), q2.rowwise().squaredNorm(), options);
+}
+
+GridView full_gram_view(const RowMatrix& g, int i0, int j0, int sn, int sm) {
+  return full_view(g.data(), g.cols(), sn, sm, i0, j0);
+}
+
+}  // namespace
+
+BandedMatrix banded_layout(const Window& window, int neighbourhood, int reference_frames,
+                           int target_frames) {
+  validate_window(window, reference_frames, target_frames);
+  const int n = reference_frames;
+  const int rows = n - 1;
+  const int k = std::max(1, neighbourhood);
+  BandedMatrix band;
+  band.rows = rows;
+  band.cols = target_frames - 1;
+  band.col_begin.resize(rows);
+  band.col_end.resize(rows);
+  band.offset.resize(rows + 1, 0);
+  for (int r = 0; r < rows; ++r) {
+    // Score row r is read by steps from rows k in (r - K, r] to rows i in (r, r + K]: columns from
+    // lo(k) to hi(i) - 1, with lo and hi non-decreasing.
+    band.col_begin[r] = std::min(window.lo[std::max(0, r - k + 1)], band.cols - 1);
+    band.col_end[r] =
+        std::max(band.col_begin[r], std::min(band.cols - 1, window.hi[std::min(n - 1, r + k)] - 1));
+    band.offset[r + 1] = band.offset[r] + (band.col_end[r] - band.col_begin[r] + 1);
+  }
+  return band;
+}
+
+DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
+                         const Eigen::VectorXd& q2_norm2, const DpOptions& options) {
+  if (gram.rows() < 1 || gram.cols() < 1) {
+    throw std::invalid_argument("elastic_dp: features need at least 2 frames on each side");
+  }
+  if (q1_norm2.size() != gram.rows() || q2_norm2.size() != gram.cols()) {
+    throw std::invalid_argument("elastic_dp: one squared norm per frame interval needed");
+  }
+  require_finite(gram, "elastic_dp: features");
+  if (!q1_norm2.allFinite() || !q2_norm2.allFinite()) {
+    throw std::invalid_argument("elastic_dp: features: non-finite values");
+  }
+  const int n = static_cast<int>(gram.rows()) + 1;
+  const int m = static_cast<int>(gram.cols()) + 1;
+  Solved s = solve(
+      full_view(gram.data(), gram.cols(), n, m),
+      [&](int i0, int j0, int sn, int sm) { return full_gram_view(gram, i0, j0, sn, sm); },
+      DpCost::Elastic, options);
+  return finish_elastic(std::move(s), q1_norm2, q2_norm2, n, m, options.keep_energy_field);
+}
+
+DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options) {
+  check_features(q1, q2);
+  const int n = static_cast<int>(q1.rows()) + 1;
+  const int m = static_cast<int>(q2.rows()) + 1;
+  const bool narrow = !options.window.lo.empty() &&
+                      window_cells(options.window) < static_cast<std::int64_t>(n) * m / 2;
+  if (!narrow) {
+    const RowMatrix gram = q1 * q2.transpose();
+    return elastic_dp_gram(gram, q1.rowwise().squaredNorm(), q2.rowwise().squaredNorm(), options);
+  }
+  // A narrow window: compute G = q1 q2^T only where the DP reads it (linear memory).
+  BandedMatrix band = banded_layout(options.window, options.neighbourhood, n, m);
+  band.data.resize(band.size());
+  for (int r = 0; r < band.rows; ++r) {
+    const int c0 = band.col_begin[r], width = band.col_end[r] - c0 + 1;
+    Eigen::Map<Eigen::VectorXd>(band.data.data() + band.offset[r], width) =
+        q2.middleRows(c0, width) * q1.row(r).transpose();
+  }
+  Solved s = solve(
+      band_view(band),
+      [&](int i0, int j0, int sn, int sm) { return band_view(band, i0, j0, sn, sm); },
+      DpCost::Elastic, options);
+  return finish_elastic(std::move(s), q1.rowwise().squaredNorm(), q2.rowwise().squaredNorm(), n, m,
+                        options.keep_energy_field);
 }
 
 DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
@@ -437,15 +532,31 @@ DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
   require_finite(cost, "frame_cost_dp: cost");
   if ((cost.array() < 0).any()) throw std::invalid_argument("frame_cost_dp: negative cost");
   const RowMatrix score = -cost;
-  Solved s = solve(score, DpCost::Frame, options);
-  DpResult r;
-  r.energy = std::max(0.0, -s.best);
-  r.path = std::move(s.path);
-  r.warp = warp_from_path(r.path);
-  r.cells = s.cells;
-  r.window = std::move(s.window);
-  if (options.keep_energy_field) r.energy_field = -s.field;
-  return r;
+  const int n = static_cast<int>(cost.rows()) + 1;
+  const int m = static_cast<int>(cost.cols()) + 1;
+  Solved s = solve(
+      full_view(score.data(), score.cols(), n, m),
+      [&](int i0, int j0, int sn, int sm) { return full_gram_view(score, i0, j0, sn, sm); },
+      DpCost::Frame, options);
+  return finish_frame(std::move(s), options.keep_energy_field);
+}
+
+DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options) {
+  if (cost.rows < 1 || cost.cols < 1 || cost.data.size() != cost.size()) {
+    throw std::invalid_argument("frame_cost_dp: banded cost of the wrong size");
+  }
+  BandedMatrix score = cost;
+  for (double& v : score.data) {
+    if (!std::isfinite(v) || v < 0) {
+      throw std::invalid_argument("frame_cost_dp: costs must be finite and >= 0");
+    }
+    v = -v;
+  }
+  Solved s = solve(
+      band_view(score),
+      [&](int i0, int j0, int sn, int sm) { return band_view(score, i0, j0, sn, sm); },
+      DpCost::Frame, options);
+  return finish_frame(std::move(s), options.keep_energy_field);
 }
 
 }  // namespace motion_align

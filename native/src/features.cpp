@@ -170,13 +170,54 @@ RowMatrix srvt_s2(const Motion& motion, const SrvtOptions& options) {
   return q;
 }
 
-RowMatrix gram_frame_costs(const Motion& reference, const Motion& target) {
-  if (reference.joints() != target.joints()) {
-    throw std::invalid_argument("gram: the motions need the same joints");
+namespace {
+
+// Centred interval-midpoint coordinates of both motions and the Procrustes cost between them.
+class GramCosts {
+ public:
+  GramCosts(const Motion& reference, const Motion& target) {
+    if (reference.joints() != target.joints()) {
+      throw std::invalid_argument("gram: the motions need the same joints");
+    }
+    for (int a = 0; a < 3; ++a) {
+      x1_[a] = midpoints(reference, a);
+      x2_[a] = midpoints(target, a);
+    }
+    n1_ = Eigen::VectorXd::Zero(x1_[0].rows());
+    n2_ = Eigen::VectorXd::Zero(x2_[0].rows());
+    for (int a = 0; a < 3; ++a) {
+      n1_ += x1_[a].rowwise().squaredNorm();
+      n2_ += x2_[a].rowwise().squaredNorm();
+    }
   }
-  const int joints = reference.joints();
-  // Per coordinate a: (K - 1) x N matrix of centred interval-midpoint coordinates.
-  auto midpoints = [joints](const Motion& m, int a) {
+  Eigen::Index rows() const { return n1_.size(); }
+  Eigen::Index cols() const { return n2_.size(); }
+
+  // Costs of reference interval k against target intervals c0 .. c0 + width - 1 into out.
+  void row(Eigen::Index k, Eigen::Index c0, Eigen::Index width, double* out) const {
+    // cross[a][b][l] = sum_j X1[k][j][a] X2[l][j][b]: the 3 x 3 matrix X1^T X2 of each pair.
+    Eigen::VectorXd cross[3][3];
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        cross[a][b] = x2_[b].middleRows(c0, width) * x1_[a].row(k).transpose();
+      }
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    for (Eigen::Index l = 0; l < width; ++l) {
+      Eigen::Matrix3d m;
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) m(a, b) = cross[a][b][l];
+      }
+      // Nuclear norm: sum of the singular values = sum of sqrt(eigenvalues of M^T M).
+      eig.computeDirect(m.transpose() * m, Eigen::EigenvaluesOnly);
+      const double nuclear = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().sum();
+      out[l] = std::max(0.0, n1_[k] + n2_[c0 + l] - 2.0 * nuclear);
+    }
+  }
+
+ private:
+  static Eigen::MatrixXd midpoints(const Motion& m, int a) {
+    const int joints = m.joints();
     Eigen::MatrixXd x(m.frames() - 1, joints);
     for (int k = 0; k + 1 < m.frames(); ++k) {
       for (int j = 0; j < joints; ++j) {
@@ -185,38 +226,30 @@ RowMatrix gram_frame_costs(const Motion& reference, const Motion& target) {
     }
     x.colwise() -= x.rowwise().mean();
     return x;
-  };
-  Eigen::MatrixXd x1[3], x2[3];
-  for (int a = 0; a < 3; ++a) {
-    x1[a] = midpoints(reference, a);
-    x2[a] = midpoints(target, a);
   }
-  // cross[a][b](k, l) = sum_j X1[k][j][a] X2[l][j][b]: the 3 x 3 matrix X1^T X2 of every pair.
-  Eigen::MatrixXd cross[3][3];
-  for (int a = 0; a < 3; ++a) {
-    for (int b = 0; b < 3; ++b) cross[a][b] = x1[a] * x2[b].transpose();
-  }
-  Eigen::VectorXd n1 = Eigen::VectorXd::Zero(x1[0].rows());
-  Eigen::VectorXd n2 = Eigen::VectorXd::Zero(x2[0].rows());
-  for (int a = 0; a < 3; ++a) {
-    n1 += x1[a].rowwise().squaredNorm();
-    n2 += x2[a].rowwise().squaredNorm();
-  }
-  RowMatrix cost(n1.size(), n2.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  for (Eigen::Index k = 0; k < cost.rows(); ++k) {
-    for (Eigen::Index l = 0; l < cost.cols(); ++l) {
-      Eigen::Matrix3d m;
-      for (int a = 0; a < 3; ++a) {
-        for (int b = 0; b < 3; ++b) m(a, b) = cross[a][b](k, l);
-      }
-      // Nuclear norm: sum of the singular values = sum of sqrt(eigenvalues of M^T M).
-      eig.computeDirect(m.transpose() * m, Eigen::EigenvaluesOnly);
-      const double nuclear = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().sum();
-      cost(k, l) = std::max(0.0, n1[k] + n2[l] - 2.0 * nuclear);
-    }
-  }
+  Eigen::MatrixXd x1_[3], x2_[3];
+  Eigen::VectorXd n1_, n2_;
+};
+
+}  // namespace
+
+RowMatrix gram_frame_costs(const Motion& reference, const Motion& target) {
+  const GramCosts g(reference, target);
+  RowMatrix cost(g.rows(), g.cols());
+  for (Eigen::Index k = 0; k < cost.rows(); ++k) g.row(k, 0, cost.cols(), cost.row(k).data());
   return cost;
+}
+
+void gram_frame_costs(const Motion& reference, const Motion& target, BandedMatrix& costs) {
+  const GramCosts g(reference, target);
+  if (costs.rows != g.rows() || costs.cols != g.cols()) {
+    throw std::invalid_argument("gram: banded costs of the wrong size");
+  }
+  costs.data.resize(costs.size());
+  for (int k = 0; k < costs.rows; ++k) {
+    g.row(k, costs.col_begin[k], costs.col_end[k] - costs.col_begin[k] + 1,
+          costs.data.data() + costs.offset[k]);
+  }
 }
 
 }  // namespace motion_align

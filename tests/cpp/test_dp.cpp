@@ -168,3 +168,29 @@ TEST(Dp, RejectsBadInput) {
   EXPECT_THROW(ma::elastic_dp(ma::RowMatrix::Ones(2, 3), ma::RowMatrix::Ones(20, 3), o),
                std::invalid_argument);
 }
+
+TEST(Dp, BandedScoresGiveTheSameResultAsTheFullMatrix) {
+  std::mt19937_64 rng(11);
+  const int n = 60, m = 70;
+  const ma::RowMatrix q1 = random_features(n - 1, 3, rng);
+  const ma::RowMatrix q2 = random_features(m - 1, 3, rng);
+  ma::DpOptions options;
+  options.window = ma::full_window(n, m);
+  for (int i = 0; i < n; ++i) {
+    const int centre = static_cast<int>(std::lround(i * (m - 1.0) / (n - 1)));
+    options.window.lo[i] = std::max(0, centre - 6);
+    options.window.hi[i] = std::min(m - 1, centre + 6);
+  }
+  for (int i = 1; i < n; ++i)
+    options.window.lo[i] = std::max(options.window.lo[i], options.window.lo[i - 1]);
+  options.window.lo[0] = 0;
+  options.window.hi[n - 1] = m - 1;
+  const ma::DpResult banded = ma::elastic_dp(q1, q2, options);  // narrow: banded G
+  const ma::RowMatrix gram = q1 * q2.transpose();
+  const ma::DpResult full =
+      ma::elastic_dp_gram(gram, q1.rowwise().squaredNorm(), q2.rowwise().squaredNorm(), options);
+  EXPECT_EQ(banded.path, full.path);
+  EXPECT_NEAR(banded.energy, full.energy, 1e-12);
+  const ma::BandedMatrix layout = ma::banded_layout(options.window, 7, n, m);
+  EXPECT_LT(layout.size(), static_cast<std::size_t>((n - 1) * (m - 1)) / 2);
+}

@@ -1,6 +1,7 @@
 """bpy-free core of motion_align: motions, warps, alignment, consistency checks, BVH I/O."""
 
 from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align
+from .batch import align_many
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
 from .motion import Motion, pose_distance
@@ -15,6 +16,7 @@ __all__ = [
     "Motion",
     "Warp",
     "align",
+    "align_many",
     "consistency_check",
     "l1_error",
     "load_bvh",

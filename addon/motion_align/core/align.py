@@ -36,10 +36,29 @@ DEFAULT_OPTIONS: dict[str, Any] = {
     "threads": 0,
     "window": None,
     "keep_energy_field": False,
+    "coarse_to_fine": "auto",
+    "coarse_to_fine_cells": 4_000_000,
+    "band": 16,
+    "max_memory_mb": 4096.0,
 }
 
-_INT_OPTIONS = ("neighbourhood", "smoothing", "frame_smoothing", "keyframe_smoothing", "threads")
-_FLOAT_OPTIONS = ("speed_guard", "torsion_guard", "tolerance", "spread", "keyframe_swing")
+_INT_OPTIONS = (
+    "neighbourhood",
+    "smoothing",
+    "frame_smoothing",
+    "keyframe_smoothing",
+    "threads",
+    "coarse_to_fine_cells",
+    "band",
+)
+_FLOAT_OPTIONS = (
+    "speed_guard",
+    "torsion_guard",
+    "tolerance",
+    "spread",
+    "keyframe_swing",
+    "max_memory_mb",
+)
 
 
 def _resolve_options(method: str, options: dict[str, Any]) -> dict[str, Any]:
@@ -112,6 +131,10 @@ def native_options(method: str, joints: Sequence[str] | None, **options: Any) ->
     o.keyframe_swing = float(opts["keyframe_swing"])
     o.threads = int(opts["threads"])
     o.keep_energy_field = bool(opts["keep_energy_field"])
+    o.coarse_to_fine = str(opts["coarse_to_fine"])
+    o.coarse_to_fine_cells = int(opts["coarse_to_fine_cells"])
+    o.band = int(opts["band"])
+    o.max_memory_mb = float(opts["max_memory_mb"])
     if opts["window"] is not None:
         try:
             lo, hi = opts["window"]
@@ -170,6 +193,7 @@ def align(
         "keyframes": [list(k) for k in out["keyframes"]],
         "keyframe_joints": list(out["keyframe_joints"]),
         "cells": int(out["cells"]),
+        "coarse_levels": int(out["coarse_levels"]),
         "seconds": seconds,
         "reference_frames": reference.frames,
         "target_frames": target.frames,

@@ -195,6 +195,54 @@ def _cmd_table(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_batch(args: argparse.Namespace) -> int:
+    from .batch import align_many
+
+    template = load_bvh(args.template)
+    clips = []
+    for path in args.clips:
+        try:
+            clips.append((path, load_bvh(path)))
+        except ValueError as exc:
+            print(f"motion_align: skipping {path}: {exc}", file=sys.stderr)
+    os.makedirs(args.out, exist_ok=True)
+    kwargs = _align_kwargs(args)
+    method = kwargs.pop("method")
+    joints = kwargs.pop("joints")
+    start = time.perf_counter()
+    warps = align_many(
+        template,
+        [m for _, m in clips],
+        method=method,
+        joints=joints,
+        workers=args.workers,
+        progress=sys.stderr.isatty() or args.progress,
+        on_error="collect",
+        **kwargs,
+    )
+    failed = len(args.clips) - len(clips)
+    for (path, motion), warp in zip(clips, warps, strict=True):
+        stem = os.path.splitext(os.path.basename(path))[0]
+        if isinstance(warp, ValueError):
+            print(f"motion_align: {path}: {warp}", file=sys.stderr)
+            failed += 1
+            continue
+        warp.info.update(reference=os.path.basename(args.template), target=os.path.basename(path))
+        warp.save(os.path.join(args.out, f"{stem}_warp.json"))
+        save_retimed_bvh(
+            motion,
+            warp,
+            os.path.join(args.out, f"{stem}_aligned.bvh"),
+            frame_time=1.0 / template.fps,
+        )
+    seconds = time.perf_counter() - start
+    print(
+        f"aligned {len(args.clips) - failed} of {len(args.clips)} clips to "
+        f"{os.path.basename(args.template)} in {seconds:.2f} s ({method}); wrote {args.out}/"
+    )
+    return 1 if failed else 0
+
+
 DEMO_PAIRS = (
     ("karate_right_arm_1.bvh", "karate_right_arm_2.bvh", "karate"),
     ("cmu_131_01_start_walk_stop.bvh", "cmu_131_02_start_walk_stop.bvh", "cmu_131"),
@@ -279,6 +327,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the first run's warp")
     p.add_argument("--out", required=True, help="folder for table.md and the figures")
     p.set_defaults(func=_cmd_table)
+
+    p = sub.add_parser("batch", help="align many clips to one template, on every core")
+    p.add_argument("template", help="template (reference) BVH")
+    p.add_argument("clips", nargs="+", metavar="CLIP", help="BVH clips to align")
+    _add_align_options(p)
+    p.add_argument("--out", required=True, help="folder for <clip>_warp.json and _aligned.bvh")
+    p.add_argument("--workers", type=int, default=None, help="threads (default: every core)")
+    p.add_argument(
+        "--progress",
+        action="store_true",
+        help="show the progress bar even when stderr is not a terminal",
+    )
+    p.set_defaults(func=_cmd_batch)
 
     p = sub.add_parser("demo", help="align the bundled sample pairs and write out/")
     p.add_argument("--data", default="tests/data", help="folder of the sample BVH files")

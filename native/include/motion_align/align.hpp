@@ -59,6 +59,16 @@ struct AlignOptions {
   double keyframe_swing = 0.2;
   /// Worker threads for per-joint DPs and anchored segments: 0 = hardware concurrency.
   int threads = 0;
+  /// Coarse-to-fine DP for long clips: "auto" (above coarse_to_fine_cells grid cells or
+  /// max_memory_mb, and without an explicit window), "on" or "off". It aligns both motions at half
+  /// resolution (recursively), then runs the exact DP in a band of +-`band` frames around that
+  /// path, in memory linear in the frame count.
+  std::string coarse_to_fine = "auto";
+  std::int64_t coarse_to_fine_cells = 4'000'000;
+  int band = 16;
+  /// Memory guard: a full DP that would allocate more than this (MB) is refused with an error
+  /// that points to coarse_to_fine or a window, instead of running out of memory.
+  double max_memory_mb = 4096;
 };
 
 /// What align() computed.
@@ -76,6 +86,8 @@ struct AlignResult {
   std::vector<std::string> keyframe_joints;  ///< joints the keyframes were read from.
   /// With dp.keep_energy_field and a single DP (stacked or gram): its N x M energy field.
   RowMatrix energy_field;
+  /// Coarse-to-fine levels above the final one (0: a single DP on the full grid or window).
+  int coarse_levels = 0;
 };
 
 /// Aligns `target` to `reference`: returns gamma with target o gamma ~ reference. Both motions
@@ -89,6 +101,12 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
 std::vector<std::pair<double, double>> keyframe_correspondences(
     const Motion& reference, const Motion& target, const AlignOptions& options,
     std::vector<std::string>* used = nullptr);
+
+/// The band of the coarse-to-fine DP: aligns both motions at half resolution (recursively) with
+/// `options` and returns the window of +-options.band target frames around the projected path.
+/// Adds the coarse levels' cells and count to `result`.
+Window coarse_window(const Motion& reference, const Motion& target, const AlignOptions& options,
+                     AlignResult* result);
 
 /// Pointwise median or weighted mean of warps with the same frame counts (weights >= 0, not all
 /// zero, for the mean). Both keep strict monotonicity.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "motion_align/features.hpp"
+#include "motion_align/matrix.hpp"
 #include "motion_align/warp.hpp"
 
 namespace motion_align {
@@ -92,8 +93,10 @@ struct DpResult {
 /// Elastic DP between features constant on frame intervals: q1 is (N-1) x d (reference), q2 is
 /// (M-1) x d (target), as made by srvt(). Maximises sum over path edges of
 /// sqrt(m) int q1 . q2 o gamma (the only path-dependent term of the energy), with each slope's
-/// exact integral a fixed stencil over G = q1 q2^T. Throws std::invalid_argument for empty or
-/// mismatched features, non-finite values, an invalid window or infeasible anchors.
+/// exact integral a fixed stencil over G = q1 q2^T. With a window of less than half the grid,
+/// G is computed only where the DP reads it (memory linear in the window). Throws
+/// std::invalid_argument for empty or mismatched features, non-finite values, an invalid window
+/// or infeasible anchors.
 DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options = {});
 
 /// The same from the cross-Gram matrix G = q1 q2^T ((N-1) x (M-1)) and the squared norms of the
@@ -101,10 +104,17 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
 DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
                          const Eigen::VectorXd& q2_norm2, const DpOptions& options = {});
 
+/// The layout (no data) of the scores a DP with `window` and `neighbourhood` reads on an N x M
+/// grid. Throws std::invalid_argument for an invalid window.
+BandedMatrix banded_layout(const Window& window, int neighbourhood, int reference_frames,
+                           int target_frames);
+
 /// Frame-cost DP: `cost` is (N-1) x (M-1), finite and >= 0, the cost between reference interval
 /// k and target interval l; the path minimises int C(t, gamma(t)) (dt + dgamma) / 2 with the same
 /// slope neighbourhood (so the warp stays strictly increasing).
 DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options = {});
+/// The same on costs stored in a band (banded_layout of options.window, which must be set).
+DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options);
 
 /// The corridor of an anchored DP: around the piecewise-linear warp g through (0, 0), the
 /// anchors and (N-1, M-1), row i keeps the target frames within

@@ -4,12 +4,10 @@
 
 #include <Eigen/Core>
 
+#include "motion_align/matrix.hpp"
 #include "motion_align/motion.hpp"
 
 namespace motion_align {
-
-/// Row-major matrix, one row per frame or per frame interval ("cell").
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// Savitzky-Golay filter along time: each column of `signal` (K x d, frames at t = k / (K - 1))
 /// is replaced at each frame by the `derivative`-th time derivative (in units of t, so scaled by
@@ -80,5 +78,7 @@ RowMatrix srvt_s2(const Motion& motion, const SrvtOptions& options = {});
 /// matrices X X^T: |X1|^2 + |X2|^2 - 2 ||X1^T X2||_* (nuclear norm), >= 0. Result
 /// (K1 - 1) x (K2 - 1).
 RowMatrix gram_frame_costs(const Motion& reference, const Motion& target);
+/// The same costs, only over the band of `costs` (a banded_layout), whose data it fills.
+void gram_frame_costs(const Motion& reference, const Motion& target, BandedMatrix& costs);
 
 }  // namespace motion_align

@@ -1,21 +1,18 @@
-"""Benchmark: srvt_r3 on a 185-frame, 10-joint pair (`make bench`).
-
-Prints the median and spread of repeated timings of ma.align for each combine mode, measured in
-one run on this machine. Not a test: timings on shared machines are noisy.
+"""Every method's time, with DP and anchored DP, on a 185-frame, 10-joint pair, beside the paper's
+Table 1 figures; and srvt_r3's combine modes (`make bench`). Medians of repeated timings in one
+run on this machine. Not a test: timings on shared machines are noisy.
 """
 
 from __future__ import annotations
 
-import pathlib
-import platform
 import statistics
 import sys
-import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "addon"))
+from common import DATA, cpu_name, timed
 
-import motion_align as ma  # noqa: E402
+# isort: split
+
+import motion_align as ma
 
 #: Ten joints comparable to the paper's active set (legs, hips, spine, the moving arm).
 JOINTS = [
@@ -34,38 +31,17 @@ FRAMES = 185
 REPEATS = 31
 
 
-def cpu_name() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
-
-
-def timed(fn, repeats: int = REPEATS) -> list[float]:
-    fn()  # warm-up
-    out = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - start)
-    return out
-
-
 def main() -> int:
-    motion = ma.load_bvh(ROOT / "tests" / "data" / "karate_right_arm_1.bvh")
+    motion = ma.load_bvh(DATA / "karate_right_arm_1.bvh")
     reference = motion.select(JOINTS).resampled(FRAMES)
     psi = ma.random_warp(FRAMES, FRAMES, strength=0.5, seed=1)
     target = ma.reparameterize(reference, psi)
-    print(f"CPU: {cpu_name()}, {len(__import__('os').sched_getaffinity(0))} cores available")
+    print(f"CPU: {cpu_name()}")
     print(f"srvt_r3, {FRAMES} x {FRAMES} frames, {len(JOINTS)} joints, {REPEATS} repeats\n")
     print("| combine | median ms | min ms | max ms | L1 error % |")
     print("|---|---:|---:|---:|---:|")
     for combine in ("stacked", "median", "mean"):
-        times = timed(lambda c=combine: ma.align(reference, target, combine=c))
+        times = timed(lambda c=combine: ma.align(reference, target, combine=c), REPEATS)
         err = ma.l1_error(ma.align(reference, target, combine=combine), psi.inverse())
         print(
             f"| {combine} | {1e3 * statistics.median(times):.2f} | {1e3 * min(times):.2f} | "
@@ -88,7 +64,7 @@ def main() -> int:
                 cols += ["", ""]
                 continue
             run = lambda m=method, a=anchored: ma.align(reference, target, method=m, anchored=a)  # noqa: E731
-            times = timed(run)
+            times = timed(run, REPEATS)
             cols += [
                 f"{1e3 * statistics.median(times):.2f}",
                 f"{ma.l1_error(run(), psi.inverse()):.3f}",

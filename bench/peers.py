@@ -1,0 +1,86 @@
+"""This project's elastic DP against fdasrsf's DP and dtaidistance's DTW, on the same inputs and in
+the same run (`make bench`).
+
+Input: the right hand of the first karate take, resampled to N frames (reference) and a seeded
+reparameterisation of it (target), N = M. fdasrsf gets the SRVF sampled at the N frames
+(`optimum_reparam_curve`, its DP at its default grid); ours gets the same curves; dtaidistance
+aligns the positions themselves (DTW with its warping path). Energies are compared on fdasrsf's
+discretisation: fdasrsf's group action of gamma on q2 and its inner product
+(`group_action_by_gamma`, `innerprod_q2`), the same evaluator for both warps.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from common import DATA, cpu_name, median_ms, timed
+
+# isort: split
+
+import motion_align as ma
+from motion_align import _native
+
+SIZES = (100, 185, 500, 1000)
+REPEATS = {100: 15, 185: 15, 500: 5, 1000: 3}
+
+
+def srvf(curve: np.ndarray) -> np.ndarray:
+    """fdasrsf's SRVF of a (N, d) curve on [0, 1]: (d, N)."""
+    v = np.gradient(curve, 1.0 / (len(curve) - 1), axis=0)
+    speed = np.linalg.norm(v, axis=1)
+    return (v / np.sqrt(np.maximum(speed, 1e-12))[:, None]).T
+
+
+def energy(q1: np.ndarray, q2: np.ndarray, gam: np.ndarray) -> float:
+    """fdasrsf's own measure of an alignment: |q1 - (q2, gamma)|^2 with its group action
+    (spline interpolation, gradient of gamma) and its inner product, both unit-normalised."""
+    import fdasrsf.curve_functions as cf
+
+    q1n = q1 / np.sqrt(cf.innerprod_q2(q1, q1))
+    d = q1n - cf.group_action_by_gamma(q2, gam)
+    return float(cf.innerprod_q2(d, d))
+
+
+def main() -> int:
+    import fdasrsf.curve_functions as cf
+    from dtaidistance import dtw_ndim
+
+    motion = ma.load_bvh(DATA / "karate_right_arm_1.bvh").select(["RightHand"])
+    print(f"CPU: {cpu_name()}")
+    print(
+        "elastic DP (35 slopes, d = 3) vs fdasrsf optimum_reparam_curve (DP) and "
+        "dtaidistance DTW warping_path; medians in one run\n"
+    )
+    print(
+        "| N = M | ours ms | Mcells/s | fdasrsf ms | × faster | dtaidistance ms | × faster "
+        "| energy ours / fdasrsf |"
+    )
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n in SIZES:
+        ref = motion.resampled(n)
+        tgt = ma.reparameterize(ref, ma.random_warp(n, n, strength=0.5, seed=1))
+        c1, c2 = ref.positions[:, 0], tgt.positions[:, 0]
+        f1, f2 = srvf(c1), srvf(c2)
+        # Our DP on fdasrsf's discretisation: its SRVF samples averaged on each frame interval.
+        q1c = np.ascontiguousarray(0.5 * (f1[:, 1:] + f1[:, :-1]).T)
+        q2c = np.ascontiguousarray(0.5 * (f2[:, 1:] + f2[:, :-1]).T)
+        ours = timed(lambda a=q1c, b=q2c: _native.elastic_dp(a, b, 7), REPEATS[n])
+        cells = _native.elastic_dp(q1c, q2c, 7)["cells"]
+        theirs = timed(lambda a=f1, b=f2: cf.optimum_reparam_curve(a, b), REPEATS[n])
+        dtw = timed(lambda a=c1, b=c2: dtw_ndim.warping_path(a, b, use_c=True), REPEATS[n])
+        gam_ours = _native.elastic_dp(q1c, q2c, 7)["warp"].samples / (n - 1)
+        gam_theirs = cf.optimum_reparam_curve(f1, f2)
+        e_ours, e_theirs = energy(f1, f2, gam_ours), energy(f1, f2, gam_theirs)
+        t_ours = median_ms(ours)
+        print(
+            f"| {n} | {t_ours:.2f} | {cells / t_ours / 1e3:.1f} | {median_ms(theirs):.1f} | "
+            f"{median_ms(theirs) / t_ours:.0f} | {median_ms(dtw):.2f} | "
+            f"{median_ms(dtw) / t_ours:.1f} | {e_ours:.4g} / {e_theirs:.4g} |"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
