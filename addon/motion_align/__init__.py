@@ -5,24 +5,8 @@ Importable without Blender: ``import motion_align as ma`` gives the Python API
 same package is the add-on.
 """
 
-from .core import (
-    COMBINES,
-    DEFAULT_OPTIONS,
-    METHODS,
-    ConsistencyResult,
-    ConsistencyRun,
-    Motion,
-    Warp,
-    align,
-    align_many,
-    consistency_check,
-    l1_error,
-    load_bvh,
-    pose_distance,
-    random_warp,
-    reparameterize,
-    save_retimed_bvh,
-)
+from . import core
+from .core import *  # noqa: F403  (the public API, listed in core.__all__)
 
 __version__ = "0.1.0"
 
@@ -65,22 +49,4 @@ def unregister() -> None:
         bpy.utils.unregister_class(cls)
 
 
-__all__ = [
-    "COMBINES",
-    "DEFAULT_OPTIONS",
-    "METHODS",
-    "ConsistencyResult",
-    "ConsistencyRun",
-    "Motion",
-    "Warp",
-    "__version__",
-    "align",
-    "align_many",
-    "consistency_check",
-    "l1_error",
-    "load_bvh",
-    "pose_distance",
-    "random_warp",
-    "reparameterize",
-    "save_retimed_bvh",
-]
+__all__ = [*core.__all__, "__version__", "register", "unregister"]

@@ -115,26 +115,18 @@ def native_options(method: str, joints: Sequence[str] | None, **options: Any) ->
     o = _native.AlignOptions()
     o.method = method
     o.joints = _names(joints, "joints")
-    o.combine = opts["combine"]
-    o.neighbourhood = int(opts["neighbourhood"])
-    o.smoothing = int(opts["smoothing"])
-    o.speed_guard = float(opts["speed_guard"])
-    o.frame_smoothing = int(opts["frame_smoothing"])
-    o.torsion_guard = float(opts["torsion_guard"])
-    o.anchored = bool(opts["anchored"])
-    o.tolerance = float(opts["tolerance"])
-    o.spread = float(opts["spread"])
+    # Options that pass through unchanged but for their type.
+    for name, value in opts.items():
+        if name in _INT_OPTIONS:
+            setattr(o, name, int(value))
+        elif name in _FLOAT_OPTIONS:
+            setattr(o, name, float(value))
+        elif name in ("combine", "keyframe_events", "coarse_to_fine"):
+            setattr(o, name, str(value))
+        elif name in ("anchored", "keep_energy_field"):
+            setattr(o, name, bool(value))
     o.anchors = _anchors(opts["anchors"])
     o.keyframe_joints = _names(opts["keyframe_joints"], "keyframe_joints")
-    o.keyframe_smoothing = int(opts["keyframe_smoothing"])
-    o.keyframe_events = str(opts["keyframe_events"])
-    o.keyframe_swing = float(opts["keyframe_swing"])
-    o.threads = int(opts["threads"])
-    o.keep_energy_field = bool(opts["keep_energy_field"])
-    o.coarse_to_fine = str(opts["coarse_to_fine"])
-    o.coarse_to_fine_cells = int(opts["coarse_to_fine_cells"])
-    o.band = int(opts["band"])
-    o.max_memory_mb = float(opts["max_memory_mb"])
     if opts["window"] is not None:
         try:
             lo, hi = opts["window"]

@@ -87,6 +87,19 @@ def _split_names(text: str | None) -> list[str] | None:
     return None if text is None else [j.strip() for j in text.split(",") if j.strip()]
 
 
+def _add_protocol_options(p: argparse.ArgumentParser) -> None:
+    """The consistency protocol's files and options (paper 3.3), for check and table."""
+    p.add_argument("files", nargs="+", metavar="FILE", help="BVH file(s)")
+    p.add_argument("--runs", type=int, default=7, help="runs per file (default: %(default)s)")
+    p.add_argument(
+        "--frames",
+        type=_frames_range,
+        default=(50, 185),
+        help="frame counts LO:HI spread over the runs (default: 50:185)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the first run's warp")
+
+
 def _align_kwargs(args: argparse.Namespace) -> dict:
     kwargs = {
         "method": args.method,
@@ -294,16 +307,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "check", help="consistency check (paper 3.3): recover known random warps of FILE"
     )
-    p.add_argument("files", nargs="+", metavar="FILE", help="BVH file(s)")
     _add_align_options(p)
-    p.add_argument("--runs", type=int, default=7, help="number of runs (default: %(default)s)")
-    p.add_argument(
-        "--frames",
-        type=_frames_range,
-        default=(50, 185),
-        help="frame counts LO:HI spread over the runs (default: 50:185)",
-    )
-    p.add_argument("--seed", type=int, default=0, help="seed of the first run's warp")
+    _add_protocol_options(p)
     p.add_argument(
         "--strength",
         type=float,
@@ -316,15 +321,7 @@ def build_parser() -> argparse.ArgumentParser:
         "table",
         help="the paper's experiment: Table 1 (every method, DP and anchored) and Figs. 1, 3, 4",
     )
-    p.add_argument("files", nargs="+", metavar="FILE", help="BVH file(s)")
-    p.add_argument("--runs", type=int, default=7, help="runs per file (default: %(default)s)")
-    p.add_argument(
-        "--frames",
-        type=_frames_range,
-        default=(50, 185),
-        help="frame counts LO:HI spread over the runs (default: 50:185)",
-    )
-    p.add_argument("--seed", type=int, default=0, help="seed of the first run's warp")
+    _add_protocol_options(p)
     p.add_argument("--out", required=True, help="folder for table.md and the figures")
     p.set_defaults(func=_cmd_table)
 
