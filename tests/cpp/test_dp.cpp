@@ -81,6 +81,17 @@ double brute_force(const ma::RowMatrix& q1, const ma::RowMatrix& q2, int size,
   return best;
 }
 
+// The cells within `radius` target frames of the grid's diagonal.
+ma::Window diagonal_band(int n, int m, int radius) {
+  ma::Window w = ma::full_window(n, m);
+  for (int i = 0; i < n; ++i) {
+    const int centre = static_cast<int>(std::lround(i * (m - 1.0) / (n - 1)));
+    w.lo[i] = std::max(0, centre - radius);
+    w.hi[i] = std::min(m - 1, centre + radius);
+  }
+  return w;
+}
+
 }  // namespace
 
 TEST(Dp, NeighbourhoodIsCoprimeWithDiagonalFirst) {
@@ -136,12 +147,7 @@ TEST(Dp, WindowRestrictsThePathAndCountsCells) {
   const ma::RowMatrix q1 = random_features(n - 1, 3, rng);
   const ma::RowMatrix q2 = random_features(m - 1, 3, rng);
   ma::DpOptions options;
-  options.window = ma::full_window(n, m);
-  for (int i = 0; i < n; ++i) {
-    const int centre = static_cast<int>(std::lround(i * (m - 1.0) / (n - 1)));
-    options.window.lo[i] = std::max(0, centre - 2);
-    options.window.hi[i] = std::min(m - 1, centre + 2);
-  }
+  options.window = diagonal_band(n, m, 2);
   const ma::DpResult banded = ma::elastic_dp(q1, q2, options);
   for (const auto& [i, j] : banded.path) {
     EXPECT_GE(j, options.window.lo[i]);
@@ -175,16 +181,7 @@ TEST(Dp, BandedScoresGiveTheSameResultAsTheFullMatrix) {
   const ma::RowMatrix q1 = random_features(n - 1, 3, rng);
   const ma::RowMatrix q2 = random_features(m - 1, 3, rng);
   ma::DpOptions options;
-  options.window = ma::full_window(n, m);
-  for (int i = 0; i < n; ++i) {
-    const int centre = static_cast<int>(std::lround(i * (m - 1.0) / (n - 1)));
-    options.window.lo[i] = std::max(0, centre - 6);
-    options.window.hi[i] = std::min(m - 1, centre + 6);
-  }
-  for (int i = 1; i < n; ++i)
-    options.window.lo[i] = std::max(options.window.lo[i], options.window.lo[i - 1]);
-  options.window.lo[0] = 0;
-  options.window.hi[n - 1] = m - 1;
+  options.window = diagonal_band(n, m, 6);
   const ma::DpResult banded = ma::elastic_dp(q1, q2, options);  // narrow: banded G
   const ma::RowMatrix gram = q1 * q2.transpose();
   const ma::DpResult full =
