@@ -3,8 +3,10 @@ the same run (`make bench`).
 
 Input: the right hand of the first karate take, resampled to N frames (reference) and a seeded
 reparameterisation of it (target), N = M. fdasrsf gets the SRVF sampled at the N frames
-(`optimum_reparam_curve`, its DP at its default grid); ours gets the same curves; dtaidistance
-aligns the positions themselves (DTW with its warping path). Energies are compared on fdasrsf's
+(`optimum_reparam_curve`, its DP at its default grid); ours gets the same samples
+(`features_on_frames`: linear between frames, exact integrals), and, for the kernel's throughput,
+its own SRVT on frame intervals; dtaidistance aligns the positions themselves (DTW with its
+warping path: a simpler problem, three moves and no slopes). Energies are compared on fdasrsf's
 discretisation: fdasrsf's group action of gamma on q2 and its inner product
 (`group_action_by_gamma`, `innerprod_q2`), the same evaluator for both warps.
 """
@@ -54,8 +56,8 @@ def main() -> int:
         "dtaidistance DTW warping_path; medians in one run\n"
     )
     print(
-        "| N = M | ours ms | Mcells/s | fdasrsf ms | × faster | dtaidistance ms | × faster "
-        "| energy ours / fdasrsf |"
+        "| N = M | ours, intervals ms | Mcells/s | ours, fdasrsf's samples ms | fdasrsf ms "
+        "| × faster | dtaidistance DTW ms | energy ours / fdasrsf |"
     )
     print("|---:|---:|---:|---:|---:|---:|---:|---:|")
     for n in SIZES:
@@ -63,21 +65,24 @@ def main() -> int:
         tgt = ma.reparameterize(ref, ma.random_warp(n, n, strength=0.5, seed=1))
         c1, c2 = ref.positions[:, 0], tgt.positions[:, 0]
         f1, f2 = srvf(c1), srvf(c2)
-        # Our DP on fdasrsf's discretisation: its SRVF samples averaged on each frame interval.
-        q1c = np.ascontiguousarray(0.5 * (f1[:, 1:] + f1[:, :-1]).T)
-        q2c = np.ascontiguousarray(0.5 * (f2[:, 1:] + f2[:, :-1]).T)
-        ours = timed(lambda a=q1c, b=q2c: _native.elastic_dp(a, b, 7), REPEATS[n])
+        # The library's own model: SRVT constant on frame intervals (the kernel's throughput).
+        q1c, q2c = _native.srvt(c1, 0, 1e-3), _native.srvt(c2, 0, 1e-3)
+        cells_model = timed(lambda a=q1c, b=q2c: _native.elastic_dp(a, b, 7), REPEATS[n])
         cells = _native.elastic_dp(q1c, q2c, 7)["cells"]
+        # fdasrsf's discretisation: its SRVF samples, linear between frames, for both DPs.
+        s1, s2 = np.ascontiguousarray(f1.T), np.ascontiguousarray(f2.T)
+        ours = timed(lambda a=s1, b=s2: _native.elastic_dp(a, b, 7, True), REPEATS[n])
         theirs = timed(lambda a=f1, b=f2: cf.optimum_reparam_curve(a, b), REPEATS[n])
         dtw = timed(lambda a=c1, b=c2: dtw_ndim.warping_path(a, b, use_c=True), REPEATS[n])
-        gam_ours = _native.elastic_dp(q1c, q2c, 7)["warp"].samples / (n - 1)
+        gam_ours = _native.elastic_dp(s1, s2, 7, True)["warp"].samples / (n - 1)
         gam_theirs = cf.optimum_reparam_curve(f1, f2)
         e_ours, e_theirs = energy(f1, f2, gam_ours), energy(f1, f2, gam_theirs)
-        t_ours = median_ms(ours)
+        t_cells, t_ours, t_theirs = median_ms(cells_model), median_ms(ours), median_ms(theirs)
+        verdict = "no worse" if e_ours <= e_theirs else "WORSE"
         print(
-            f"| {n} | {t_ours:.2f} | {cells / t_ours / 1e3:.1f} | {median_ms(theirs):.1f} | "
-            f"{median_ms(theirs) / t_ours:.0f} | {median_ms(dtw):.2f} | "
-            f"{median_ms(dtw) / t_ours:.1f} | {e_ours:.4g} / {e_theirs:.4g} |"
+            f"| {n} | {t_cells:.2f} | {cells / t_cells / 1e3:.1f} | {t_ours:.2f} | "
+            f"{t_theirs:.1f} | {t_theirs / t_ours:.0f} | {median_ms(dtw):.2f} | "
+            f"{e_ours:.4g} / {e_theirs:.4g} ({verdict}) |"
         )
     return 0
 

@@ -267,11 +267,12 @@ PYBIND11_MODULE(_native, m) {
       py::arg("trajectory"), py::arg("smoothing") = -1, py::arg("speed_guard") = 1e-3);
   m.def(
       "elastic_dp",
-      [](const py::object& q1, const py::object& q2, int neighbourhood) {
+      [](const py::object& q1, const py::object& q2, int neighbourhood, bool on_frames) {
         const ma::RowMatrix a = to_matrix(q1, "q1");
         const ma::RowMatrix b = to_matrix(q2, "q2");
         ma::DpOptions o;
         o.neighbourhood = neighbourhood;
+        o.features_on_frames = on_frames;
         ma::DpResult r;
         {
           py::gil_scoped_release release;
@@ -284,7 +285,8 @@ PYBIND11_MODULE(_native, m) {
         out["path"] = r.path;
         return out;
       },
-      py::arg("q1"), py::arg("q2"), py::arg("neighbourhood") = 7);
+      py::arg("q1"), py::arg("q2"), py::arg("neighbourhood") = 7,
+      py::arg("features_on_frames") = false);
 
   py::class_<ma::BvhData>(m, "BvhData")
       .def_property_readonly("frames", &ma::BvhData::frames)

@@ -25,17 +25,27 @@ struct GridView {
   int m;
 };
 
-GridView full_view(const double* data, Eigen::Index stride, int n, int m, int i0 = 0, int j0 = 0) {
-  GridView v{std::vector<const double*>(n - 1), std::vector<int>(n - 1, 0), n, m};
-  for (int r = 0; r < n - 1; ++r) v.rows[r] = data + (i0 + r) * stride + j0;
+// Score rows of an n-node grid: n - 1 over frame intervals, n over frames.
+int score_rows(int n, bool on_frames) {
+  return on_frames ? n : n - 1;
+}
+
+GridView full_view(const double* data, Eigen::Index stride, int n, int m, int i0 = 0, int j0 = 0,
+                   bool on_frames = false) {
+  const int rows = score_rows(n, on_frames);
+  GridView v{std::vector<const double*>(rows), std::vector<int>(rows, 0), n, m};
+  for (int r = 0; r < rows; ++r) v.rows[r] = data + (i0 + r) * stride + j0;
   return v;
 }
 
-GridView band_view(const BandedMatrix& band, int i0 = 0, int j0 = 0, int n = -1, int m = -1) {
-  if (n < 0) n = band.rows + 1;
-  if (m < 0) m = band.cols + 1;
-  GridView v{std::vector<const double*>(n - 1), std::vector<int>(n - 1), n, m};
-  for (int r = 0; r < n - 1; ++r) {
+GridView band_view(const BandedMatrix& band, bool on_frames, int i0 = 0, int j0 = 0, int n = -1,
+                   int m = -1) {
+  const int shift = on_frames ? 0 : 1;
+  if (n < 0) n = band.rows + shift;
+  if (m < 0) m = band.cols + shift;
+  const int rows = score_rows(n, on_frames);
+  GridView v{std::vector<const double*>(rows), std::vector<int>(rows), n, m};
+  for (int r = 0; r < rows; ++r) {
     v.rows[r] = band.data.data() + band.offset[i0 + r];
     v.col0[r] = band.col_begin[i0 + r] - j0;
   }
@@ -362,8 +372,34 @@ Window anchored_window(const std::vector<std::pair<double, double>>& anchors, do
 
 std::vector<StencilTerm> slope_stencil(const Slope& slope, double h1, double h2, DpCost cost) {
   const double m = (slope.b * h2) / (slope.a * h1);
-  const double factor = cost == DpCost::Elastic ? std::sqrt(m) : 0.5 * (1.0 + m);
+  const double factor = cost == DpCost::Frame ? 0.5 * (1.0 + m) : std::sqrt(m);
   std::vector<StencilTerm> terms;
+  if (cost == DpCost::ElasticFrames) {
+    // Hat functions of reference frame p (in reference-cell units x in [0, a]) and of target
+    // frame r (at y = x b / a); their product is quadratic between breakpoints: Simpson is exact.
+    std::vector<double> cuts;
+    for (int p = 0; p <= slope.a; ++p) cuts.push_back(p);
+    for (int r = 0; r <= slope.b; ++r) cuts.push_back(static_cast<double>(r) * slope.a / slope.b);
+    std::sort(cuts.begin(), cuts.end());
+    cuts.erase(std::unique(cuts.begin(), cuts.end(),
+                           [](double x, double y) { return std::abs(x - y) < 1e-12; }),
+               cuts.end());
+    auto hat = [](double x, double centre) { return std::max(0.0, 1.0 - std::abs(x - centre)); };
+    for (int p = 0; p <= slope.a; ++p) {
+      for (int r = 0; r <= slope.b; ++r) {
+        auto f = [&](double x) {
+          return hat(x, p) * hat(x * slope.b / static_cast<double>(slope.a), r);
+        };
+        double integral = 0.0;
+        for (std::size_t c = 1; c < cuts.size(); ++c) {
+          const double x0 = cuts[c - 1], x1 = cuts[c];
+          integral += (x1 - x0) / 6.0 * (f(x0) + 4.0 * f(0.5 * (x0 + x1)) + f(x1));
+        }
+        if (integral > 1e-15) terms.push_back({p, r, h1 * factor * integral});
+      }
+    }
+    return terms;
+  }
   // In units of 1/b of a reference cell: reference cell u covers [u b, (u+1) b], target cell v
   // (pulled back along the segment) covers [v a, (v+1) a].
   for (int u = 0; u < slope.a; ++u) {
@@ -456,14 +492,14 @@ GridView full_gram_view(const RowMatrix& g, int i0, int j0, int sn, int sm) {
 }  // namespace
 
 BandedMatrix banded_layout(const Window& window, int neighbourhood, int reference_frames,
-                           int target_frames) {
+                           int target_frames, bool on_frames) {
   validate_window(window, reference_frames, target_frames);
   const int n = reference_frames;
-  const int rows = n - 1;
+  const int rows = score_rows(n, on_frames);
   const int k = std::max(1, neighbourhood);
   BandedMatrix band;
   band.rows = rows;
-  band.cols = target_frames - 1;
+  band.cols = on_frames ? target_frames : target_frames - 1;
   band.col_begin.resize(rows);
   band.col_end.resize(rows);
   band.offset.resize(rows + 1, 0);
@@ -499,18 +535,48 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
   return finish_elastic(std::move(s), q1_norm2, q2_norm2, n, m, options.keep_energy_field);
 }
 
+namespace {
+
+// Integral of |q|^2 over each frame interval, in units of the interval: |q_k|^2 for features
+// constant on intervals, (|Q_k|^2 + Q_k.Q_k+1 + |Q_k+1|^2) / 3 for features linear between frames.
+Eigen::VectorXd interval_norms(const RowMatrix& q, bool on_frames) {
+  if (!on_frames) return q.rowwise().squaredNorm();
+  const Eigen::Index cells = q.rows() - 1;
+  Eigen::VectorXd out(cells);
+  for (Eigen::Index k = 0; k < cells; ++k) {
+    out[k] =
+        (q.row(k).squaredNorm() + q.row(k).dot(q.row(k + 1)) + q.row(k + 1).squaredNorm()) / 3.0;
+  }
+  return out;
+}
+
+}  // namespace
+
 DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options) {
   check_features(q1, q2);
-  const int n = static_cast<int>(q1.rows()) + 1;
-  const int m = static_cast<int>(q2.rows()) + 1;
+  const bool on_frames = options.features_on_frames;
+  if (on_frames && (q1.rows() < 2 || q2.rows() < 2)) {
+    throw std::invalid_argument("elastic_dp: features on frames need at least 2 frames each");
+  }
+  const int n = static_cast<int>(q1.rows()) + (on_frames ? 0 : 1);
+  const int m = static_cast<int>(q2.rows()) + (on_frames ? 0 : 1);
+  const DpCost cost = on_frames ? DpCost::ElasticFrames : DpCost::Elastic;
+  const Eigen::VectorXd norms1 = interval_norms(q1, on_frames);
+  const Eigen::VectorXd norms2 = interval_norms(q2, on_frames);
   const bool narrow = !options.window.lo.empty() &&
                       window_cells(options.window) < static_cast<std::int64_t>(n) * m / 2;
   if (!narrow) {
     const RowMatrix gram = q1 * q2.transpose();
-    return elastic_dp_gram(gram, q1.rowwise().squaredNorm(), q2.rowwise().squaredNorm(), options);
+    Solved s = solve(
+        full_view(gram.data(), gram.cols(), n, m, 0, 0, on_frames),
+        [&](int i0, int j0, int sn, int sm) {
+          return full_view(gram.data(), gram.cols(), sn, sm, i0, j0, on_frames);
+        },
+        cost, options);
+    return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field);
   }
   // A narrow window: compute G = q1 q2^T only where the DP reads it (linear memory).
-  BandedMatrix band = banded_layout(options.window, options.neighbourhood, n, m);
+  BandedMatrix band = banded_layout(options.window, options.neighbourhood, n, m, on_frames);
   band.data.resize(band.size());
   for (int r = 0; r < band.rows; ++r) {
     const int c0 = band.col_begin[r], width = band.col_end[r] - c0 + 1;
@@ -518,11 +584,10 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
         q2.middleRows(c0, width) * q1.row(r).transpose();
   }
   Solved s = solve(
-      band_view(band),
-      [&](int i0, int j0, int sn, int sm) { return band_view(band, i0, j0, sn, sm); },
-      DpCost::Elastic, options);
-  return finish_elastic(std::move(s), q1.rowwise().squaredNorm(), q2.rowwise().squaredNorm(), n, m,
-                        options.keep_energy_field);
+      band_view(band, on_frames),
+      [&](int i0, int j0, int sn, int sm) { return band_view(band, on_frames, i0, j0, sn, sm); },
+      cost, options);
+  return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field);
 }
 
 DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
@@ -553,8 +618,8 @@ DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options) {
     v = -v;
   }
   Solved s = solve(
-      band_view(score),
-      [&](int i0, int j0, int sn, int sm) { return band_view(score, i0, j0, sn, sm); },
+      band_view(score, false),
+      [&](int i0, int j0, int sn, int sm) { return band_view(score, false, i0, j0, sn, sm); },
       DpCost::Frame, options);
   return finish_frame(std::move(s), options.keep_energy_field);
 }

@@ -66,7 +66,11 @@ RowMatrix savitzky_golay(const RowMatrix& signal, int half_window, int degree, i
         x *= (i - r) / scale;
       }
     }
-    weights.row(r) = unit * v.completeOrthogonalDecomposition().pseudoInverse().row(derivative);
+    // Least squares by the normal equations: V^T V is (p+1)^2 and well conditioned, the abscissae
+    // being scaled to [-1, 1].
+    const Eigen::MatrixXd vt = v.transpose();
+    const Eigen::MatrixXd coefficients = (vt * v).ldlt().solve(vt);
+    weights.row(r) = unit * coefficients.row(derivative);
   }
   RowMatrix out(signal.rows(), signal.cols());
   for (int k = 0; k < frames; ++k) {

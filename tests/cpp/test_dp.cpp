@@ -52,10 +52,46 @@ double path_energy(const ma::RowMatrix& q1, const ma::RowMatrix& q2,
   return energy;
 }
 
+// The same for features sampled at frames (rows of q1, q2) and linear in between: the integrand
+// is quadratic between breakpoints, so Simpson's rule on each piece is exact.
+double path_energy_on_frames(const ma::RowMatrix& q1, const ma::RowMatrix& q2,
+                             const std::vector<std::pair<int, int>>& path) {
+  const double n1 = static_cast<double>(q1.rows() - 1), n2 = static_cast<double>(q2.rows() - 1);
+  auto at = [](const ma::RowMatrix& q, double x) {  // x in frames
+    const int k = std::min(static_cast<int>(x), static_cast<int>(q.rows()) - 2);
+    const double u = x - k;
+    return Eigen::RowVectorXd((1 - u) * q.row(k) + u * q.row(k + 1));
+  };
+  double energy = 0.0;
+  for (std::size_t e = 1; e < path.size(); ++e) {
+    const double t0 = path[e - 1].first / n1, t1 = path[e].first / n1;
+    const double s0 = path[e - 1].second / n2, s1 = path[e].second / n2;
+    const double slope = (s1 - s0) / (t1 - t0);
+    std::vector<double> cuts;
+    for (int k = path[e - 1].first; k <= path[e].first; ++k) cuts.push_back(k / n1);
+    for (int l = path[e - 1].second; l <= path[e].second; ++l) {
+      cuts.push_back(t0 + (l / n2 - s0) / slope);
+    }
+    std::sort(cuts.begin(), cuts.end());
+    auto f = [&](double t) {
+      const double s = std::clamp(s0 + slope * (t - t0), 0.0, 1.0);
+      return (at(q1, std::clamp(t, 0.0, 1.0) * n1) - std::sqrt(slope) * at(q2, s * n2))
+          .squaredNorm();
+    };
+    for (std::size_t c = 1; c < cuts.size(); ++c) {
+      const double a = std::max(cuts[c - 1], t0), b = std::min(cuts[c], t1);
+      if (b <= a + 1e-15) continue;
+      energy += (b - a) / 6.0 * (f(a) + 4.0 * f(0.5 * (a + b)) + f(b));
+    }
+  }
+  return energy;
+}
+
 // Minimum energy over every path of the neighbourhood, by exhaustive enumeration.
+template <typename Energy>
 double brute_force(const ma::RowMatrix& q1, const ma::RowMatrix& q2, int size,
-                   std::vector<std::pair<int, int>>* best_path) {
-  const int n = static_cast<int>(q1.rows()) + 1, m = static_cast<int>(q2.rows()) + 1;
+                   std::vector<std::pair<int, int>>* best_path, Energy&& path_energy, int n,
+                   int m) {
   const auto slopes = ma::slope_neighbourhood(size);
   double best = std::numeric_limits<double>::infinity();
   std::vector<std::pair<int, int>> path{{0, 0}};
@@ -111,6 +147,30 @@ TEST(Dp, StencilWeightsSumToSegmentLengthTimesRootSlope) {
     const double h1 = 1.0 / (n - 1), h2 = 1.0 / (m - 1);
     for (const auto& t : ma::slope_stencil(s, h1, h2)) total += t.weight;
     EXPECT_NEAR(total, s.a * h1 * std::sqrt((s.b * h2) / (s.a * h1)), 1e-12);
+  }
+}
+
+double brute_force(const ma::RowMatrix& q1, const ma::RowMatrix& q2, int size,
+                   std::vector<std::pair<int, int>>* best_path) {
+  return brute_force(q1, q2, size, best_path, path_energy, static_cast<int>(q1.rows()) + 1,
+                     static_cast<int>(q2.rows()) + 1);
+}
+
+TEST(Dp, FeaturesOnFramesMatchBruteForce) {
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 10; ++trial) {
+    const int n = 4 + trial % 4, m = 4 + (trial / 2) % 5, size = 2 + trial % 3;
+    const ma::RowMatrix q1 = random_features(n, 3, rng);
+    const ma::RowMatrix q2 = random_features(m, 3, rng);
+    std::vector<std::pair<int, int>> best_path;
+    const double best = brute_force(q1, q2, size, &best_path, path_energy_on_frames, n, m);
+    ma::DpOptions options;
+    options.neighbourhood = size;
+    options.features_on_frames = true;
+    const ma::DpResult dp = ma::elastic_dp(q1, q2, options);
+    EXPECT_NEAR(dp.energy, best, kEnergyTolerance) << "trial " << trial;
+    EXPECT_NEAR(path_energy_on_frames(q1, q2, dp.path), dp.energy, kEnergyTolerance);
+    EXPECT_EQ(dp.path, best_path) << "trial " << trial;
   }
 }
 

@@ -54,6 +54,8 @@ class AlignReport:
         t0, t1 = self.target_range
         info = self.warp.info
         anchored = " anchored" if info.get("anchored") else ""
+        if info.get("coarse_levels"):
+            anchored += f", coarse-to-fine ({info['coarse_levels']} coarser levels)"
         return (
             f"aligned {self.target} (frames {t0}-{t1}) to {self.reference} (frames {r0}-{r1}): "
             f"{self.method}{anchored} over {len(self.joints)} joints, energy "

@@ -120,9 +120,11 @@ def _align_kwargs(args: argparse.Namespace) -> dict:
 def summary(reference: Motion, target: Motion, warp: Warp, ref_name: str, tgt_name: str) -> str:
     """One line: what was aligned, how, the energy and the time."""
     info = warp.info
+    levels = info.get("coarse_levels", 0)
+    how = f", coarse-to-fine ({levels} coarser levels)" if levels else ""
     return (
         f"aligned {tgt_name} ({target.frames} frames) to {ref_name} ({reference.frames} frames): "
-        f"{info['method']}/{info['combine']} over {len(info['joints'])} joints, "
+        f"{info['method']}/{info['combine']}{how} over {len(info['joints'])} joints, "
         f"energy {warp.energy:.4g}, {info['cells']} DP cells, {1e3 * info['seconds']:.1f} ms"
     )
 

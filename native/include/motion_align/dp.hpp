@@ -45,6 +45,9 @@ enum class DpCost {
   /// Frame cost: minimise int C(t, gamma(t)) (dt + dgamma) / 2; the matrix is C over frame
   /// intervals (cost between reference interval k and target interval l).
   Frame,
+  /// Elastic with features sampled at the frames and linear in between (fdasrsf's
+  /// discretisation); the matrix is G = Q1 Q2^T over frames, N x M.
+  ElasticFrames,
 };
 
 /// Options of the dynamic program.
@@ -69,6 +72,10 @@ struct DpOptions {
   bool keep_energy_field = false;
   /// Threads for the independent sub-grids of tolerance-0 anchors (0 = hardware concurrency).
   int threads = 1;
+  /// elastic_dp only: the features are sampled at the frames (N x d and M x d, linear in
+  /// between) instead of constant on frame intervals ((N-1) x d); the energy is exact for that
+  /// model too.
+  bool features_on_frames = false;
 };
 
 /// Result of a dynamic program.
@@ -105,9 +112,10 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
                          const Eigen::VectorXd& q2_norm2, const DpOptions& options = {});
 
 /// The layout (no data) of the scores a DP with `window` and `neighbourhood` reads on an N x M
-/// grid. Throws std::invalid_argument for an invalid window.
+/// grid: (N-1) x (M-1) over frame intervals, or N x M over frames with `on_frames`. Throws
+/// std::invalid_argument for an invalid window.
 BandedMatrix banded_layout(const Window& window, int neighbourhood, int reference_frames,
-                           int target_frames);
+                           int target_frames, bool on_frames = false);
 
 /// Frame-cost DP: `cost` is (N-1) x (M-1), finite and >= 0, the cost between reference interval
 /// k and target interval l; the path minimises int C(t, gamma(t)) (dt + dgamma) / 2 with the same
@@ -132,7 +140,9 @@ Warp warp_from_path(const std::vector<std::pair<int, int>>& path);
 /// Stencil of one slope: the overlaps of reference cell u (0..a-1) and target cell v (0..b-1)
 /// along the straight segment, with weights for grid spacings h1 = 1/(N-1), h2 = 1/(M-1):
 /// Elastic, h1 * overlap * sqrt(m); Frame, h1 * overlap * (1 + m) / 2, with m = b h2 / (a h1)
-/// and overlap in reference-cell units. Exposed for tests.
+/// and overlap in reference-cell units. ElasticFrames: reference frame u (0..a) and target frame
+/// v (0..b), weight h1 sqrt(m) times the integral of the product of their hat functions along
+/// the segment. Exposed for tests.
 struct StencilTerm {
   int u;
   int v;
