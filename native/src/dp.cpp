@@ -82,7 +82,11 @@ KernelOut run_kernel(const GridView& score, const std::vector<Slope>& slopes,
   std::vector<std::int64_t> offset(n + 1, 0);
   for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + (window.hi[i] - window.lo[i] + 1);
   std::vector<std::uint8_t> back(static_cast<std::size_t>(offset[n]), kNoPredecessor);
-  std::vector<double> candidate(m);
+  std::size_t max_terms = 0;
+  for (const auto& st : stencils) max_terms = std::max(max_terms, st.size());
+  std::vector<const double*> term_rows(max_terms);
+  std::vector<int> term_offsets(max_terms);
+  std::vector<double> term_weights(max_terms);
 
   row_of(0)[0] = 0.0;
   if (field) {
@@ -103,19 +107,41 @@ KernelOut run_kernel(const GridView& score, const std::vector<Slope>& slopes,
       const int j_end = std::min(hi, window.hi[k] + b);  // inclusive
       if (j_begin > j_end) continue;
       const double* prev = row_of(k);
-      double* cand = candidate.data();
-      for (int j = j_begin; j <= j_end; ++j) cand[j] = prev[j - b];
-      for (const StencilTerm& t : stencils[s]) {
-        const double* g = score.rows[k + t.u];
-        const int off = t.v - b - score.col0[k + t.u];
-        const double w = t.weight;
-        for (int j = j_begin; j <= j_end; ++j) cand[j] += w * g[j + off];
+      // The slope's stencil terms as (score row, column offset, weight); then one pass over the
+      // columns in blocks of kBlock with the terms inner, so that the sums stay in registers.
+      const auto& stencil = stencils[s];
+      const std::size_t nt = stencil.size();
+      for (std::size_t t = 0; t < nt; ++t) {
+        term_rows[t] = score.rows[k + stencil[t].u];
+        term_offsets[t] = stencil[t].v - b - score.col0[k + stencil[t].u];
+        term_weights[t] = stencil[t].weight;
       }
       const std::uint8_t tag = static_cast<std::uint8_t>(s);
-      for (int j = j_begin; j <= j_end; ++j) {
-        if (cand[j] > cur[j]) {
-          cur[j] = cand[j];
-          bp[j] = tag;
+      constexpr int kBlock = 8;
+      using Block = Eigen::Array<double, kBlock, 1>;
+      for (int j0 = j_begin; j0 <= j_end; j0 += kBlock) {
+        const int width = std::min(kBlock, j_end - j0 + 1);
+        double acc[kBlock];
+        if (width == kBlock) {  // Eigen's packets: explicit SIMD with the sums in registers
+          Block sum = Eigen::Map<const Block>(prev + j0 - b);
+          for (std::size_t t = 0; t < nt; ++t) {
+            sum += term_weights[t] * Eigen::Map<const Block>(term_rows[t] + (j0 + term_offsets[t]));
+          }
+          Eigen::Map<Block> out(acc);
+          out = sum;
+        } else {
+          for (int q = 0; q < width; ++q) acc[q] = prev[j0 + q - b];
+          for (std::size_t t = 0; t < nt; ++t) {
+            const double* g = term_rows[t] + (j0 + term_offsets[t]);
+            const double w = term_weights[t];
+            for (int q = 0; q < width; ++q) acc[q] += w * g[q];
+          }
+        }
+        for (int q = 0; q < width; ++q) {
+          if (acc[q] > cur[j0 + q]) {
+            cur[j0 + q] = acc[q];
+            bp[j0 + q] = tag;
+          }
         }
       }
     }
