@@ -13,7 +13,8 @@ BLENDER   ?= blender
 XVFB      := xvfb-run -a -s "-screen 0 1600x1000x24"
 VERSION   := $(shell sed -n 's/^version = "\(.*\)"/\1/p' pyproject.toml)
 
-.PHONY: setup build test test-cpp test-python test-blender test-bpy test-blender-gui demo bench \
+.PHONY: setup build test test-cpp test-python test-blender test-bpy test-blender-gui \
+        test-sanitize demo bench \
         lint format clean addon-zip blend-samples screenshot
 
 setup:
@@ -47,6 +48,15 @@ test-blender-gui: build
 	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py
 
 test: test-cpp test-python test-blender test-bpy test-blender-gui
+
+# The C++ core and its tests built with AddressSanitizer and UndefinedBehaviorSanitizer.
+test-sanitize: setup
+	@$(CMAKE) -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOTION_ALIGN_PYTHON=OFF \
+	  -DMOTION_ALIGN_SANITIZE=address,undefined >/dev/null
+	@$(CMAKE) --build build-asan -j $(JOBS) -- --no-print-directory
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 $(CTEST) --test-dir build-asan \
+	  --output-on-failure -j $(JOBS)
 
 demo: build
 	@$(PY) -m motion_align demo --data tests/data --out out
@@ -94,4 +104,4 @@ format: setup
 	@clang-format -i $(CXX_SOURCES)
 
 clean:
-	rm -rf $(BUILD) addon/motion_align/_native*.so out
+	rm -rf $(BUILD) build-asan addon/motion_align/_native*.so out
