@@ -112,6 +112,18 @@ void check_memory(int n, int m, const AlignOptions& options, std::int64_t cells)
   }
 }
 
+// A motion whose joints all stand still has no timing to align (its velocity features vanish).
+void require_motion(const Motion& m, const char* what) {
+  const auto& p = m.positions;
+  const double extent = (p.colwise().maxCoeff() - p.colwise().minCoeff()).maxCoeff();
+  const double scale = p.cwiseAbs().maxCoeff();
+  if (!(extent > 1e-12 * (1.0 + scale))) {
+    throw std::invalid_argument(std::string(what) +
+                                ": no joint moves over its frames, so there is no timing to "
+                                "align");
+  }
+}
+
 }  // namespace
 
 Window coarse_window(const Motion& reference, const Motion& target, const AlignOptions& options,
@@ -296,6 +308,8 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
   }
   validate_motion(reference, "reference");
   validate_motion(target, "target");
+  require_motion(reference, "reference");
+  require_motion(target, "target");
   if (options.threads < 0) throw std::invalid_argument("threads must be >= 0");
   const int n = reference.frames();
   const int m = target.frames();

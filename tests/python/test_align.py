@@ -154,6 +154,19 @@ def test_unknown_method_and_options(karate):
         ma.align(karate.positions, karate)
 
 
+def test_motionless_motions_are_refused(karate):
+    still = ma.Motion(np.repeat(karate.positions[:1], 50, axis=0), karate.joint_names)
+    with pytest.raises(ValueError, match="target: no joint moves"):
+        ma.align(karate, still)
+    with pytest.raises(ValueError, match="reference: no joint moves"):
+        ma.align(still, karate, method="keyframes")
+    # One joint that moves is enough.
+    positions = still.positions.copy()
+    positions[:, 3, 2] += np.sin(np.linspace(0, 3, 50))
+    moving = ma.Motion(positions, karate.joint_names)
+    assert_valid_warp(ma.align(moving, moving), 50, 50)
+
+
 def test_frame_counts_beyond_the_neighbourhood(karate):
     long = karate.resampled(100)
     short = karate.resampled(10)

@@ -71,7 +71,7 @@ def test_align_many_matches_align(samples):
     warps = ma.align_many(template, clips, workers=2)
     for clip, warp in zip(clips, warps, strict=True):
         assert np.array_equal(warp.samples, ma.align(template, clip).samples)
-    bad = ma.Motion(np.zeros((10, 2, 3)), ["a", "b"])
+    bad = ma.Motion(np.random.default_rng(0).normal(size=(10, 2, 3)), ["a", "b"])
     with pytest.raises(ValueError, match="joints"):
         ma.align_many(template, [clips[0], bad])
     mixed = ma.align_many(template, [clips[0], bad], on_error="collect")

@@ -91,8 +91,8 @@ struct AlignResult {
 };
 
 /// Aligns `target` to `reference`: returns gamma with target o gamma ~ reference. Both motions
-/// are validated (std::invalid_argument names the problem); the result is strictly increasing
-/// with exact endpoints.
+/// are validated (std::invalid_argument names the problem; a motion in which no joint moves is
+/// refused, having no timing to align); the result is strictly increasing with exact endpoints.
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options = {});
 
 /// Keyframe correspondences of the keyframe procedure between two motions, with the keyframe
