@@ -11,6 +11,7 @@ endif()
 
 option(MOTION_ALIGN_PYTHON "Build the pybind11 module motion_align._native" ON)
 option(MOTION_ALIGN_TESTS "Build the GoogleTest unit tests" ON)
+option(MOTION_ALIGN_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 set(MOTION_ALIGN_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -22,7 +23,19 @@ if(MOTION_ALIGN_SANITIZE)
   add_link_options(-fsanitize=${MOTION_ALIGN_SANITIZE})
 endif()
 
+if(MOTION_ALIGN_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+endif()
+
 add_subdirectory(native)
+
+if(MOTION_ALIGN_FUZZ)
+  foreach(target bvh align)
+    add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE motion_align::core)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
+endif()
 
 if(MOTION_ALIGN_PYTHON)
   find_package(Python 3.8 COMPONENTS Interpreter Development.Module REQUIRED)

@@ -14,7 +14,7 @@ XVFB      := xvfb-run -a -s "-screen 0 1600x1000x24"
 VERSION   := $(shell sed -n 's/^version = "\(.*\)"/\1/p' pyproject.toml)
 
 .PHONY: setup build test test-cpp test-python test-blender test-bpy test-blender-gui \
-        test-sanitize demo bench \
+        test-sanitize fuzz demo bench \
         lint format clean addon-zip blend-samples screenshot
 
 setup:
@@ -48,6 +48,24 @@ test-blender-gui: build
 	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py
 
 test: test-cpp test-python test-blender test-bpy test-blender-gui
+
+# libFuzzer targets (clang from Debian) for the BVH reader and align(): FUZZ_SECONDS each, from
+# the committed corpus; new interesting inputs land in build-fuzz/corpus-* (merge the ones worth
+# keeping into fuzz/corpus, which tests/cpp replays in every build).
+FUZZ_SECONDS ?= 600
+fuzz: setup
+	@command -v clang++ >/dev/null || (apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang libclang-rt-14-dev >/dev/null)
+	@CXX=clang++ CC=clang $(CMAKE) -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DMOTION_ALIGN_FUZZ=ON -DMOTION_ALIGN_PYTHON=OFF -DMOTION_ALIGN_TESTS=OFF >/dev/null
+	@$(CMAKE) --build build-fuzz -j $(JOBS) -- --no-print-directory
+	@for t in bvh align; do \
+	  mkdir -p build-fuzz/corpus-$$t && cp -n fuzz/corpus/$$t/* build-fuzz/corpus-$$t/; \
+	  echo "fuzzing $$t for $(FUZZ_SECONDS) s"; \
+	  build-fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -max_len=20000 -rss_limit_mb=2048 \
+	    -timeout=10 -print_final_stats=1 build-fuzz/corpus-$$t 2>&1 | \
+	    grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|crash-|Done' || exit 1; \
+	done
 
 # The C++ core and its tests built with AddressSanitizer and UndefinedBehaviorSanitizer.
 test-sanitize: setup
@@ -92,7 +110,7 @@ bench: build
 
 
 CXX_SOURCES = $(wildcard native/include/motion_align/*.hpp native/src/*.cpp native/src/*.hpp \
-                native/bindings/*.cpp tests/cpp/*.cpp)
+                native/bindings/*.cpp tests/cpp/*.cpp fuzz/*.cpp fuzz/*.hpp)
 
 lint: setup
 	@$(VENV)/bin/ruff check addon tests bench tools blend_samples scripts
@@ -104,4 +122,4 @@ format: setup
 	@clang-format -i $(CXX_SOURCES)
 
 clean:
-	rm -rf $(BUILD) build-asan addon/motion_align/_native*.so out
+	rm -rf $(BUILD) build-asan build-fuzz addon/motion_align/_native*.so out

@@ -123,3 +123,44 @@ def test_retimed_bvh_plays_on_the_reference_timeline(tmp_path, samples):
 def test_retime_needs_a_bvh_motion(karate):
     with pytest.raises(ValueError, match="load_bvh"):
         ma.save_retimed_bvh(karate, ma.Warp.identity(karate.frames), "x.bvh")
+
+
+def _chain(depth: int) -> str:
+    """A BVH with a chain of `depth` joints and one frame."""
+    lines = [
+        "HIERARCHY",
+        "ROOT j0",
+        "{",
+        "OFFSET 0 0 0",
+        "CHANNELS 3 Zrotation Xrotation Yrotation",
+    ]
+    for d in range(1, depth):
+        lines += [f"JOINT j{d}", "{", "OFFSET 0 1 0", "CHANNELS 3 Zrotation Xrotation Yrotation"]
+    lines += ["}"] * depth
+    lines += ["MOTION", "Frames: 1", "Frame Time: 0.1", " ".join(["0"] * (3 * depth))]
+    return "\n".join(lines) + "\n"
+
+
+def test_deep_hierarchies(tmp_path):
+    path = tmp_path / "deep.bvh"
+    path.write_text(_chain(500))
+    assert ma.load_bvh(path).joints == 500
+    path.write_text(_chain(1100))
+    with pytest.raises(ValueError, match="deeper than 1000"):
+        ma.load_bvh(path)
+
+
+def test_huge_declared_frame_count_allocates_nothing(tmp_path):
+    path = tmp_path / "huge.bvh"
+    path.write_text(GOOD.replace("Frames: 3", "Frames: 999999999999"))
+    with pytest.raises(ValueError, match="truncated: 999999999999 frames declared, 3 found"):
+        ma.load_bvh(path)
+
+
+def test_crlf_tabs_and_non_ascii_names(tmp_path):
+    text = GOOD.replace("Chest", "Brustkörper_胸").replace("  ", "\t").replace("\n", "\r\n")
+    path = tmp_path / "crlf.bvh"
+    path.write_bytes(text.encode("utf-8"))
+    m = ma.load_bvh(path)
+    assert m.joint_names == ["Hips", "Brustkörper_胸", "Brustkörper_胸_end"]
+    np.testing.assert_allclose(m.positions[1], [[1, -3, 2], [-1, -3, 2], [0, -3, 2]], atol=1e-9)
