@@ -187,3 +187,38 @@ def test_panel_results_and_plot(open_sample):
     rgba = pixels.reshape(image.size[1], image.size[0], 4)
     blue = (rgba[..., 2] > 0.6) & (rgba[..., 0] < 0.3)
     assert blue.sum() > 200  # the warp curve is drawn
+
+
+def test_a_failure_midway_leaves_the_scene_as_it_was(open_sample, monkeypatch):
+    _, ref, target = open_sample("karate_pair.blend")
+    from motion_align.blender import retime
+
+    calls = {"n": 0}
+    original_write = retime._write_keys
+
+    def failing_write(fc, keys):
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise MemoryError("simulated failure while writing the fifth F-curve")
+        original_write(fc, keys)
+
+    monkeypatch.setattr(retime, "_write_keys", failing_write)
+    before = _state()
+    snapshot = action_snapshot(target.animation_data.action)
+    with pytest.raises(RuntimeError, match="simulated failure"):
+        bpy.ops.motion_align.align(reference=ref.name, target=target.name)
+    assert _state() == before  # no half-built action left, the target plays its action
+    assert action_snapshot(target.animation_data.action) == snapshot
+    assert "motion_align_original_action" not in target
+
+
+def test_original_action_survives_save_and_reload(open_sample, tmp_path):
+    _, ref, target = open_sample("karate_pair.blend")
+    original, name = target.animation_data.action.name, target.name
+    bpy.ops.motion_align.align(reference=ref.name, target=name)
+    path = tmp_path / "saved.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    assert original in bpy.data.actions and bpy.data.actions[original].use_fake_user
+    assert bpy.ops.motion_align.revert(target=name) == {"FINISHED"}
+    assert bpy.data.objects[name].animation_data.action.name == original

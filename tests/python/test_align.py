@@ -148,6 +148,8 @@ def test_unknown_method_and_options(karate):
         ma.align(karate, karate, combine="average")
     with pytest.raises(ValueError, match="neighbourhood"):
         ma.align(karate, karate, neighbourhood=0)
+    with pytest.raises(ValueError, match=r"neighbourhood must be in \[1, 16\], got 17"):
+        ma.align(karate, karate, neighbourhood=17)
     with pytest.raises(ValueError, match="neighbourhood must be an integer"):
         ma.align(karate, karate, neighbourhood=2.5)
     with pytest.raises(ValueError, match="Motion"):
