@@ -84,6 +84,16 @@ ma::RowMatrix to_matrix(const py::object& obj, const char* what) {
   return Eigen::Map<const ma::RowMatrix>(a.data(), a.shape(0), a.shape(1));
 }
 
+// Accessors of a field inside one of AlignOptions' parts (o.*part).*field, for def_property.
+template <typename Part, typename T>
+auto get(Part ma::AlignOptions::*part, T Part::*field) {
+  return [=](const ma::AlignOptions& o) { return (o.*part).*field; };
+}
+template <typename Part, typename T>
+auto set(Part ma::AlignOptions::*part, T Part::*field) {
+  return [=](ma::AlignOptions& o, const T& v) { (o.*part).*field = v; };
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_native, m) {
@@ -153,44 +163,37 @@ PYBIND11_MODULE(_native, m) {
       .def_readwrite("coarse_to_fine_cells", &ma::AlignOptions::coarse_to_fine_cells)
       .def_readwrite("band", &ma::AlignOptions::band)
       .def_readwrite("max_memory_mb", &ma::AlignOptions::max_memory_mb)
-      .def_property(
-          "smoothing", [](const ma::AlignOptions& o) { return o.srvt.smoothing; },
-          [](ma::AlignOptions& o, int v) { o.srvt.smoothing = v; })
+      .def_property("smoothing", get(&ma::AlignOptions::srvt, &ma::SrvtOptions::smoothing),
+                    set(&ma::AlignOptions::srvt, &ma::SrvtOptions::smoothing))
       .def_property(
           "speed_guard", [](const ma::AlignOptions& o) { return o.srvt.speed_guard; },
           [](ma::AlignOptions& o, double v) {
             o.srvt.speed_guard = v;
             o.moving.speed_guard = v;
           })
-      .def_property(
-          "frame_smoothing", [](const ma::AlignOptions& o) { return o.moving.smoothing; },
-          [](ma::AlignOptions& o, int v) { o.moving.smoothing = v; })
-      .def_property(
-          "torsion_guard", [](const ma::AlignOptions& o) { return o.moving.torsion_guard; },
-          [](ma::AlignOptions& o, double v) { o.moving.torsion_guard = v; })
-      .def_property(
-          "neighbourhood", [](const ma::AlignOptions& o) { return o.dp.neighbourhood; },
-          [](ma::AlignOptions& o, int v) { o.dp.neighbourhood = v; })
-      .def_property(
-          "tolerance", [](const ma::AlignOptions& o) { return o.dp.tolerance; },
-          [](ma::AlignOptions& o, double v) { o.dp.tolerance = v; })
-      .def_property(
-          "spread", [](const ma::AlignOptions& o) { return o.dp.spread; },
-          [](ma::AlignOptions& o, double v) { o.dp.spread = v; })
-      .def_property(
-          "anchors", [](const ma::AlignOptions& o) { return o.dp.anchors; },
-          [](ma::AlignOptions& o, const std::vector<std::pair<double, double>>& v) {
-            o.dp.anchors = v;
-          })
+      .def_property("frame_smoothing",
+                    get(&ma::AlignOptions::moving, &ma::MovingFrameOptions::smoothing),
+                    set(&ma::AlignOptions::moving, &ma::MovingFrameOptions::smoothing))
+      .def_property("torsion_guard",
+                    get(&ma::AlignOptions::moving, &ma::MovingFrameOptions::torsion_guard),
+                    set(&ma::AlignOptions::moving, &ma::MovingFrameOptions::torsion_guard))
+      .def_property("neighbourhood", get(&ma::AlignOptions::dp, &ma::DpOptions::neighbourhood),
+                    set(&ma::AlignOptions::dp, &ma::DpOptions::neighbourhood))
+      .def_property("tolerance", get(&ma::AlignOptions::dp, &ma::DpOptions::tolerance),
+                    set(&ma::AlignOptions::dp, &ma::DpOptions::tolerance))
+      .def_property("spread", get(&ma::AlignOptions::dp, &ma::DpOptions::spread),
+                    set(&ma::AlignOptions::dp, &ma::DpOptions::spread))
+      .def_property("anchors", get(&ma::AlignOptions::dp, &ma::DpOptions::anchors),
+                    set(&ma::AlignOptions::dp, &ma::DpOptions::anchors))
       .def_property(
           "window",
           [](const ma::AlignOptions& o) { return std::make_pair(o.dp.window.lo, o.dp.window.hi); },
           [](ma::AlignOptions& o, const std::pair<std::vector<int>, std::vector<int>>& w) {
             o.dp.window = ma::Window{w.first, w.second};
           })
-      .def_property(
-          "keep_energy_field", [](const ma::AlignOptions& o) { return o.dp.keep_energy_field; },
-          [](ma::AlignOptions& o, bool v) { o.dp.keep_energy_field = v; });
+      .def_property("keep_energy_field",
+                    get(&ma::AlignOptions::dp, &ma::DpOptions::keep_energy_field),
+                    set(&ma::AlignOptions::dp, &ma::DpOptions::keep_energy_field));
 
   m.def(
       "align",

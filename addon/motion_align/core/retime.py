@@ -16,6 +16,18 @@ import numpy as np
 from .warp import Warp
 
 
+def _through(samples: np.ndarray, frames: np.ndarray, start_in: float, start_out: float):
+    """Scene frames through a warp's samples (frames from start_in map to frames from start_out),
+    shifted by a constant before the first and after the last sample."""
+    x = np.asarray(frames, dtype=np.float64) - start_in
+    last = samples.size - 1
+    out = np.interp(x, np.arange(samples.size, dtype=np.float64), samples) + start_out
+    before, after = x < 0, x > last
+    out[before] = x[before] + start_out
+    out[after] = x[after] - last + samples[-1] + start_out
+    return out
+
+
 @dataclass
 class TimeMap:
     """The scene-frame maps of a warp between [reference_start, ...] and [target_start, ...]."""
@@ -26,8 +38,6 @@ class TimeMap:
 
     def __post_init__(self) -> None:
         self._inverse = self.warp.inverse()
-        self._ref = np.arange(self.warp.reference_frames, dtype=np.float64)
-        self._tgt = np.arange(self.warp.target_frames, dtype=np.float64)
 
     @property
     def reference_end(self) -> float:
@@ -40,23 +50,15 @@ class TimeMap:
     def target_frame(self, reference_frames: np.ndarray) -> np.ndarray:
         """phi: the target frame that plays at each reference scene frame (constant shift outside
         the aligned range)."""
-        f = np.asarray(reference_frames, dtype=np.float64) - self.reference_start
-        out = np.interp(f, self._ref, self.warp.samples) + self.target_start
-        before = f < 0
-        after = f > self._ref[-1]
-        out[before] = f[before] + self.target_start
-        out[after] = f[after] - self._ref[-1] + self.target_end
-        return out
+        return _through(
+            self.warp.samples, reference_frames, self.reference_start, self.target_start
+        )
 
     def reference_frame(self, target_frames: np.ndarray) -> np.ndarray:
         """psi = phi^-1: where a key at each target scene frame goes on the reference timeline."""
-        s = np.asarray(target_frames, dtype=np.float64) - self.target_start
-        out = np.interp(s, self._tgt, self._inverse.samples) + self.reference_start
-        before = s < 0
-        after = s > self._tgt[-1]
-        out[before] = s[before] + self.reference_start
-        out[after] = s[after] - self._tgt[-1] + self.reference_end
-        return out
+        return _through(
+            self._inverse.samples, target_frames, self.target_start, self.reference_start
+        )
 
     def slope(self, target_frames: np.ndarray, step: float = 0.5) -> np.ndarray:
         """d psi / d s at each target frame (central difference over +-`step` frames; 1 outside)."""
