@@ -6,7 +6,8 @@ add_library(motion_align_core STATIC
   src/align.cpp
   src/bvh.cpp
   src/keyframes.cpp
-  src/skeleton.cpp)
+  src/skeleton.cpp
+  src/normalize.cpp)
 add_library(motion_align::core ALIAS motion_align_core)
 target_include_directories(motion_align_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

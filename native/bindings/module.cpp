@@ -14,6 +14,7 @@
 #include "motion_align/features.hpp"
 #include "motion_align/keyframes.hpp"
 #include "motion_align/motion.hpp"
+#include "motion_align/normalize.hpp"
 #include "motion_align/skeleton.hpp"
 #include "motion_align/warp.hpp"
 
@@ -56,12 +57,35 @@ py::array_t<double> from_positions(const ma::Positions& p) {
 }
 
 ma::Motion to_motion(const py::object& positions, const std::vector<std::string>& names, double fps,
-                     const char* what) {
+                     const char* what, const std::vector<int>& parents = {}) {
   ma::Motion m;
   m.positions = to_positions(positions, what);
   m.joint_names = names;
   m.fps = fps;
+  m.parents = parents;
   return m;
+}
+
+py::dict joint_map_dict(const ma::JointMap& map) {
+  py::dict out;
+  out["joint"] = map.joint;
+  std::vector<std::string> sources;
+  for (ma::MapSource s : map.source) sources.push_back(ma::map_source_name(s));
+  out["source"] = sources;
+  out["method"] = map.method;
+  out["sides_guessed"] = map.sides_guessed;
+  return out;
+}
+
+py::dict normalization_dict(const ma::Normalization& n) {
+  py::dict out;
+  out["scale"] = n.scale;
+  out["bone_scale"] = n.bone_scale;
+  out["heading"] = n.heading;
+  out["heading_known"] = n.heading_known;
+  out["pivot_from"] = std::vector<double>{n.pivot_from.x(), n.pivot_from.y(), n.pivot_from.z()};
+  out["pivot_to"] = std::vector<double>{n.pivot_to.x(), n.pivot_to.y(), n.pivot_to.z()};
+  return out;
 }
 
 Eigen::VectorXd to_vector(const py::object& obj, const char* what) {
@@ -149,6 +173,21 @@ PYBIND11_MODULE(_native, m) {
       .def(py::init<>())
       .def_readwrite("method", &ma::AlignOptions::method)
       .def_readwrite("joints", &ma::AlignOptions::joints)
+      .def_readwrite("match", &ma::AlignOptions::match)
+      .def_readwrite("reference_map", &ma::AlignOptions::reference_map)
+      .def_readwrite("target_map", &ma::AlignOptions::target_map)
+      .def_property("normalize_scale",
+                    get(&ma::AlignOptions::normalize, &ma::NormalizeOptions::scale),
+                    set(&ma::AlignOptions::normalize, &ma::NormalizeOptions::scale))
+      .def_property("normalize_proportions",
+                    get(&ma::AlignOptions::normalize, &ma::NormalizeOptions::proportions),
+                    set(&ma::AlignOptions::normalize, &ma::NormalizeOptions::proportions))
+      .def_property("normalize_translation",
+                    get(&ma::AlignOptions::normalize, &ma::NormalizeOptions::translation),
+                    set(&ma::AlignOptions::normalize, &ma::NormalizeOptions::translation))
+      .def_property("normalize_heading",
+                    get(&ma::AlignOptions::normalize, &ma::NormalizeOptions::heading),
+                    set(&ma::AlignOptions::normalize, &ma::NormalizeOptions::heading))
       .def_property(
           "combine",
           [](const ma::AlignOptions& o) { return std::string(ma::combine_name(o.combine)); },
@@ -198,10 +237,12 @@ PYBIND11_MODULE(_native, m) {
   m.def(
       "align",
       [](const py::object& ref_positions, const std::vector<std::string>& ref_names, double ref_fps,
-         const py::object& tgt_positions, const std::vector<std::string>& tgt_names, double tgt_fps,
-         const ma::AlignOptions& options) {
-        const ma::Motion ref = to_motion(ref_positions, ref_names, ref_fps, "reference");
-        const ma::Motion tgt = to_motion(tgt_positions, tgt_names, tgt_fps, "target");
+         const std::vector<int>& ref_parents, const py::object& tgt_positions,
+         const std::vector<std::string>& tgt_names, double tgt_fps,
+         const std::vector<int>& tgt_parents, const ma::AlignOptions& options) {
+        const ma::Motion ref =
+            to_motion(ref_positions, ref_names, ref_fps, "reference", ref_parents);
+        const ma::Motion tgt = to_motion(tgt_positions, tgt_names, tgt_fps, "target", tgt_parents);
         ma::AlignResult r;
         {
           py::gil_scoped_release release;
@@ -217,10 +258,65 @@ PYBIND11_MODULE(_native, m) {
         out["keyframe_joints"] = r.keyframe_joints;
         out["energy_field"] = r.energy_field;
         out["coarse_levels"] = r.coarse_levels;
+        out["match"] = r.match;
+        out["reference_joints"] = r.reference_joints;
+        out["target_joints"] = r.target_joints;
+        if (r.match == "canonical") {
+          out["reference_map"] = joint_map_dict(r.reference_map);
+          out["target_map"] = joint_map_dict(r.target_map);
+          out["normalization"] = normalization_dict(r.normalization);
+        }
         return out;
       },
-      py::arg("ref_positions"), py::arg("ref_names"), py::arg("ref_fps"), py::arg("tgt_positions"),
-      py::arg("tgt_names"), py::arg("tgt_fps"), py::arg("options"));
+      py::arg("ref_positions"), py::arg("ref_names"), py::arg("ref_fps"), py::arg("ref_parents"),
+      py::arg("tgt_positions"), py::arg("tgt_names"), py::arg("tgt_fps"), py::arg("tgt_parents"),
+      py::arg("options"));
+
+  m.def("canonical_joints", &ma::canonical_joints);
+  m.def("canonical_parents", &ma::canonical_parents);
+  m.def(
+      "map_joints",
+      [](const py::object& positions, const std::vector<std::string>& names,
+         const std::vector<int>& parents, const ma::JointMapOverrides& overrides) {
+        const ma::Motion mo = to_motion(positions, names, 30.0, "motion", parents);
+        py::gil_scoped_release release;
+        const ma::JointMap map = ma::map_joints(mo, overrides);
+        py::gil_scoped_acquire acquire;
+        return joint_map_dict(map);
+      },
+      py::arg("positions"), py::arg("joint_names"), py::arg("parents"),
+      py::arg("overrides") = ma::JointMapOverrides{});
+  m.def(
+      "normalize",
+      [](const py::object& ref_positions, const std::vector<std::string>& ref_names,
+         const std::vector<int>& ref_parents, const py::object& tgt_positions,
+         const std::vector<std::string>& tgt_names, const std::vector<int>& tgt_parents,
+         bool scale, bool proportions, bool translation, bool heading) {
+        const ma::Motion ref = to_motion(ref_positions, ref_names, 30.0, "reference", ref_parents);
+        const ma::Motion tgt = to_motion(tgt_positions, tgt_names, 30.0, "target", tgt_parents);
+        ma::validate_motion(ref, "reference", 1);
+        ma::validate_motion(tgt, "target", 1);
+        ma::NormalizeOptions o;
+        o.scale = scale;
+        o.proportions = proportions;
+        o.translation = translation;
+        o.heading = heading;
+        const ma::Normalization n =
+            ma::normalization(ref, ma::map_joints(ref), tgt, ma::map_joints(tgt), o);
+        return py::make_tuple(from_positions(ma::apply_normalization(tgt, n).positions),
+                              normalization_dict(n));
+      },
+      py::arg("ref_positions"), py::arg("ref_names"), py::arg("ref_parents"),
+      py::arg("tgt_positions"), py::arg("tgt_names"), py::arg("tgt_parents"), py::arg("scale"),
+      py::arg("proportions"), py::arg("translation"), py::arg("heading"));
+  m.def(
+      "skeleton_size",
+      [](const py::object& positions, const std::vector<int>& parents) {
+        ma::Motion mo = to_motion(positions, {}, 30.0, "motion", parents);
+        ma::validate_motion(mo, "motion", 1);
+        return ma::skeleton_size(mo);
+      },
+      py::arg("positions"), py::arg("parents"));
 
   m.def(
       "elevation_events",
@@ -250,11 +346,12 @@ PYBIND11_MODULE(_native, m) {
   m.def(
       "validate_motion",
       [](const py::object& positions, const std::vector<std::string>& names, double fps,
-         const std::string& what, int min_frames) {
-        ma::validate_motion(to_motion(positions, names, fps, what.c_str()), what, min_frames);
+         const std::string& what, int min_frames, const std::vector<int>& parents) {
+        ma::validate_motion(to_motion(positions, names, fps, what.c_str(), parents), what,
+                            min_frames);
       },
       py::arg("positions"), py::arg("joint_names"), py::arg("fps"), py::arg("what") = "motion",
-      py::arg("min_frames") = 3);
+      py::arg("min_frames") = 3, py::arg("parents") = std::vector<int>{});
 
   m.def(
       "srvt",
@@ -342,7 +439,7 @@ PYBIND11_MODULE(_native, m) {
           py::gil_scoped_release release;
           mo = ma::bvh_to_motion(bvh);
         }
-        return py::make_tuple(from_positions(mo.positions), mo.joint_names, mo.fps);
+        return py::make_tuple(from_positions(mo.positions), mo.joint_names, mo.fps, mo.parents);
       },
       py::arg("bvh"));
   m.def("retime_bvh", &ma::retime_bvh, py::arg("bvh"), py::arg("warp"), py::arg("frame_time") = 0.0,

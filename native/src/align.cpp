@@ -62,6 +62,13 @@ JointPairs resolve_joints(const Motion& reference, const Motion& target,
   return pairs;
 }
 
+void set_joints_used(AlignResult& result, const Motion& reference, const Motion& target,
+                     const JointPairs& pairs) {
+  result.joints_used = pairs.names;
+  for (int j : pairs.reference) result.reference_joints.push_back(joint_label(reference, j));
+  for (int j : pairs.target) result.target_joints.push_back(joint_label(target, j));
+}
+
 RowMatrix method_features(const std::string& method, const Motion& m, const AlignOptions& options) {
   if (method == "srvt_r3") return srvt_r3(m, options.srvt);
   if (method == "moving_frames") return moving_frames(m, options.moving);
@@ -299,7 +306,105 @@ std::vector<std::pair<double, double>> keyframe_correspondences(const Motion& re
   return match_keyframes(re, te, reference.frames(), target.frames());
 }
 
+namespace {
+
+// The "names" and "canonical" values of AlignOptions::match, "auto" resolved.
+std::string resolve_match(const Motion& reference, const Motion& target,
+                          const AlignOptions& options) {
+  if (options.match == "names" || options.match == "canonical") return options.match;
+  if (options.match != "auto") {
+    throw std::invalid_argument("unknown match '" + options.match +
+                                "'; valid: 'auto', 'names', 'canonical'");
+  }
+  const bool named = !reference.joint_names.empty() && !target.joint_names.empty();
+  if (!named) {
+    const bool tree = !reference.parents.empty() && !target.parents.empty();
+    return reference.joints() == target.joints() || !tree ? "names" : "canonical";
+  }
+  const std::vector<std::string>& wanted =
+      options.joints.empty() ? reference.joint_names : options.joints;
+  std::unordered_set<std::string> ref(reference.joint_names.begin(), reference.joint_names.end());
+  std::unordered_set<std::string> tgt(target.joint_names.begin(), target.joint_names.end());
+  const bool shared = std::all_of(wanted.begin(), wanted.end(), [&](const std::string& n) {
+    return ref.count(n) > 0 && tgt.count(n) > 0;
+  });
+  return shared ? "names" : "canonical";
+}
+
+std::string mapped_list(const JointMap& map) {
+  std::string out;
+  for (std::size_t c = 0; c < map.joint.size(); ++c) {
+    if (map.joint[c] >= 0) out += (out.empty() ? "" : ", ") + canonical_joints()[c];
+  }
+  return out.empty() ? "none" : out;
+}
+
+AlignResult align_matched(const Motion& reference, const Motion& target,
+                          const AlignOptions& options);
+
+// Both skeletons mapped onto the canonical joints they share, the target normalised onto the
+// reference, then aligned by (canonical) name.
+AlignResult align_canonical(const Motion& reference, const Motion& target,
+                            const AlignOptions& options) {
+  const JointMap rm = map_joints(reference, options.reference_map);
+  const JointMap tm = map_joints(target, options.target_map);
+  JointMap rc = rm, tc = tm;
+  for (std::size_t c = 0; c < rc.joint.size(); ++c) {
+    if (rc.joint[c] < 0 || tc.joint[c] < 0) rc.joint[c] = tc.joint[c] = -1;
+  }
+  if (rc.mapped() < 3) {
+    throw std::invalid_argument(
+        "the reference and target joints differ and only " + std::to_string(rc.mapped()) +
+        " body joints were found on both (reference: " + mapped_list(rm) + "; target: " +
+        mapped_list(tm) + "); give the correspondence with reference_map / target_map (--map)");
+  }
+  const Motion a = canonical_motion(reference, rc);
+  Motion b = canonical_motion(target, tc);
+  // The canonical motions' own maps: joint i is the i-th kept canonical joint.
+  JointMap own;
+  own.joint.assign(rc.joint.size(), -1);
+  own.source.assign(rc.joint.size(), MapSource::Name);
+  for (std::size_t c = 0, i = 0; c < rc.joint.size(); ++c) {
+    if (rc.joint[c] >= 0) own.joint[c] = static_cast<int>(i++);
+  }
+  const Normalization nz = normalization(a, own, b, own, options.normalize);
+  b = apply_normalization(b, nz);
+  AlignOptions inner = options;
+  inner.match = "names";
+  AlignResult r = align_matched(a, b, inner);
+  r.match = "canonical";
+  r.reference_joints.clear();
+  r.target_joints.clear();
+  const auto& canon = canonical_joints();
+  for (const auto& name : r.joints_used) {
+    const auto c = std::find(canon.begin(), canon.end(), name) - canon.begin();
+    r.reference_joints.push_back(reference.joint_names.empty()
+                                     ? "#" + std::to_string(rc.joint[c])
+                                     : reference.joint_names[rc.joint[c]]);
+    r.target_joints.push_back(target.joint_names.empty() ? "#" + std::to_string(tc.joint[c])
+                                                         : target.joint_names[tc.joint[c]]);
+  }
+  r.reference_map = rm;
+  r.target_map = tm;
+  r.normalization = nz;
+  return r;
+}
+
+}  // namespace
+
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options) {
+  validate_motion(reference, "reference");
+  validate_motion(target, "target");
+  if (resolve_match(reference, target, options) == "canonical") {
+    return align_canonical(reference, target, options);
+  }
+  return align_matched(reference, target, options);
+}
+
+namespace {
+
+AlignResult align_matched(const Motion& reference, const Motion& target,
+                          const AlignOptions& options) {
   const auto methods = method_names();
   if (std::find(methods.begin(), methods.end(), options.method) == methods.end()) {
     std::string valid;
@@ -343,6 +448,7 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
   if (options.method == "keyframes") {
     result.warp = keyframe_warp(result.keyframes, n, m);
     result.joints_used = result.keyframe_joints;
+    result.reference_joints = result.target_joints = result.keyframe_joints;
     return result;
   }
   if (!dp.anchors.empty()) {
@@ -384,13 +490,13 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
     result.warp = r.warp;
     result.energy = r.energy;
     result.cells += r.cells;
-    result.joints_used = pairs.names;
+    set_joints_used(result, reference, target, pairs);
     result.energy_field = std::move(r.energy_field);
     return result;
   }
 
   const JointPairs pairs = resolve_joints(reference, target, options.joints);
-  result.joints_used = pairs.names;
+  set_joints_used(result, reference, target, pairs);
   const RowMatrix q1 =
       method_features(options.method, select_joints(reference, pairs.reference), options);
   const RowMatrix q2 =
@@ -434,5 +540,7 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
       warps.empty() ? Warp::linear(n, m) : combine_warps(warps, options.combine, kept_weights);
   return result;
 }
+
+}  // namespace
 
 }  // namespace motion_align

@@ -377,7 +377,10 @@ Motion bvh_to_motion(const BvhData& bvh) {
   Motion motion;
   motion.fps = 1.0 / bvh.frame_time;
   motion.positions.resize(frames, 3 * joints);
-  for (const BvhJoint& j : bvh.joints) motion.joint_names.push_back(j.name);
+  for (const BvhJoint& j : bvh.joints) {
+    motion.joint_names.push_back(j.name);
+    motion.parents.push_back(j.parent);
+  }
   std::vector<Eigen::Isometry3d> world(joints);
   for (int f = 0; f < frames; ++f) {
     for (int j = 0; j < joints; ++j) {

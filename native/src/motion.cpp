@@ -48,6 +48,29 @@ void validate_motion(const Motion& motion, const std::string& what, int min_fram
       }
     }
   }
+  if (!motion.parents.empty()) {
+    const int n = motion.joints();
+    if (static_cast<int>(motion.parents.size()) != n) {
+      throw std::invalid_argument(what + ": " + std::to_string(motion.parents.size()) +
+                                  " parents for " + std::to_string(n) + " joints");
+    }
+    for (int j = 0; j < n; ++j) {
+      const int p = motion.parents[j];
+      if (p < -1 || p >= n || p == j) {
+        throw std::invalid_argument(what + ": joint " + std::to_string(j) +
+                                    " has an invalid parent " + std::to_string(p));
+      }
+    }
+    for (int j = 0; j < n; ++j) {  // a chain longer than n joints would be a cycle
+      int steps = 0;
+      for (int a = motion.parents[j]; a >= 0; a = motion.parents[a]) {
+        if (++steps > n) {
+          throw std::invalid_argument(what + ": the parents of joint " + std::to_string(j) +
+                                      " form a cycle");
+        }
+      }
+    }
+  }
 }
 
 std::vector<int> joint_indices(const Motion& motion, const std::vector<std::string>& names,
@@ -84,6 +107,15 @@ Motion select_joints(const Motion& motion, const std::vector<int>& indices) {
     }
     out.positions.middleCols(3 * n, 3) = motion.positions.middleCols(3 * j, 3);
     if (!motion.joint_names.empty()) out.joint_names.push_back(motion.joint_names[j]);
+  }
+  if (!motion.parents.empty()) {
+    std::unordered_map<int, int> position;
+    for (std::size_t n = 0; n < indices.size(); ++n) position.emplace(indices[n], n);
+    for (int j : indices) {
+      int a = motion.parents[j];
+      while (a >= 0 && position.count(a) == 0) a = motion.parents[a];
+      out.parents.push_back(a >= 0 ? position[a] : -1);
+    }
   }
   return out;
 }

@@ -1,9 +1,14 @@
 #include "motion_align/skeleton.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <array>
+#include <functional>
 #include <numeric>
+#include <stdexcept>
 
 namespace motion_align {
 namespace {
@@ -206,6 +211,600 @@ std::vector<std::string> default_gram_joints(const Motion& motion) {
     names.push_back(motion.joint_names.empty() ? "#" + std::to_string(j) : motion.joint_names[j]);
   }
   return names;
+}
+
+}  // namespace motion_align
+
+// ---- Joint correspondence across rigs ------------------------------------------------------
+
+namespace motion_align {
+namespace {
+
+enum Canon {
+  kHips,
+  kSpine,
+  kChest,
+  kNeck,
+  kHead,
+  kLimbs,  // first limb joint; per side: + 8 * side + LimbPart
+  kCanonCount = kLimbs + 16,
+};
+enum LimbPart { kShoulder, kUpperArm, kForearm, kHand, kThigh, kShin, kFoot, kToe };
+
+int limb(int side, int part) {
+  return kLimbs + 8 * side + part;
+}
+
+// Rank of a name's prefix: Rigify deform bones first, then plain names, then ORG-; -1 for
+// mechanism bones, which are never body joints.
+int prefix_rank(const std::string& name) {
+  const auto colon = name.rfind(':');
+  const std::string s = lower(colon == std::string::npos ? name : name.substr(colon + 1));
+  if (starts_with(s, "def-")) return 0;
+  if (starts_with(s, "org-")) return 2;
+  if (starts_with(s, "mch-")) return -1;
+  return 1;
+}
+
+bool one_of(const std::string& part, std::initializer_list<const char*> parts) {
+  for (const char* p : parts) {
+    if (part == p) return true;
+  }
+  return false;
+}
+
+// The best-ranked joint (prefix rank, then hierarchy order) among those `accept` takes.
+template <typename Accept>
+int best_joint(const std::vector<std::string>& names, const std::vector<int>& rank,
+               Accept accept) {
+  int best = -1;
+  for (int j = 0; j < static_cast<int>(names.size()); ++j) {
+    if (rank[j] < 0 || !accept(j)) continue;
+    if (best < 0 || rank[j] < rank[best]) best = j;
+  }
+  return best;
+}
+
+std::vector<int> ancestors_and_self(const std::vector<int>& parents, int j) {
+  std::vector<int> chain;
+  for (int a = j; a >= 0; a = parents[a]) chain.push_back(a);
+  return chain;
+}
+
+int common_ancestor(const std::vector<int>& parents, int a, int b) {
+  if (a < 0 || b < 0) return -1;
+  const std::vector<int> up = ancestors_and_self(parents, a);
+  for (int x = b; x >= 0; x = parents[x]) {
+    if (std::find(up.begin(), up.end(), x) != up.end()) return x;
+  }
+  return -1;
+}
+
+bool is_ancestor(const std::vector<int>& parents, int a, int j) {
+  for (int x = j; x >= 0; x = parents[x]) {
+    if (x == a) return true;
+  }
+  return false;
+}
+
+// Path from `from` (exclusive) down to `to` (inclusive); empty unless `from` is an ancestor.
+std::vector<int> path_down(const std::vector<int>& parents, int from, int to) {
+  std::vector<int> path;
+  for (int x = to; x >= 0 && x != from; x = parents[x]) path.push_back(x);
+  if (from >= 0 && !is_ancestor(parents, from, to)) return {};
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+bool is_end(const std::string& name) {
+  return ends_with(lower(name), "_end") || ends_with(lower(name), "end site");
+}
+
+struct Pose {
+  Eigen::MatrixXd mean;  // N x 3 mean positions over frames
+  double height = 1.0;   // vertical extent of the mean pose (> 0)
+};
+
+Pose mean_pose(const Motion& m) {
+  Pose pose;
+  pose.mean.resize(m.joints(), 3);
+  const Eigen::RowVectorXd mean = m.positions.colwise().mean();
+  for (int j = 0; j < m.joints(); ++j) pose.mean.row(j) = mean.segment<3>(3 * j);
+  const double h = pose.mean.col(2).maxCoeff() - pose.mean.col(2).minCoeff();
+  const double w = (pose.mean.colwise().maxCoeff() - pose.mean.colwise().minCoeff()).norm();
+  pose.height = h > 0 ? h : (w > 0 ? w : 1.0);
+  return pose;
+}
+
+double segment(const Pose& pose, int a, int b) {
+  return (pose.mean.row(a) - pose.mean.row(b)).norm();
+}
+
+// Names: limbs by side and body part, then the trunk from names and hierarchy.
+JointMap map_by_names(const Motion& m, const Pose& pose) {
+  JointMap map;
+  map.joint.assign(kCanonCount, -1);
+  map.source.assign(kCanonCount, MapSource::None);
+  const auto& names = m.joint_names;
+  const int n = static_cast<int>(names.size());
+  if (n == 0) return map;
+  std::vector<int> rank(n);
+  std::vector<Side> side(n);
+  std::vector<std::string> part(n);
+  for (int j = 0; j < n; ++j) {
+    rank[j] = prefix_rank(names[j]);
+    side[j] = joint_side(names[j]);
+    part[j] = body_part(names[j]);
+  }
+  auto set = [&](int canon, int j, MapSource source) {
+    if (j >= 0 && map.joint[canon] < 0) {
+      map.joint[canon] = j;
+      map.source[canon] = source;
+    }
+  };
+  for (int s = 0; s < 2; ++s) {
+    const Side want = s == 0 ? Side::Left : Side::Right;
+    auto find = [&](std::initializer_list<const char*> parts) {
+      return best_joint(names, rank, [&](int j) { return side[j] == want && one_of(part[j], parts); });
+    };
+    const int clavicle = find({"clavicle", "collar", "collarbone"});
+    const int shoulder = find({"shoulder"});
+    const int upper = find({"upperarm", "uparm", "arm", "humerus"});
+    const int fore = find({"forearm", "lowerarm", "elbow", "radius"});
+    const int wrist = find({"wrist"});
+    const int hand = find({"hand"});
+    const int thigh = find({"thigh", "upleg", "upperleg", "femur", "hip"});
+    const int shin = find({"shin", "calf", "lowerleg", "knee", "leg", "tibia"});
+    const int ankle = find({"ankle"});
+    const int foot = find({"foot"});
+    const int toe = find({"toe", "toes", "toebase", "ball"});
+    if (clavicle >= 0) {
+      set(limb(s, kShoulder), clavicle, MapSource::Name);
+      set(limb(s, kUpperArm), upper >= 0 ? upper : shoulder, MapSource::Name);
+    } else if (upper >= 0) {
+      set(limb(s, kShoulder), shoulder, MapSource::Name);
+      set(limb(s, kUpperArm), upper, MapSource::Name);
+    } else {  // joint names without a clavicle (Kinect): the shoulder joint is the upper arm
+      set(limb(s, kUpperArm), shoulder, MapSource::Name);
+    }
+    set(limb(s, kForearm), fore, MapSource::Name);
+    set(limb(s, kHand), wrist >= 0 ? wrist : hand, MapSource::Name);
+    set(limb(s, kThigh), thigh, MapSource::Name);
+    set(limb(s, kShin), shin, MapSource::Name);
+    set(limb(s, kFoot), ankle >= 0 ? ankle : foot, MapSource::Name);
+    set(limb(s, kToe), toe >= 0 ? toe : (ankle >= 0 ? foot : -1), MapSource::Name);
+  }
+
+  const bool tree = !m.parents.empty();
+  auto trunk = [&](int j) { return side[j] == Side::None; };
+  // Hips: by name, else where the thighs meet, else the root.
+  set(kHips, best_joint(names, rank, [&](int j) {
+        return trunk(j) && one_of(part[j], {"hips", "hip", "pelvis", "spinebase", "hipcenter"});
+      }),
+      MapSource::Name);
+  if (tree) {
+    set(kHips, common_ancestor(m.parents, map.joint[limb(0, kThigh)], map.joint[limb(1, kThigh)]),
+        MapSource::Hierarchy);
+  }
+  // Chest: where the arms hang from; without a hierarchy, the last chest- or spine-like name.
+  if (tree) {
+    auto arm_root = [&](int s) {
+      const int c = map.joint[limb(s, kShoulder)];
+      return c >= 0 ? c : map.joint[limb(s, kUpperArm)];
+    };
+    const int a = arm_root(0), b = arm_root(1);
+    int c = common_ancestor(m.parents, a, b);
+    if (c == a || c == b) c = c >= 0 ? m.parents[c] : -1;
+    set(kChest, c, MapSource::Hierarchy);
+  }
+  int last_spine = -1;
+  for (int j = 0; j < n; ++j) {
+    if (rank[j] >= 0 && trunk(j) && j != map.joint[kHips] &&
+        (starts_with(part[j], "chest") || starts_with(part[j], "spine") ||
+         one_of(part[j], {"upperchest", "thorax", "spineshoulder"}))) {
+      if (last_spine < 0 || rank[j] <= rank[last_spine]) last_spine = j;
+    }
+  }
+  set(kChest, last_spine, MapSource::Name);
+  // Neck and head: by name, else up the chain above the chest that carries no arm.
+  set(kNeck, best_joint(names, rank, [&](int j) {
+        return trunk(j) && part[j].find("neck") != std::string::npos &&
+               (map.joint[kChest] < 0 || j != map.joint[kChest]);
+      }),
+      MapSource::Name);
+  set(kHead, best_joint(names, rank, [&](int j) { return trunk(j) && part[j] == "head"; }),
+      MapSource::Name);
+  if (tree && map.joint[kChest] >= 0 && (map.joint[kNeck] < 0 || map.joint[kHead] < 0)) {
+    std::vector<int> chain;
+    int at = map.joint[kChest];
+    for (;;) {
+      int next = -1;
+      for (int j = 0; j < n; ++j) {
+        if (m.parents[j] != at || rank[j] < 0) continue;
+        bool carries_arm = false;
+        for (int s = 0; s < 2; ++s) {
+          for (int p : {kShoulder, kUpperArm}) {
+            const int a = map.joint[limb(s, p)];
+            carries_arm = carries_arm || (a >= 0 && is_ancestor(m.parents, j, a));
+          }
+        }
+        if (!carries_arm && (next < 0 || pose.mean(j, 2) > pose.mean(next, 2))) next = j;
+      }
+      if (next < 0) break;
+      chain.push_back(next);
+      at = next;
+    }
+    // The chain ends in a leaf: an End Site or a bone's tail, above the head.
+    if (chain.size() > 1 || (!chain.empty() && is_end(names[chain.back()]))) chain.pop_back();
+    // Rigify numbers its spine up to the head (spine.006): the last numbered one is the head.
+    while (chain.size() > 1 && starts_with(part[chain.front()], "spine") &&
+           !starts_with(part[chain.back()], "spine")) {
+      chain.pop_back();
+    }
+    if (!chain.empty()) {
+      set(kHead, chain.back(), MapSource::Hierarchy);
+      if (chain.size() > 1) set(kNeck, chain.front(), MapSource::Hierarchy);
+    }
+  }
+  // Spine: between hips and chest, the joint nearest their midpoint.
+  if (map.joint[kHips] >= 0 && map.joint[kChest] >= 0) {
+    const int hips = map.joint[kHips], chest = map.joint[kChest];
+    std::vector<int> candidates;
+    if (tree) {
+      candidates = path_down(m.parents, hips, chest);
+      if (!candidates.empty()) candidates.pop_back();  // the chest itself
+    } else {
+      for (int j = 0; j < n; ++j) {
+        if (rank[j] >= 0 && trunk(j) && j != hips && j != chest &&
+            (starts_with(part[j], "spine") || one_of(part[j], {"lowerback", "abdomen"}))) {
+          candidates.push_back(j);
+        }
+      }
+    }
+    const Eigen::RowVector3d mid = 0.5 * (pose.mean.row(hips) + pose.mean.row(chest));
+    int best = -1;
+    for (int j : candidates) {
+      if (best < 0 || (pose.mean.row(j) - mid).norm() < (pose.mean.row(best) - mid).norm()) {
+        best = j;
+      }
+    }
+    set(kSpine, best, tree ? MapSource::Hierarchy : MapSource::Name);
+  }
+  map.method = "names";
+  return map;
+}
+
+// The chain from `start` down its longest branch (by summed segment length) to a leaf.
+std::vector<int> main_chain(const std::vector<std::vector<int>>& children, const Pose& pose,
+                            int start) {
+  std::function<double(int)> reach = [&](int j) {
+    double best = 0;
+    for (int c : children[j]) best = std::max(best, segment(pose, j, c) + reach(c));
+    return best;
+  };
+  std::vector<int> chain{start};
+  for (int at = start; !children[at].empty();) {
+    int next = children[at][0];
+    for (int c : children[at]) {
+      if (segment(pose, at, c) + reach(c) > segment(pose, at, next) + reach(next)) next = c;
+    }
+    chain.push_back(next);
+    at = next;
+  }
+  return chain;
+}
+
+// Joints of a limb hanging from `attach` (hips or a spine joint) along `chain`: after the first
+// segment (pelvis or clavicle), the two consecutive segments of largest summed length are thigh
+// and shin (upper arm and forearm); the joints around them follow. Coincident joints collapse onto
+// the first of them. Returns [before, a, b, c, after] (-1 where absent); `before` is the chain's
+// first joint when it is not `a`.
+std::array<int, 5> limb_joints(int attach, const std::vector<int>& chain_in, const Pose& pose) {
+  std::vector<int> chain{attach};
+  for (int j : chain_in) {
+    if (segment(pose, chain.back(), j) > 1e-3 * pose.height) chain.push_back(j);
+  }
+  std::array<int, 5> out{-1, -1, -1, -1, -1};
+  if (chain.size() < 4) return out;
+  std::size_t best = 1;
+  double best_len = -1;
+  for (std::size_t i = 1; i + 2 < chain.size(); ++i) {
+    const double len =
+        segment(pose, chain[i], chain[i + 1]) + segment(pose, chain[i + 1], chain[i + 2]);
+    if (len > best_len) {
+      best_len = len;
+      best = i;
+    }
+  }
+  out[0] = chain_in.front() != chain[best] ? chain_in.front() : -1;
+  out[1] = chain[best];
+  out[2] = chain[best + 1];
+  out[3] = chain[best + 2];
+  out[4] = best + 3 < chain.size() ? chain[best + 3] : -1;
+  return out;
+}
+
+// Topology: the hierarchy and the mean pose, without names.
+JointMap map_by_topology(const Motion& m, const Pose& pose) {
+  JointMap map;
+  map.joint.assign(kCanonCount, -1);
+  map.source.assign(kCanonCount, MapSource::None);
+  map.method = "none";
+  const int n = m.joints();
+  const auto& parents = m.parents;
+  std::vector<std::vector<int>> children(n);
+  for (int j = 0; j < n; ++j) {
+    if (parents[j] >= 0) children[parents[j]].push_back(j);
+  }
+  auto subtree_leaves = [&](int root) {
+    std::vector<int> leaves, stack{root};
+    while (!stack.empty()) {
+      const int j = stack.back();
+      stack.pop_back();
+      if (children[j].empty()) leaves.push_back(j);
+      for (int c : children[j]) stack.push_back(c);
+    }
+    return leaves;
+  };
+  auto lowest = [&](const std::vector<int>& joints) {
+    int best = -1;
+    for (int j : joints) {
+      if (best < 0 || pose.mean(j, 2) < pose.mean(best, 2)) best = j;
+    }
+    return best;
+  };
+  std::vector<int> all(n);
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<int> leaves;
+  for (int j = 0; j < n; ++j) {
+    if (children[j].empty()) leaves.push_back(j);
+  }
+  // Hips: walking up from the lowest leaf, the first joint with another branch reaching as low.
+  const int foot_a = lowest(leaves);
+  int hips = -1, foot_b = -1;
+  for (int at = foot_a; parents[at] >= 0 && hips < 0; at = parents[at]) {
+    const int up = parents[at];
+    for (int c : children[up]) {
+      if (c == at) continue;
+      const int low = lowest(subtree_leaves(c));
+      if (pose.mean(low, 2) < pose.mean(foot_a, 2) + 0.25 * pose.height &&
+          pose.mean(low, 2) < pose.mean(up, 2) - 0.25 * pose.height) {
+        hips = up;
+        foot_b = low;
+        break;
+      }
+    }
+  }
+  if (hips < 0) return map;
+  auto branch_of = [&](int leaf) {  // hips' child on the way to the leaf
+    int x = leaf;
+    while (parents[x] != hips) x = parents[x];
+    return x;
+  };
+  const int leg_roots[2] = {branch_of(foot_a), branch_of(foot_b)};
+  // Spine: the path to the highest leaf outside the legs.
+  int top = -1;
+  for (int j : leaves) {
+    if (!is_ancestor(parents, hips, j) || is_ancestor(parents, leg_roots[0], j) ||
+        is_ancestor(parents, leg_roots[1], j)) {
+      continue;
+    }
+    if (top < 0 || pose.mean(j, 2) > pose.mean(top, 2)) top = j;
+  }
+  if (top < 0) return map;
+  const std::vector<int> spine_path = path_down(parents, hips, top);
+  // Arms: the two longest branches hanging off the spine path (not the legs).
+  std::vector<std::pair<double, int>> branches;
+  for (int s : spine_path) {
+    for (int c : children[s]) {
+      if (std::find(spine_path.begin(), spine_path.end(), c) != spine_path.end()) continue;
+      const std::vector<int> chain = main_chain(children, pose, c);
+      double len = segment(pose, s, c);
+      for (std::size_t i = 1; i < chain.size(); ++i) len += segment(pose, chain[i - 1], chain[i]);
+      branches.emplace_back(len, c);
+    }
+  }
+  std::sort(branches.rbegin(), branches.rend());
+  map.method = "topology";
+  auto put = [&](int canon, int j) {
+    if (j >= 0) {
+      map.joint[canon] = j;
+      map.source[canon] = MapSource::Topology;
+    }
+  };
+  put(kHips, hips);
+  std::array<std::array<int, 5>, 2> legs, arms{};
+  for (int s = 0; s < 2; ++s) {
+    legs[s] = limb_joints(hips, main_chain(children, pose, leg_roots[s]), pose);
+  }
+  const bool has_arms = branches.size() >= 2;
+  for (int s = 0; s < 2 && has_arms; ++s) {
+    const int root = branches[s].second;
+    arms[s] = limb_joints(parents[root], main_chain(children, pose, root), pose);
+  }
+  // Left and right: left = up x forward, forward from the toes, else the knees, else the travel.
+  Eigen::Vector3d forward = Eigen::Vector3d::Zero();
+  for (int s = 0; s < 2; ++s) {
+    if (legs[s][4] >= 0) forward += (pose.mean.row(legs[s][4]) - pose.mean.row(legs[s][3])).transpose();
+  }
+  forward.z() = 0;
+  if (forward.norm() < 0.02 * pose.height) {  // no toes: knees bend forward
+    for (int s = 0; s < 2; ++s) {
+      if (legs[s][3] < 0) continue;
+      forward += (pose.mean.row(legs[s][2]) -
+                  0.5 * (pose.mean.row(legs[s][1]) + pose.mean.row(legs[s][3])))
+                     .transpose();
+    }
+    forward.z() = 0;
+  }
+  if (forward.norm() < 0.02 * pose.height) {
+    const auto h = m.positions.middleCols(3 * hips, 3);
+    forward = (h.row(h.rows() - 1) - h.row(0)).transpose();
+    forward.z() = 0;
+    map.sides_guessed = forward.norm() < 0.1 * pose.height;
+  }
+  const Eigen::Vector3d left = Eigen::Vector3d::UnitZ().cross(forward);
+  auto leftness = [&](const std::array<int, 5>& limb) {  // of its three main joints
+    double sum = 0;
+    for (int i = 1; i <= 3; ++i) sum += limb[i] < 0 ? 0.0 : pose.mean.row(limb[i]).dot(left);
+    return sum;
+  };
+  if (leftness(legs[0]) < leftness(legs[1])) std::swap(legs[0], legs[1]);
+  if (has_arms && leftness(arms[0]) < leftness(arms[1])) std::swap(arms[0], arms[1]);
+  for (int s = 0; s < 2; ++s) {
+    put(limb(s, kThigh), legs[s][1]);
+    put(limb(s, kShin), legs[s][2]);
+    put(limb(s, kFoot), legs[s][3]);
+    put(limb(s, kToe), legs[s][4]);
+    if (!has_arms) continue;
+    put(limb(s, kShoulder), arms[s][0]);
+    put(limb(s, kUpperArm), arms[s][1]);
+    put(limb(s, kForearm), arms[s][2]);
+    put(limb(s, kHand), arms[s][3]);
+  }
+  // Chest: where the arms hang from the spine path; neck and head above it.
+  if (has_arms) {
+    const int chest = common_ancestor(parents, branches[0].second, branches[1].second);
+    const auto at = std::find(spine_path.begin(), spine_path.end(), chest);
+    if (at != spine_path.end()) {
+      put(kChest, chest);
+      std::vector<int> above(at + 1, spine_path.end());
+      if (above.size() > 1) above.pop_back();  // the leaf: an End Site or a bone's tail
+      if (!above.empty()) put(kHead, above.back());
+      if (above.size() > 1) put(kNeck, above.front());
+      std::vector<int> between(spine_path.begin(), at);
+      const Eigen::RowVector3d mid = 0.5 * (pose.mean.row(hips) + pose.mean.row(chest));
+      int best = -1;
+      for (int j : between) {
+        if (best < 0 || (pose.mean.row(j) - mid).norm() < (pose.mean.row(best) - mid).norm()) {
+          best = j;
+        }
+      }
+      put(kSpine, best);
+    }
+  }
+  return map;
+}
+
+int limb_count(const JointMap& map) {
+  int count = 0;
+  for (int c = kLimbs; c < kCanonCount; ++c) count += map.joint[c] >= 0;
+  return count;
+}
+
+}  // namespace
+
+const std::vector<std::string>& canonical_joints() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out{"hips", "spine", "chest", "neck", "head"};
+    for (const char* side : {".L", ".R"}) {
+      for (const char* part :
+           {"shoulder", "upper_arm", "forearm", "hand", "thigh", "shin", "foot", "toe"}) {
+        out.push_back(std::string(part) + side);
+      }
+    }
+    return out;
+  }();
+  return names;
+}
+
+const std::vector<int>& canonical_parents() {
+  static const std::vector<int> parents = [] {
+    std::vector<int> out{-1, kHips, kSpine, kChest, kNeck};
+    for (int s = 0; s < 2; ++s) {
+      out.insert(out.end(), {kChest, limb(s, kShoulder), limb(s, kUpperArm), limb(s, kForearm),
+                             kHips, limb(s, kThigh), limb(s, kShin), limb(s, kFoot)});
+    }
+    return out;
+  }();
+  return parents;
+}
+
+const char* map_source_name(MapSource source) {
+  switch (source) {
+    case MapSource::None:
+      return "none";
+    case MapSource::Name:
+      return "name";
+    case MapSource::Hierarchy:
+      return "hierarchy";
+    case MapSource::Topology:
+      return "topology";
+    case MapSource::Override:
+      return "override";
+  }
+  return "?";
+}
+
+int JointMap::mapped() const {
+  return static_cast<int>(std::count_if(joint.begin(), joint.end(), [](int j) { return j >= 0; }));
+}
+
+JointMap map_joints(const Motion& motion, const JointMapOverrides& overrides) {
+  validate_motion(motion, "map_joints", 1);
+  const Pose pose = mean_pose(motion);
+  JointMap map = map_by_names(motion, pose);
+  if (limb_count(map) < 8 && !motion.parents.empty()) {
+    JointMap topo = map_by_topology(motion, pose);
+    if (limb_count(topo) > limb_count(map)) map = topo;
+  }
+  const auto& canon = canonical_joints();
+  for (const auto& [name, joint] : overrides) {
+    const auto at = std::find(canon.begin(), canon.end(), name);
+    if (at == canon.end()) {
+      std::string valid;
+      for (const auto& c : canon) valid += (valid.empty() ? "" : ", ") + c;
+      throw std::invalid_argument("joint map: unknown canonical joint '" + name +
+                                  "'; valid: " + valid);
+    }
+    const auto c = at - canon.begin();
+    if (joint.empty()) {
+      map.joint[c] = -1;
+      map.source[c] = MapSource::None;
+    } else {
+      map.joint[c] = joint_indices(motion, {joint}, "joint map for '" + name + "'")[0];
+      map.source[c] = MapSource::Override;
+    }
+  }
+  for (std::size_t a = 0; a < map.joint.size(); ++a) {
+    for (std::size_t b = a + 1; b < map.joint.size(); ++b) {
+      if (map.joint[a] >= 0 && map.joint[a] == map.joint[b] &&
+          (map.source[a] == MapSource::Override || map.source[b] == MapSource::Override)) {
+        throw std::invalid_argument("joint map: '" + motion.joint_names[map.joint[a]] +
+                                    "' is mapped to both '" + canon[a] + "' and '" + canon[b] +
+                                    "'");
+      }
+    }
+  }
+  return map;
+}
+
+Motion canonical_motion(const Motion& motion, const JointMap& map) {
+  const auto& canon = canonical_joints();
+  if (map.joint.size() != canon.size()) {
+    throw std::invalid_argument("canonical_motion: the joint map has " +
+                                std::to_string(map.joint.size()) + " entries, not " +
+                                std::to_string(canon.size()));
+  }
+  std::vector<int> indices, kept;
+  for (std::size_t c = 0; c < canon.size(); ++c) {
+    if (map.joint[c] >= 0) {
+      indices.push_back(map.joint[c]);
+      kept.push_back(static_cast<int>(c));
+    }
+  }
+  Motion out = select_joints(motion, indices);
+  out.joint_names.clear();
+  out.parents.clear();
+  const auto& parents = canonical_parents();
+  for (int c : kept) {
+    out.joint_names.push_back(canon[c]);
+    int p = parents[c];
+    while (p >= 0 && map.joint[p] < 0) p = parents[p];
+    const auto at = std::find(kept.begin(), kept.end(), p);
+    out.parents.push_back(p >= 0 ? static_cast<int>(at - kept.begin()) : -1);
+  }
+  return out;
 }
 
 }  // namespace motion_align

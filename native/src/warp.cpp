@@ -218,6 +218,7 @@ Motion reparameterize(const Motion& motion, const Warp& warp) {
   }
   Motion out;
   out.joint_names = motion.joint_names;
+  out.parents = motion.parents;
   out.fps = motion.fps;
   const int k_out = warp.reference_frames();
   out.positions.resize(k_out, motion.positions.cols());

@@ -123,6 +123,9 @@ def test_wrong_shapes():
 def test_mismatched_joint_counts(karate):
     fewer = ma.Motion(karate.positions[:, :5], [f"x{j}" for j in range(5)])
     with pytest.raises(ValueError, match="21 joints and target 5.*joints="):
+        ma.align(karate, fewer, match="names")
+    # Other names: the canonical mapping is tried, and says what it found on each side.
+    with pytest.raises(ValueError, match="only 0 body joints.*target: none.*reference_map"):
         ma.align(karate, fewer)
 
 

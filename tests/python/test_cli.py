@@ -82,8 +82,13 @@ def test_errors_are_one_line_and_exit_2(tmp_path):
     r = run("align", str(bad), str(DATA / "karate_right_arm_1.bvh"))
     assert r.returncode == 2
     assert "bad.bvh:2: unexpected end of file" in r.stderr and "Traceback" not in r.stderr
-    r = run("align", str(DATA / "karate_right_arm_1.bvh"), str(DATA / "cmu_07_01_walk.bvh"))
+    r = run(
+        "align", str(DATA / "karate_right_arm_1.bvh"), str(DATA / "cmu_07_01_walk.bvh"),
+        "--match", "names",
+    )  # fmt: skip
     assert r.returncode == 2 and "joints" in r.stderr
+    r = run("align", str(DATA / "karate_right_arm_1.bvh"), str(bad), "--map", str(bad))
+    assert r.returncode == 2 and "not JSON" in r.stderr
     r = run("align", "x.bvh", "y.bvh", "--method", "nope")
     assert r.returncode == 2 and "invalid choice" in r.stderr
     r = run("check", str(DATA / "karate_right_arm_1.bvh"), "--frames", "fifty")
@@ -104,3 +109,23 @@ def test_demo(tmp_path):
     report = sorted(os.listdir(tmp_path / "out" / "report"))
     assert report == ["correspondence.png", "elevation.png", "energy.png", "table.md"]
     assert "| SRVT in R³ |" in r.stdout
+
+
+def test_map_and_align_across_rigs(tmp_path):
+    """Issue 7: `map` shows and writes the mapping; align takes it back with --map."""
+    out = tmp_path / "map.json"
+    ref, tgt = DATA / "karate_right_arm_1.bvh", DATA / "cmu_07_01_walk.bvh"
+    r = run("map", str(ref), str(tgt), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "forearm.L    LeftForeArm  (name)" in r.stdout
+    data = json.loads(out.read_text())
+    assert data["target"]["joints"]["upper_arm.R"] == "RightArm"
+    data["target"]["joints"]["spine"] = "LowerBack"
+    out.write_text(json.dumps(data))
+    warp_out = tmp_path / "w.json"
+    r = run("align", str(ref), str(tgt), "--map", str(out), "--warp-out", str(warp_out))
+    assert r.returncode == 0, r.stderr
+    assert "canonical joints (different skeletons)" in r.stdout
+    info = json.loads(warp_out.read_text())["info"]
+    assert info["target_map"]["joints"]["spine"] == "LowerBack"
+    assert info["target_map"]["sources"]["spine"] == "override"

@@ -101,5 +101,7 @@ def test_batch_command(tmp_path):
         str(DATA / "cmu_07_01_walk.bvh"),
         "--out",
         str(tmp_path / "x"),
+        "--match",
+        "names",
     )
     assert r.returncode == 1 and "joints" in r.stderr

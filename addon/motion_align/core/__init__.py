@@ -5,21 +5,27 @@ from .batch import align_many
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
 from .motion import Motion, pose_distance
+from .rig import CANONICAL_JOINTS, JointMap, canonical_motion, map_joints, normalize
 from .warp import Warp, l1_error, random_warp, reparameterize
 
 __all__ = [
+    "CANONICAL_JOINTS",
     "COMBINES",
     "DEFAULT_OPTIONS",
     "METHODS",
     "ConsistencyResult",
     "ConsistencyRun",
+    "JointMap",
     "Motion",
     "Warp",
     "align",
     "align_many",
+    "canonical_motion",
     "consistency_check",
     "l1_error",
     "load_bvh",
+    "map_joints",
+    "normalize",
     "pose_distance",
     "random_warp",
     "reparameterize",

@@ -10,6 +10,7 @@ import numpy as np
 
 from .motion import Motion
 from .native import _native
+from .rig import JointMap, joint_map_overrides, normalize_steps
 from .warp import Warp
 
 #: Alignment procedures implemented by the core.
@@ -17,8 +18,15 @@ METHODS: tuple[str, ...] = tuple(_native.method_names())
 #: Ways to combine per-joint warps (paper section 3.2).
 COMBINES: tuple[str, ...] = ("stacked", "median", "mean")
 
+#: How joints correspond (align's ``match``).
+MATCHES: tuple[str, ...] = ("auto", "names", "canonical")
+
 #: Options of align() with their defaults (see README, "Options").
 DEFAULT_OPTIONS: dict[str, Any] = {
+    "match": "auto",
+    "reference_map": None,
+    "target_map": None,
+    "normalize": True,
     "combine": "stacked",
     "neighbourhood": 7,
     "smoothing": -1,
@@ -71,6 +79,8 @@ def _resolve_options(method: str, options: dict[str, Any]) -> dict[str, Any]:
             f"{', '.join(sorted(DEFAULT_OPTIONS))}"
         )
     resolved = {**DEFAULT_OPTIONS, **options}
+    if resolved["match"] not in MATCHES:
+        raise ValueError(f"unknown match {resolved['match']!r}; valid: {', '.join(MATCHES)}")
     if resolved["combine"] not in COMBINES:
         raise ValueError(f"unknown combine {resolved['combine']!r}; valid: {', '.join(COMBINES)}")
     for name in _INT_OPTIONS:
@@ -121,10 +131,18 @@ def native_options(method: str, joints: Sequence[str] | None, **options: Any) ->
             setattr(o, name, int(value))
         elif name in _FLOAT_OPTIONS:
             setattr(o, name, float(value))
-        elif name in ("combine", "keyframe_events", "coarse_to_fine"):
+        elif name in ("combine", "keyframe_events", "coarse_to_fine", "match"):
             setattr(o, name, str(value))
         elif name in ("anchored", "keep_energy_field"):
             setattr(o, name, bool(value))
+    o.reference_map = joint_map_overrides(opts["reference_map"], "reference_map")
+    o.target_map = joint_map_overrides(opts["target_map"], "target_map")
+    (
+        o.normalize_scale,
+        o.normalize_proportions,
+        o.normalize_translation,
+        o.normalize_heading,
+    ) = normalize_steps(opts["normalize"])
     o.anchors = _anchors(opts["anchors"])
     o.keyframe_joints = _names(opts["keyframe_joints"], "keyframe_joints")
     if opts["window"] is not None:
@@ -153,8 +171,15 @@ def align(
         target: the motion to retime.
         method: one of METHODS (keyframes, srvt_r3, gram, moving_frames, srvt_s2).
         joints: joint names used on both sides; default: every reference joint, matched by name
-            (for gram: the paper's active set where names allow).
-        **options: see DEFAULT_OPTIONS and the README: combine, neighbourhood, smoothing,
+            (for gram: the paper's active set where names allow). With two different skeletons,
+            canonical joint names (CANONICAL_JOINTS); default: all those both have.
+        **options: see DEFAULT_OPTIONS and the README: match ("auto": by name when the joints
+            are shared, else both skeletons mapped onto the canonical joints; "names";
+            "canonical"), reference_map / target_map ({canonical: joint name} overrides of
+            map_joints), normalize (True, False or steps of "scale", "proportions",
+            "translation", "heading":
+            bring the target onto the reference before features, with "canonical"), combine,
+            neighbourhood, smoothing,
             speed_guard, frame_smoothing, torsion_guard, anchored, tolerance, anchors
             ([(ref_frame, tgt_frame), ...]), keyframe_joints, keyframe_smoothing, threads, window,
             keep_energy_field.
@@ -170,9 +195,11 @@ def align(
         reference.positions,
         reference.joint_names,
         reference.fps,
+        reference.parents or [],
         target.positions,
         target.joint_names,
         target.fps,
+        target.parents or [],
         o,
     )
     seconds = time.perf_counter() - start
@@ -182,6 +209,9 @@ def align(
         "anchored": bool(o.anchored or o.anchors),
         "tolerance": o.tolerance,
         "joints": list(out["joints_used"]),
+        "match": out["match"],
+        "reference_joints": list(out["reference_joints"]),
+        "target_joints": list(out["target_joints"]),
         "keyframes": [list(k) for k in out["keyframes"]],
         "keyframe_joints": list(out["keyframe_joints"]),
         "cells": int(out["cells"]),
@@ -190,6 +220,10 @@ def align(
         "reference_frames": reference.frames,
         "target_frames": target.frames,
     }
+    if out["match"] == "canonical":
+        info["reference_map"] = JointMap._from_native(out["reference_map"], reference.joint_names)
+        info["target_map"] = JointMap._from_native(out["target_map"], target.joint_names)
+        info["normalization"] = dict(out["normalization"])
     warp = Warp(out["warp"], energy=out["energy"], info=info)
     warp.joint_warps = [Warp(w) for w in out["joint_warps"]]
     field = out["energy_field"]

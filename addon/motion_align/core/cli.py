@@ -1,8 +1,9 @@
-"""Command line: ``python -m motion_align {align,check,demo} ...``."""
+"""Command line: ``python -m motion_align {align,check,table,batch,map,demo} ...``."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -12,6 +13,7 @@ from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import consistency_check
 from .motion import Motion
+from .rig import NORMALIZE_STEPS, map_joints
 from .warp import Warp
 
 
@@ -71,6 +73,26 @@ def _add_align_options(p: argparse.ArgumentParser) -> None:
         default=None,
         help="comma-separated joints of the keyframe procedure (default: the most vertical arm)",
     )
+    p.add_argument(
+        "--match",
+        default=DEFAULT_OPTIONS["match"],
+        choices=("auto", "names", "canonical"),
+        help="how joints correspond: by name, or both skeletons mapped onto the canonical body "
+        "joints (auto: by name when the joints are shared; default: %(default)s)",
+    )
+    p.add_argument(
+        "--map",
+        metavar="JSON",
+        default=None,
+        help='joint mapping overrides {"reference": {canonical: bone}, "target": {...}}, as '
+        "written by `motion_align map` (edit its output)",
+    )
+    p.add_argument(
+        "--normalize",
+        default="all",
+        help="across rigs: normalisation steps before features, comma-separated from "
+        f"{', '.join(NORMALIZE_STEPS)}, or all / none (default: %(default)s)",
+    )
 
 
 def _anchor_list(text: str) -> list[tuple[float, float]]:
@@ -100,6 +122,33 @@ def _add_protocol_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the first run's warp")
 
 
+def read_map(path: str) -> dict:
+    """The reference_map / target_map options from a --map JSON file (ValueError if not one)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not JSON ({exc})") from None
+    if not isinstance(data, dict) or not set(data) & {"reference", "target"}:
+        raise ValueError(f'{path}: expected {{"reference": {{...}}, "target": {{...}}}}')
+    out = {}
+    for side in ("reference", "target"):
+        value = data.get(side)
+        if isinstance(value, dict) and "joints" in value:  # a `map` entry with its sources
+            value = value["joints"]
+        if value is not None:
+            out[f"{side}_map"] = value
+    return out
+
+
+def _normalize_arg(text: str) -> bool | list[str]:
+    if text == "all":
+        return True
+    if text == "none":
+        return False
+    return _split_names(text) or False
+
+
 def _align_kwargs(args: argparse.Namespace) -> dict:
     kwargs = {
         "method": args.method,
@@ -114,6 +163,10 @@ def _align_kwargs(args: argparse.Namespace) -> dict:
         kwargs["anchors"] = args.anchors
     if args.keyframe_joints:
         kwargs["keyframe_joints"] = _split_names(args.keyframe_joints)
+    kwargs["match"] = args.match
+    kwargs["normalize"] = _normalize_arg(args.normalize)
+    if args.map:
+        kwargs.update(read_map(args.map))
     return kwargs
 
 
@@ -122,6 +175,8 @@ def summary(reference: Motion, target: Motion, warp: Warp, ref_name: str, tgt_na
     info = warp.info
     levels = info.get("coarse_levels", 0)
     how = f", coarse-to-fine ({levels} coarser levels)" if levels else ""
+    if info.get("match") == "canonical":
+        how += ", canonical joints (different skeletons)"
     return (
         f"aligned {tgt_name} ({target.frames} frames) to {ref_name} ({reference.frames} frames): "
         f"{info['method']}/{info['combine']}{how} over {len(info['joints'])} joints, "
@@ -258,6 +313,25 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _cmd_map(args: argparse.Namespace) -> int:
+    out: dict = {}
+    for side, path in (("reference", args.reference), ("target", args.target)):
+        if path is None:
+            continue
+        motion = load_bvh(path)
+        mapping = map_joints(motion)
+        print(f"{os.path.basename(path)}: mapped {len(mapping)} of 21 joints by {mapping.method}")
+        print(mapping.table())
+        out[side] = {"file": os.path.basename(path), "joints": mapping.joints,
+                     "sources": mapping.sources}  # fmt: skip
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as f:
+            json.dump(out, f, indent=1)
+            f.write("\n")
+        print(f"  wrote {args.out} (edit it and pass it to align with --map)")
+    return 0
+
+
 DEMO_PAIRS = (
     ("karate_right_arm_1.bvh", "karate_right_arm_2.bvh", "karate"),
     ("cmu_131_01_start_walk_stop.bvh", "cmu_131_02_start_walk_stop.bvh", "cmu_131"),
@@ -339,6 +413,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="show the progress bar even when stderr is not a terminal",
     )
     p.set_defaults(func=_cmd_batch)
+
+    p = sub.add_parser(
+        "map", help="show how the skeleton(s) map onto the canonical body joints; write JSON"
+    )
+    p.add_argument("reference", help="BVH file")
+    p.add_argument("target", nargs="?", default=None, help="second BVH file")
+    p.add_argument("--out", help="write the mapping as JSON (the --map format of align)")
+    p.set_defaults(func=_cmd_map)
 
     p = sub.add_parser("demo", help="align the bundled sample pairs and write out/")
     p.add_argument("--data", default="tests/data", help="folder of the sample BVH files")

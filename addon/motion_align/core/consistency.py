@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import statistics
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -83,6 +84,7 @@ def consistency_check(
     frames: tuple[int, int] = (50, 185),
     seed: int = 0,
     strength: float = 0.5,
+    transform: Callable[[Motion], Motion] | None = None,
     **options: Any,
 ) -> ConsistencyResult:
     """Runs the paper's consistency protocol on one motion.
@@ -90,12 +92,16 @@ def consistency_check(
     For run n: the motion is resampled to K_n frames (K spread over `frames`), giving the
     reference R; a seeded random warp psi (seed + n, `strength`) gives the target R o psi, also
     K_n frames; align(R, R o psi, method, **options) is compared with psi^-1 by the L1 error.
+    `transform` changes the target further without changing its timing (e.g. rig.other_rig: the
+    same motion on another rig), so the check measures alignment across that change.
     """
     result = ConsistencyResult(method=method, options=dict(options))
     for n, k in enumerate(consistency_frames(runs, frames)):
         reference = motion.resampled(k)
         psi = random_warp(k, k, strength=strength, seed=seed + n)
         target = reparameterize(reference, psi)
+        if transform is not None:
+            target = transform(target)
         warp = align(reference, target, method=method, **options)
         truth = psi.inverse()
         result.runs.append(

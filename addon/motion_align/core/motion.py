@@ -16,6 +16,8 @@ class Motion:
         positions: float64 array of shape (K, N, 3), world coordinates, Z up.
         joint_names: N distinct names (generated as ``joint0`` ... when not given).
         fps: frames per second of the recording.
+        parents: N parent indices (-1 for a root), or None when the hierarchy is unknown; lets
+            map_joints read skeletons whose names say little.
     """
 
     def __init__(
@@ -24,6 +26,7 @@ class Motion:
         joint_names: Sequence[str] | None = None,
         fps: float = 30.0,
         *,
+        parents: Sequence[int] | None = None,
         _bvh: object | None = None,
     ) -> None:
         try:
@@ -42,10 +45,18 @@ class Motion:
             fps = float(fps)
         except (TypeError, ValueError):
             raise ValueError(f"fps must be a number, got {fps!r}") from None
-        _native.validate_motion(array, names, fps, "motion", min_frames=0)
+        if parents is not None:
+            if isinstance(parents, (str, bytes)):
+                raise ValueError("parents must be a sequence of joint indices")
+            try:
+                parents = [int(p) for p in parents]
+            except (TypeError, ValueError):
+                raise ValueError("parents must be a sequence of joint indices") from None
+        _native.validate_motion(array, names, fps, "motion", 0, parents or [])
         self.positions: np.ndarray = array
         self.joint_names: list[str] = names
         self.fps: float = fps
+        self.parents: list[int] | None = parents
         self._bvh = _bvh
 
     @property
@@ -77,9 +88,29 @@ class Motion:
         return self.positions[:, self.index(name), :]
 
     def select(self, names: Sequence[str]) -> Motion:
-        """The motion restricted to the named joints, in that order."""
+        """The motion restricted to the named joints, in that order (each joint's parent becomes
+        its nearest selected ancestor)."""
         index = [self.index(name) for name in names]
-        return Motion(self.positions[:, index, :], [self.joint_names[i] for i in index], self.fps)
+        parents = None
+        if self.parents is not None:
+            where = {j: n for n, j in enumerate(index)}
+            parents = []
+            for j in index:
+                a = self.parents[j]
+                while a >= 0 and a not in where:
+                    a = self.parents[a]
+                parents.append(where.get(a, -1))
+        return Motion(
+            self.positions[:, index, :],
+            [self.joint_names[i] for i in index],
+            self.fps,
+            parents=parents,
+        )
+
+    def with_positions(self, positions: np.ndarray) -> Motion:
+        """A motion with the same joints, names, hierarchy and fps but other positions (any
+        frame count)."""
+        return Motion(positions, self.joint_names, self.fps, parents=self.parents)
 
     def resampled(self, frames: int) -> Motion:
         """The same motion over the same time span on `frames` frames (linear interpolation)."""

@@ -124,7 +124,7 @@ class Warp:
     def save(self, path: str | os.PathLike) -> None:
         """Writes the warp as JSON."""
         with open(path, "w", encoding="utf-8") as f:
-            json.dump(self.to_dict(), f, indent=1)
+            json.dump(self.to_dict(), f, indent=1, default=_json_ready)
             f.write("\n")
 
     @classmethod
@@ -182,6 +182,15 @@ def random_warp(
     )
 
 
+def _json_ready(value: Any) -> Any:
+    """JSON form of what warp.info may hold besides plain values (JointMap: its fields)."""
+    import dataclasses
+
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return dataclasses.asdict(value)
+    raise TypeError(f"{type(value).__name__} is not JSON serializable")
+
+
 def reparameterize(motion: Motion, warp: Warp) -> Motion:
     """``motion o warp``: result frame k is `motion` at fractional frame warp(k).
 
@@ -189,4 +198,4 @@ def reparameterize(motion: Motion, warp: Warp) -> Motion:
     frames, the same joints and fps.
     """
     positions = _native.reparameterize(motion.positions, warp._native)
-    return Motion(positions, motion.joint_names, motion.fps)
+    return motion.with_positions(positions)

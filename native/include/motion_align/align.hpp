@@ -9,6 +9,8 @@
 #include "motion_align/dp.hpp"
 #include "motion_align/features.hpp"
 #include "motion_align/motion.hpp"
+#include "motion_align/normalize.hpp"
+#include "motion_align/skeleton.hpp"
 #include "motion_align/warp.hpp"
 
 namespace motion_align {
@@ -30,7 +32,20 @@ std::vector<std::string> method_names();
 /// Options of align(). Defaults are the measured best on the project's samples (README).
 struct AlignOptions {
   std::string method = "srvt_r3";
-  /// Joints to use, by name, looked up in both motions. Empty: every joint of the reference,
+  /// How the joints of the two motions correspond:
+  /// "names": by name (or by position for unnamed motions of as many joints);
+  /// "canonical": both skeletons mapped onto canonical_joints() by map_joints() (with the
+  /// overrides below), aligned on the canonical joints both have, after normalisation;
+  /// "auto" (default): "names" when `joints` (or, without it, every reference joint) is found in
+  /// both motions, or both are unnamed with as many joints; "canonical" otherwise.
+  std::string match = "auto";
+  JointMapOverrides reference_map;  ///< overrides of map_joints(reference) ("canonical").
+  JointMapOverrides target_map;     ///< overrides of map_joints(target) ("canonical").
+  /// Brings the target onto the reference's size, place and heading before features are computed
+  /// ("canonical" only: a rig's own takes are left as recorded; README has the measurements).
+  NormalizeOptions normalize;
+  /// Joints to use, by name, looked up in both motions (canonical names with match "canonical").
+  /// Empty: every joint of the reference (every shared canonical joint),
   /// matched by name in the target when all its names are there, else by position when both have
   /// as many joints (otherwise std::invalid_argument). For "gram" the default is instead
   /// default_gram_joints(reference).
@@ -88,6 +103,15 @@ struct AlignResult {
   RowMatrix energy_field;
   /// Coarse-to-fine levels above the final one (0: a single DP on the full grid or window).
   int coarse_levels = 0;
+  /// "names" or "canonical": how the joints corresponded (AlignOptions::match resolved).
+  std::string match = "names";
+  /// The joints used on each side, in the order of joints_used (joints_used holds the canonical
+  /// names with "canonical", the reference names otherwise).
+  std::vector<std::string> reference_joints;
+  std::vector<std::string> target_joints;
+  JointMap reference_map;       ///< "canonical": map_joints(reference) with its overrides.
+  JointMap target_map;          ///< "canonical": map_joints(target) with its overrides.
+  Normalization normalization;  ///< "canonical": what moved the target onto the reference.
 };
 
 /// Aligns `target` to `reference`: returns gamma with target o gamma ~ reference. Both motions

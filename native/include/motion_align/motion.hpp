@@ -17,6 +17,9 @@ struct Motion {
   Positions positions;                   ///< K x 3N, see Positions.
   std::vector<std::string> joint_names;  ///< N names (may be empty: joints are then unnamed).
   double fps = 30.0;                     ///< frames per second of the recording (> 0).
+  /// N parent indices (-1 for a root) describing the skeleton's hierarchy, or empty when it is
+  /// unknown. Used by map_joints() (skeleton.hpp) to read skeletons whose names say little.
+  std::vector<int> parents;
 
   int frames() const { return static_cast<int>(positions.rows()); }
   int joints() const { return static_cast<int>(positions.cols() / 3); }
@@ -29,7 +32,7 @@ struct Motion {
 /// Throws std::invalid_argument naming the problem, with `what` ("reference", "target", ...) as
 /// prefix, unless: at least `min_frames` frames (alignment needs 3), at least one joint, 3N
 /// columns, all values finite, fps > 0 and finite, joint_names empty or of size N without
-/// duplicates.
+/// duplicates, parents empty or of size N with values in [-1, N) and no cycle.
 void validate_motion(const Motion& motion, const std::string& what = "motion", int min_frames = 3);
 
 /// Index of each name in `names` within motion.joint_names; throws std::invalid_argument listing
@@ -37,7 +40,8 @@ void validate_motion(const Motion& motion, const std::string& what = "motion", i
 std::vector<int> joint_indices(const Motion& motion, const std::vector<std::string>& names,
                                const std::string& what = "motion");
 
-/// The motion restricted to the given joint indices (in that order).
+/// The motion restricted to the given joint indices (in that order). Parents are carried over:
+/// each selected joint's parent becomes its nearest selected ancestor (or -1).
 Motion select_joints(const Motion& motion, const std::vector<int>& indices);
 
 }  // namespace motion_align
