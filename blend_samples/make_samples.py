@@ -6,7 +6,9 @@ Run it with the oldest supported Blender (Debian's 3.4) so that every newer Blen
 files. BVH files are read with motion_align's native reader (Debian's Blender 3.4 BVH importer is
 broken on Python 3.11); each joint becomes a bone whose head is the joint, and the BVH rotations
 become pose-bone quaternions, so that sampling the armature gives the BVH's joint positions.
-Each file holds two armatures (reference and target) side by side, ready to align.
+Each file holds two armatures (reference and target) side by side, ready to align. In
+karate_rigify_pair.blend the target is another rig: Rigify bone names, every bone's length
+changed by a seeded factor within +-15 %, 1.2 times larger, turned by 90 degrees.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from mathutils import Matrix  # noqa: E402
 import motion_align  # noqa: E402
 from motion_align import _native  # noqa: E402
 from motion_align.blender import compat  # noqa: E402
+from motion_align.core import rig  # noqa: E402
 
 DATA = os.path.join(ROOT, "tests", "data")
 #: (file, reference BVH, target BVH, reference name, target name)
@@ -44,6 +47,19 @@ PAIRS = (
         "cmu_131_02",
     ),
     ("cmu_07_08_walks.blend", "cmu_07_01_walk.bvh", "cmu_08_02_walk.bvh", "cmu_07_01", "cmu_08_02"),
+)
+#: The cross-rig pair: (file, reference BVH, target BVH, names, naming family, seed, bone change,
+#: target scale, target turn in degrees).
+RIG_PAIR = (
+    "karate_rigify_pair.blend",
+    "karate_right_arm_1.bvh",
+    "karate_right_arm_2.bvh",
+    ("karate_1", "karate_2_rigify"),
+    "rigify",
+    7,
+    0.15,
+    1.2,
+    90.0,
 )
 #: Samples are scaled so that the reference skeleton is this tall (metres).
 HEIGHT = 1.7
@@ -134,11 +150,50 @@ def build_armature(name: str, motion, scale: float, x_offset: float) -> bpy.type
     return obj
 
 
-def make_pair(filename: str, ref_file: str, tgt_file: str, ref_name: str, tgt_name: str) -> None:
+def other_rig_bvh(path: str, family: str, seed: int, bone_change: float):
+    """The BVH as another rig: joints renamed into `family` (rig.rename_to_family) and every
+    OFFSET below the root scaled by a seeded factor within +-bone_change. Returns a Motion."""
+    motion = motion_align.load_bvh(path)
+    names = rig.rename_to_family(motion, family).joint_names
+    factors = np.random.default_rng(seed).uniform(1 - bone_change, 1 + bone_change, len(names))
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().splitlines()
+    out, joint = [], -1
+    for n, line in enumerate(lines):
+        words = line.split()
+        indent = line[: len(line) - len(line.lstrip())]
+        if words[:1] == ["MOTION"]:
+            out.extend(lines[n:])
+            break
+        if words[:1] in (["ROOT"], ["JOINT"]):
+            joint += 1
+            line = f"{indent}{words[0]} {names[joint]}"
+        elif words[:2] == ["End", "Site"]:
+            joint += 1
+        elif words[:1] == ["OFFSET"] and joint > 0:
+            values = factors[joint] * np.array([float(v) for v in words[1:4]])
+            line = indent + "OFFSET " + " ".join(f"{v:.6f}" for v in values)
+        out.append(line)
+    bvh = _native.parse_bvh("\n".join(out) + "\n", os.path.basename(path))
+    positions, joint_names, fps, parents = _native.bvh_to_motion(bvh)
+    return motion_align.Motion(positions, joint_names, fps, parents=parents, _bvh=bvh)
+
+
+def make_pair(
+    filename: str,
+    ref_file: str,
+    tgt_file: str,
+    ref_name: str,
+    tgt_name: str,
+    other: tuple | None = None,
+) -> None:
+    """Writes `filename`; `other` = (family, seed, bone change, scale, turn) makes the target
+    another rig."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
     motion_align.register()
     ref = motion_align.load_bvh(os.path.join(DATA, ref_file))
-    tgt = motion_align.load_bvh(os.path.join(DATA, tgt_file))
+    tgt_path = os.path.join(DATA, tgt_file)
+    tgt = other_rig_bvh(tgt_path, *other[:3]) if other else motion_align.load_bvh(tgt_path)
     scale = HEIGHT / np.ptp(ref.positions[0, :, 2])
     scene = bpy.context.scene
     scene.render.fps = round(ref.fps)
@@ -146,7 +201,10 @@ def make_pair(filename: str, ref_file: str, tgt_file: str, ref_name: str, tgt_na
     scene.frame_start = 1
     scene.frame_end = max(ref.frames, tgt.frames)
     a = build_armature(ref_name, ref, scale, 0.0)
-    b = build_armature(tgt_name, tgt, scale, 1.0)
+    b = build_armature(tgt_name, tgt, scale * (other[3] if other else 1.0), 1.0)
+    if other is not None:
+        b.location.x = 1.5
+        b.rotation_euler.z = np.radians(other[4])
     scene.motion_align.reference = a
     scene.motion_align.target = b
     path = os.path.join(HERE, filename)
@@ -161,6 +219,8 @@ def make_pair(filename: str, ref_file: str, tgt_file: str, ref_name: str, tgt_na
 def main() -> None:
     for pair in PAIRS:
         make_pair(*pair)
+    filename, ref_file, tgt_file, (ref_name, tgt_name), *other = RIG_PAIR
+    make_pair(filename, ref_file, tgt_file, ref_name, tgt_name, tuple(other))
 
 
 if __name__ == "__main__":

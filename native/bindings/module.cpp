@@ -290,8 +290,8 @@ PYBIND11_MODULE(_native, m) {
       "normalize",
       [](const py::object& ref_positions, const std::vector<std::string>& ref_names,
          const std::vector<int>& ref_parents, const py::object& tgt_positions,
-         const std::vector<std::string>& tgt_names, const std::vector<int>& tgt_parents,
-         bool scale, bool proportions, bool translation, bool heading) {
+         const std::vector<std::string>& tgt_names, const std::vector<int>& tgt_parents, bool scale,
+         bool proportions, bool translation, bool heading) {
         const ma::Motion ref = to_motion(ref_positions, ref_names, 30.0, "reference", ref_parents);
         const ma::Motion tgt = to_motion(tgt_positions, tgt_names, 30.0, "target", tgt_parents);
         ma::validate_motion(ref, "reference", 1);

@@ -116,8 +116,9 @@ Motion apply_normalization(const Motion& motion, const Normalization& n) {
   if (!n.bone_scale.empty()) {
     if (static_cast<int>(n.bone_scale.size()) != motion.joints() ||
         motion.parents.size() != n.bone_scale.size()) {
-      throw std::invalid_argument("apply_normalization: bone_scale needs one factor per joint "
-                                  "and the motion's parents");
+      throw std::invalid_argument(
+          "apply_normalization: bone_scale needs one factor per joint "
+          "and the motion's parents");
     }
     // Parents first: a joint is placed once its parent is (any order of joints).
     std::vector<char> placed(motion.joints(), 0);

@@ -3,9 +3,9 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
-#include <array>
 #include <functional>
 #include <numeric>
 #include <stdexcept>
@@ -255,8 +255,7 @@ bool one_of(const std::string& part, std::initializer_list<const char*> parts) {
 
 // The best-ranked joint (prefix rank, then hierarchy order) among those `accept` takes.
 template <typename Accept>
-int best_joint(const std::vector<std::string>& names, const std::vector<int>& rank,
-               Accept accept) {
+int best_joint(const std::vector<std::string>& names, const std::vector<int>& rank, Accept accept) {
   int best = -1;
   for (int j = 0; j < static_cast<int>(names.size()); ++j) {
     if (rank[j] < 0 || !accept(j)) continue;
@@ -345,7 +344,8 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
   for (int s = 0; s < 2; ++s) {
     const Side want = s == 0 ? Side::Left : Side::Right;
     auto find = [&](std::initializer_list<const char*> parts) {
-      return best_joint(names, rank, [&](int j) { return side[j] == want && one_of(part[j], parts); });
+      return best_joint(names, rank,
+                        [&](int j) { return side[j] == want && one_of(part[j], parts); });
     };
     const int clavicle = find({"clavicle", "collar", "collarbone"});
     const int shoulder = find({"shoulder"});
@@ -378,9 +378,12 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
   const bool tree = !m.parents.empty();
   auto trunk = [&](int j) { return side[j] == Side::None; };
   // Hips: by name, else where the thighs meet, else the root.
-  set(kHips, best_joint(names, rank, [&](int j) {
-        return trunk(j) && one_of(part[j], {"hips", "hip", "pelvis", "spinebase", "hipcenter"});
-      }),
+  set(kHips,
+      best_joint(
+          names, rank,
+          [&](int j) {
+            return trunk(j) && one_of(part[j], {"hips", "hip", "pelvis", "spinebase", "hipcenter"});
+          }),
       MapSource::Name);
   if (tree) {
     set(kHips, common_ancestor(m.parents, map.joint[limb(0, kThigh)], map.joint[limb(1, kThigh)]),
@@ -407,10 +410,12 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
   }
   set(kChest, last_spine, MapSource::Name);
   // Neck and head: by name, else up the chain above the chest that carries no arm.
-  set(kNeck, best_joint(names, rank, [&](int j) {
-        return trunk(j) && part[j].find("neck") != std::string::npos &&
-               (map.joint[kChest] < 0 || j != map.joint[kChest]);
-      }),
+  set(kNeck,
+      best_joint(names, rank,
+                 [&](int j) {
+                   return trunk(j) && part[j].find("neck") != std::string::npos &&
+                          (map.joint[kChest] < 0 || j != map.joint[kChest]);
+                 }),
       MapSource::Name);
   set(kHead, best_joint(names, rank, [&](int j) { return trunk(j) && part[j] == "head"; }),
       MapSource::Name);
@@ -494,33 +499,57 @@ std::vector<int> main_chain(const std::vector<std::vector<int>>& children, const
   return chain;
 }
 
-// Joints of a limb hanging from `attach` (hips or a spine joint) along `chain`: after the first
-// segment (pelvis or clavicle), the two consecutive segments of largest summed length are thigh
-// and shin (upper arm and forearm); the joints around them follow. Coincident joints collapse onto
-// the first of them. Returns [before, a, b, c, after] (-1 where absent); `before` is the chain's
-// first joint when it is not `a`.
-std::array<int, 5> limb_joints(int attach, const std::vector<int>& chain_in, const Pose& pose) {
-  std::vector<int> chain{attach};
-  for (int j : chain_in) {
-    if (segment(pose, chain.back(), j) > 1e-3 * pose.height) chain.push_back(j);
+// A limb chain from `attach` (hips or a spine joint), coincident joints collapsed onto the first.
+std::vector<int> collapsed_chain(int attach, const std::vector<int>& chain, const Pose& pose) {
+  std::vector<int> out{attach};
+  for (int j : chain) {
+    if (segment(pose, out.back(), j) > 1e-3 * pose.height) out.push_back(j);
   }
-  std::array<int, 5> out{-1, -1, -1, -1, -1};
-  if (chain.size() < 4) return out;
-  std::size_t best = 1;
-  double best_len = -1;
-  for (std::size_t i = 1; i + 2 < chain.size(); ++i) {
-    const double len =
-        segment(pose, chain[i], chain[i + 1]) + segment(pose, chain[i + 1], chain[i + 2]);
-    if (len > best_len) {
-      best_len = len;
-      best = i;
+  return out;
+}
+
+double pair_length(const std::vector<int>& c, std::size_t i, const Pose& pose) {
+  return i + 2 < c.size() ? segment(pose, c[i], c[i + 1]) + segment(pose, c[i + 1], c[i + 2]) : -1;
+}
+
+// Joints of a pair of limbs (legs or arms), each given as its chain below `attach`: after the
+// first segment (pelvis or clavicle), the two consecutive segments of largest summed length are
+// thigh and shin (upper arm and forearm), at the same place in both limbs (the sum over both
+// decides, so one odd bone does not); the joints around them follow. Returns per limb
+// [before, a, b, c, after] (-1 where absent); `before` is the chain's first joint when not `a`.
+std::array<std::array<int, 5>, 2> limb_pair(const std::array<int, 2>& attach,
+                                            const std::array<std::vector<int>, 2>& chains,
+                                            const Pose& pose) {
+  std::array<std::vector<int>, 2> c;
+  for (int s = 0; s < 2; ++s) c[s] = collapsed_chain(attach[s], chains[s], pose);
+  auto best_index = [&](auto length) {
+    std::size_t best = 0;
+    double best_len = -1;
+    for (std::size_t i = 1; i + 2 < std::max(c[0].size(), c[1].size()); ++i) {
+      const double len = length(i);
+      if (len > best_len) {
+        best_len = len;
+        best = i;
+      }
     }
+    return best_len > 0 ? best : 0;
+  };
+  const std::size_t shared = best_index([&](std::size_t i) {
+    const double a = pair_length(c[0], i, pose), b = pair_length(c[1], i, pose);
+    return a < 0 || b < 0 ? -1.0 : a + b;
+  });
+  std::array<std::array<int, 5>, 2> out;
+  for (int s = 0; s < 2; ++s) {
+    out[s] = {-1, -1, -1, -1, -1};
+    const std::size_t i =
+        shared > 0 ? shared : best_index([&](std::size_t k) { return pair_length(c[s], k, pose); });
+    if (i == 0) continue;
+    out[s][0] = chains[s].front() != c[s][i] ? chains[s].front() : -1;
+    out[s][1] = c[s][i];
+    out[s][2] = c[s][i + 1];
+    out[s][3] = c[s][i + 2];
+    out[s][4] = i + 3 < c[s].size() ? c[s][i + 3] : -1;
   }
-  out[0] = chain_in.front() != chain[best] ? chain_in.front() : -1;
-  out[1] = chain[best];
-  out[2] = chain[best + 1];
-  out[3] = chain[best + 2];
-  out[4] = best + 3 < chain.size() ? chain[best + 3] : -1;
   return out;
 }
 
@@ -613,19 +642,21 @@ JointMap map_by_topology(const Motion& m, const Pose& pose) {
     }
   };
   put(kHips, hips);
-  std::array<std::array<int, 5>, 2> legs, arms{};
-  for (int s = 0; s < 2; ++s) {
-    legs[s] = limb_joints(hips, main_chain(children, pose, leg_roots[s]), pose);
-  }
+  auto legs = limb_pair(
+      {hips, hips},
+      {main_chain(children, pose, leg_roots[0]), main_chain(children, pose, leg_roots[1])}, pose);
   const bool has_arms = branches.size() >= 2;
-  for (int s = 0; s < 2 && has_arms; ++s) {
-    const int root = branches[s].second;
-    arms[s] = limb_joints(parents[root], main_chain(children, pose, root), pose);
+  std::array<std::array<int, 5>, 2> arms{};
+  if (has_arms) {
+    const int a = branches[0].second, b = branches[1].second;
+    arms = limb_pair({parents[a], parents[b]},
+                     {main_chain(children, pose, a), main_chain(children, pose, b)}, pose);
   }
   // Left and right: left = up x forward, forward from the toes, else the knees, else the travel.
   Eigen::Vector3d forward = Eigen::Vector3d::Zero();
   for (int s = 0; s < 2; ++s) {
-    if (legs[s][4] >= 0) forward += (pose.mean.row(legs[s][4]) - pose.mean.row(legs[s][3])).transpose();
+    if (legs[s][4] >= 0)
+      forward += (pose.mean.row(legs[s][4]) - pose.mean.row(legs[s][3])).transpose();
   }
   forward.z() = 0;
   if (forward.norm() < 0.02 * pose.height) {  // no toes: knees bend forward
@@ -762,8 +793,9 @@ JointMap map_joints(const Motion& motion, const JointMapOverrides& overrides) {
       map.joint[c] = -1;
       map.source[c] = MapSource::None;
     } else {
-      map.joint[c] = joint_indices(motion, {joint}, "joint map for '" + name + "'")[0];
-      map.source[c] = MapSource::Override;
+      const int j = joint_indices(motion, {joint}, "joint map for '" + name + "'")[0];
+      if (map.joint[c] != j) map.source[c] = MapSource::Override;  // confirming keeps the source
+      map.joint[c] = j;
     }
   }
   for (std::size_t a = 0; a < map.joint.size(); ++a) {

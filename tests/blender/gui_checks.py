@@ -5,7 +5,8 @@
 
 - Undo after `motion_align.align` restores the previous state (the operator pushes an undo step
   like any Blender operator; ed.undo needs a window, which `blender -b` does not have).
-- The sidebar panel draws without errors after a run; with --screenshot, a picture of it.
+- The sidebar panel draws without errors after a run across two rigs (its joint mapping list
+  filled); with --screenshot, a picture of it.
 
 Prints "N passed, N failed" and exits with 1 if any check failed.
 """
@@ -23,7 +24,7 @@ import bpy  # noqa: E402
 
 import motion_align  # noqa: E402
 
-SAMPLE = os.path.join(ROOT, "blend_samples", "karate_pair.blend")
+SAMPLE = os.path.join(ROOT, "blend_samples", "karate_rigify_pair.blend")
 ARGS = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
 SCREENSHOT = ARGS[ARGS.index("--screenshot") + 1] if "--screenshot" in ARGS else None
 results: list[tuple[str, str | None]] = []
@@ -70,6 +71,10 @@ def panel_draws_and_screenshot() -> None:
         target=scene.motion_align.target.name,
         anchored=True,
     ) == {"FINISHED"}
+    s = scene.motion_align
+    rows = [r.canonical for r in s.joint_map]
+    assert s.result_match == "canonical" and len(rows) == s.result_joints, rows
+    s.joint_map_index = rows.index("forearm.R")  # the details show a Rigify name in full
     win, area, region = window_context()
     area.spaces[0].show_region_ui = True
     ui = next(r for r in area.regions if r.type == "UI")

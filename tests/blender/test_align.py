@@ -10,6 +10,7 @@ import motion_align as ma
 from motion_align.blender import compat, jobs
 from motion_align.blender.sampling import sample_armature
 
+from conftest import DATA, ROOT
 from helpers import action_snapshot, duplicate
 
 MEAN_HEIGHTS = 0.01  # issue 4: retimed target within 1 % of the skeleton height on average
@@ -141,6 +142,7 @@ def test_bad_setups_report_and_change_nothing(open_sample, setup, message, capsy
     elif setup == "no_shared":
         for bone in target.data.bones:
             bone.name = "x_" + bone.name
+        kwargs["match"] = "NAMES"
     elif setup == "short_range":
         kwargs.update(target_start=10, target_end=11)
     elif setup == "missing":
@@ -222,3 +224,66 @@ def test_original_action_survives_save_and_reload(open_sample, tmp_path):
     assert original in bpy.data.actions and bpy.data.actions[original].use_fake_user
     assert bpy.ops.motion_align.revert(target=name) == {"FINISHED"}
     assert bpy.data.objects[name].animation_data.action.name == original
+
+
+CROSS_RIG_WARP_PERCENT = 0.5  # the add-on's warp vs the core's on the BVH files
+
+
+def _rig_pair_target_motion():
+    """The Rigify target of karate_rigify_pair.blend as make_samples built it (a Motion)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "make_samples", ROOT / "blend_samples" / "make_samples.py"
+    )
+    make_samples = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_samples)
+    _, _, tgt_file, _, family, seed, change, *_ = make_samples.RIG_PAIR
+    return make_samples.other_rig_bvh(str(DATA / tgt_file), family, seed, change)
+
+
+def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sample):
+    """Issue 7: the target has Rigify names, other proportions, size and facing."""
+    scene, ref, target = open_sample("karate_rigify_pair.blend")
+    assert "DEF-forearm.R" in target.pose.bones and "DEF-forearm.R" not in ref.pose.bones
+    original = target.animation_data.action
+    snapshot = action_snapshot(original)
+    assert bpy.ops.motion_align.map_joints(reference=ref.name, target=target.name) == {"FINISHED"}
+    s = scene.motion_align
+    detected = {r.canonical: (r.reference_bone, r.target_bone) for r in s.joint_map}
+    assert detected["forearm.R"] == ("RightForearm", "DEF-forearm.R")
+    assert detected["hips"] == ("Hips", "DEF-spine")
+
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    assert s.result_match == "canonical"
+    used = {r.canonical: (r.reference_bone, r.target_bone, r.source) for r in s.joint_map}
+    assert len(used) == s.result_joints == 19  # karate has no toes
+    assert used["upper_arm.L"] == ("LeftArm", "DEF-upper_arm.L", "name")
+    assert used["hips"][2] == "hierarchy"
+    assert target.animation_data.action.name == f"{original.name}_aligned"
+    assert action_snapshot(original) == snapshot
+
+    # The warp is the core's on the BVH files: rig, size and facing do not change it.
+    ref_motion = ma.load_bvh(DATA / "karate_right_arm_1.bvh")
+    core = ma.align(ref_motion, _rig_pair_target_motion())
+    assert core.info["match"] == "canonical"
+    start, end = jobs.action_range(compat.object_action(ref)[0])
+    t0, t1 = jobs.action_range(original)
+    with jobs._Playing(target, original, None if not compat.SLOTTED else original.slots[0]):
+        tgt_motion = sample_armature(target, t0, t1, scene)
+    addon_warp = ma.align(sample_armature(ref, start, end, scene), tgt_motion)
+    assert ma.l1_error(addon_warp, core) <= CROSS_RIG_WARP_PERCENT
+
+    # Retimed: the target now plays its original through the warp on the reference's frames.
+    retimed = sample_armature(target, start, end, scene)
+    expected = addon_warp.apply(tgt_motion)
+    distance = np.linalg.norm(retimed.positions - expected.positions, axis=2)
+    assert distance.mean() <= MEAN_HEIGHTS * _height(tgt_motion)
+
+    # An edited row of the list is used by the next align.
+    row = next(r for r in s.joint_map if r.canonical == "spine")
+    row.target_bone = "DEF-spine.001"
+    s.joint_map.remove(next(i for i, r in enumerate(s.joint_map) if r.canonical == "neck"))
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    rows = {r.canonical: r for r in s.joint_map}
+    assert "neck" not in rows and s.result_joints == 18

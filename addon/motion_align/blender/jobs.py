@@ -20,6 +20,20 @@ from . import compat
 from .retime import build_retimed_action
 from .sampling import joint_names, sample_armature
 
+#: Blender-side names of align's ``match`` values.
+MATCH_VALUES = {"AUTO": "auto", "NAMES": "names", "CANONICAL": "canonical"}
+
+
+@dataclass
+class JointPair:
+    """One row of the joint mapping: a canonical joint and the bone playing it on each side."""
+
+    canonical: str
+    reference: str
+    target: str
+    source: str
+
+
 #: Custom properties: on the target, the action (and slot) it played before align; on an
 #: action this add-on wrote, the action it was retimed from.
 ORIGINAL_ACTION = "motion_align_original_action"
@@ -43,6 +57,8 @@ class AlignReport:
     seconds_align: float
     seconds_retime: float
     keyframes: list = field(default_factory=list)
+    match: str = "names"
+    mapping: list[JointPair] = field(default_factory=list)
 
     @property
     def seconds_total(self) -> float:
@@ -58,7 +74,8 @@ class AlignReport:
             anchored += f", coarse-to-fine ({info['coarse_levels']} coarser levels)"
         return (
             f"aligned {self.target} (frames {t0}-{t1}) to {self.reference} (frames {r0}-{r1}): "
-            f"{self.method}{anchored} over {len(self.joints)} joints, energy "
+            f"{self.method}{anchored} over {len(self.joints)} joints"
+            f"{' (canonical: different skeletons)' if self.match == 'canonical' else ''}, energy "
             f"{self.warp.energy:.4g}, wrote action '{self.action}'; sampling "
             f"{1e3 * self.seconds_sampling:.0f} ms, align {1e3 * self.seconds_align:.0f} ms, "
             f"retime {1e3 * self.seconds_retime:.0f} ms"
@@ -147,6 +164,39 @@ def shared_joints(
     return shared
 
 
+def mapping_rows(ref_map: core.JointMap, tgt_map: core.JointMap) -> list[JointPair]:
+    """The joint mapping as rows, one per canonical joint either side maps."""
+    rows = []
+    for c in core.CANONICAL_JOINTS:
+        if c in ref_map or c in tgt_map:
+            source = tgt_map.sources.get(c) or ref_map.sources.get(c, "")
+            rows.append(JointPair(c, ref_map.joints.get(c, ""), tgt_map.joints.get(c, ""), source))
+    return rows
+
+
+def _same_body_names(ref_motion: core.Motion, tgt_motion: core.Motion) -> bool:
+    """True when the target has every bone that plays a canonical joint in the reference (two
+    takes on one rig): then joints match by name."""
+    names = set(tgt_motion.joint_names)
+    return all(b in names for b in core.map_joints(ref_motion).joints.values())
+
+
+def detect_mapping(
+    scene, reference, target, reference_range=None, target_range=None
+) -> list[JointPair]:
+    """How both armatures' bones map onto the canonical joints (by name, else hierarchy)."""
+    check_armature(reference, "reference")
+    check_armature(target, "target")
+    ref_action, _ = compat.object_action(reference)
+    tgt_action, tgt_slot = original_action(target)
+    r0, r1 = check_range(reference_range or action_range(ref_action), "reference")
+    t0, t1 = check_range(target_range or action_range(tgt_action), "target")
+    ref_motion = sample_armature(reference, r0, r1, scene)
+    with _Playing(target, tgt_action, tgt_slot):
+        tgt_motion = sample_armature(target, t0, t1, scene)
+    return mapping_rows(core.map_joints(ref_motion), core.map_joints(tgt_motion))
+
+
 def _remove_if_ours_and_unused(action) -> None:
     if action is not None and action.get(RETIMED_FROM) is not None and action.users == 0:
         bpy.data.actions.remove(action)
@@ -168,7 +218,10 @@ def align_armatures(
 
     Samples both armatures (the target's original action, also after an earlier align), computes
     the warp with core.align(method, **options), writes `<original>_aligned` through every F-curve
-    and assigns it with the target's slot. The original action gets a fake user and is otherwise
+    and assigns it with the target's slot. With ``match="auto"`` two takes of one rig (the
+    target has the reference's body bones) match by name; other rigs through the canonical
+    joints (options reference_map / target_map override the mapping; the report's `mapping`
+    says what was used). The original action gets a fake user and is otherwise
     untouched; `revert` puts it back.
     """
     check_armature(reference, "reference")
@@ -179,15 +232,31 @@ def align_armatures(
     tgt_action, tgt_slot = original_action(target)
     r0, r1 = check_range(reference_range or action_range(ref_action), "reference")
     t0, t1 = check_range(target_range or action_range(tgt_action), "target")
-    if joints is None:
-        joints = shared_joints(reference, target, selected_only)
 
     start = time.perf_counter()
     ref_motion = sample_armature(reference, r0, r1, scene)
     with _Playing(target, tgt_action, tgt_slot):
         tgt_motion = sample_armature(target, t0, t1, scene)
     sampled = time.perf_counter()
-    warp = core.align(ref_motion, tgt_motion, method=method, joints=list(joints), **options)
+    match = options.pop("match", "auto")
+    if match == "auto":
+        match = "names" if _same_body_names(ref_motion, tgt_motion) else "canonical"
+    if joints is None and match == "names":
+        joints = shared_joints(reference, target, selected_only)
+    elif joints is None and selected_only:
+        chosen = {b.name for b in target.pose.bones if b.bone.select}
+        tgt_map = core.map_joints(tgt_motion, options.get("target_map"))
+        joints = [c for c, bone in tgt_map.joints.items() if bone in chosen]
+        if not joints:
+            raise ValueError(f"no selected bone of '{target.name}' plays a body joint")
+    warp = core.align(
+        ref_motion,
+        tgt_motion,
+        method=method,
+        joints=None if joints is None else list(joints),
+        match=match,
+        **options,
+    )
     aligned = time.perf_counter()
     writer = build_retimed_action(
         tgt_action,
@@ -220,7 +289,18 @@ def align_armatures(
         seconds_align=aligned - sampled,
         seconds_retime=done - aligned,
         keyframes=warp.info["keyframes"],
+        match=warp.info["match"],
+        mapping=_used_mapping(warp.info),
     )
+
+
+def _used_mapping(info: dict) -> list[JointPair]:
+    """Rows of the mapping align used (the canonical joints of both sides it aligned)."""
+    if info["match"] != "canonical":
+        return []
+    used = set(info["joints"])
+    rows = mapping_rows(info["reference_map"], info["target_map"])
+    return [r for r in rows if r.canonical in used]
 
 
 def revert(target: bpy.types.Object) -> str:

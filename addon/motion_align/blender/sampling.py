@@ -15,6 +15,15 @@ def joint_names(obj: bpy.types.Object) -> list[str]:
     return [b.name for b in bones] + [b.name + "_end" for b in bones if not b.children]
 
 
+def joint_parents(obj: bpy.types.Object) -> list[int]:
+    """Parent of each joint of joint_names(obj): a bone's parent bone (-1 for roots), and for a
+    leaf tail ``<bone>_end`` its bone."""
+    bones = obj.pose.bones
+    index = {b.name: i for i, b in enumerate(bones)}
+    heads = [index[b.parent.name] if b.parent is not None else -1 for b in bones]
+    return heads + [index[b.name] for b in bones if not b.children]
+
+
 def sample_armature(
     obj: bpy.types.Object, frame_start: int, frame_end: int, scene: bpy.types.Scene
 ) -> Motion:
@@ -41,4 +50,4 @@ def sample_armature(
     finally:
         scene.frame_set(current, subframe=subframe)
     fps = scene.render.fps / scene.render.fps_base
-    return Motion(out, joint_names(obj), fps)
+    return Motion(out, joint_names(obj), fps, parents=joint_parents(obj))

@@ -9,10 +9,11 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 
 from ..blender import jobs
 from ..blender.plot import warp_image
-from .properties import COMBINE_ITEMS, JOINT_ITEMS, METHOD_ITEMS, RETIME_ITEMS
+from .properties import COMBINE_ITEMS, JOINT_ITEMS, MATCH_ITEMS, METHOD_ITEMS, RETIME_ITEMS
 
 _SHARED = (
     "method",
+    "match",
     "anchored",
     "tolerance",
     "joints_mode",
@@ -59,6 +60,42 @@ def _keyframe_joints(text: str):
     return names or None
 
 
+def _pair_key(reference, target) -> str:
+    return f"{reference.name}\x1f{target.name}"
+
+
+def show_mapping(settings, rows, reference, target) -> None:
+    """Fills the panel's mapping list with `rows` (jobs.JointPair) for this pair."""
+    settings.joint_map.clear()
+    for row in rows:
+        item = settings.joint_map.add()
+        item.canonical = row.canonical
+        item.reference_bone = row.reference
+        item.target_bone = row.target
+        item.source = row.source
+    settings.joint_map_for = _pair_key(reference, target)
+
+
+def mapping_overrides(settings, reference, target) -> dict:
+    """reference_map / target_map from the panel's list, when it was made for this pair and is
+    in use; {} otherwise (automatic mapping)."""
+    if not settings.use_joint_map or settings.joint_map_for != _pair_key(reference, target):
+        return {}
+    if not len(settings.joint_map):
+        return {}
+    from ..core import CANONICAL_JOINTS
+
+    rows = {r.canonical: r for r in settings.joint_map}
+    # Every canonical joint: the list's bone, or none for a row taken out of the list.
+    return {
+        f"{side}_map": {
+            c: (getattr(rows[c], f"{side}_bone") or None) if c in rows else None
+            for c in CANONICAL_JOINTS
+        }
+        for side in ("reference", "target")
+    }
+
+
 class MOTIONALIGN_OT_align(_FromSettings, bpy.types.Operator):
     """Align the target armature to the reference in time and retime the target's action"""
 
@@ -72,6 +109,7 @@ class MOTIONALIGN_OT_align(_FromSettings, bpy.types.Operator):
     anchored: BoolProperty(name="Anchored", default=False)
     tolerance: FloatProperty(name="Tolerance", default=0.1, min=0.0, max=1.0)
     joints_mode: EnumProperty(name="Joints", items=JOINT_ITEMS, default="SHARED")
+    match: EnumProperty(name="Match", items=MATCH_ITEMS, default="AUTO")
     keyframe_joints: StringProperty(name="Keyframe joints", default="")
     combine: EnumProperty(name="Combine", items=COMBINE_ITEMS, default="stacked")
     retime_mode: EnumProperty(name="Retime", items=RETIME_ITEMS, default="REMAP")
@@ -95,6 +133,9 @@ class MOTIONALIGN_OT_align(_FromSettings, bpy.types.Operator):
             kf = _keyframe_joints(self.keyframe_joints)
             if kf:
                 options["keyframe_joints"] = kf
+            options["match"] = jobs.MATCH_VALUES[self.match]
+            if options["match"] != "names":
+                options.update(mapping_overrides(s, reference, target))
             report = jobs.align_armatures(
                 context.scene,
                 reference,
@@ -119,8 +160,38 @@ class MOTIONALIGN_OT_align(_FromSettings, bpy.types.Operator):
         s.result_seconds = report.seconds_total
         s.result_energy = report.warp.energy
         s.result_joints = len(report.joints)
+        s.result_match = report.match
+        if report.match == "canonical":
+            show_mapping(s, report.mapping, reference, target)
         warp_image(report.warp, report.keyframes)
         self.report({"INFO"}, report.summary())
+        return {"FINISHED"}
+
+
+class MOTIONALIGN_OT_map_joints(_FromSettings, bpy.types.Operator):
+    """Map both armatures' bones onto the canonical body joints and show the mapping in the
+    panel, where each bone can be changed"""
+
+    bl_idname = "motion_align.map_joints"
+    bl_label = "Detect mapping"
+    bl_options = {"REGISTER", "UNDO"}
+
+    reference: StringProperty(name="Reference")
+    target: StringProperty(name="Target")
+
+    def execute(self, context):
+        s = context.scene.motion_align
+        try:
+            reference = _object(context, self.reference, s.reference)
+            target = _object(context, self.target, s.target)
+            rows = jobs.detect_mapping(context.scene, reference, target)
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        show_mapping(s, rows, reference, target)
+        both = sum(1 for r in rows if r.reference and r.target)
+        self.report({"INFO"}, f"{both} body joints mapped on both '{reference.name}' and "
+                    f"'{target.name}'")  # fmt: skip
         return {"FINISHED"}
 
 
@@ -220,6 +291,7 @@ class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
 
 classes = (
     MOTIONALIGN_OT_align,
+    MOTIONALIGN_OT_map_joints,
     MOTIONALIGN_OT_consistency_check,
     MOTIONALIGN_OT_reparameterize,
     MOTIONALIGN_OT_revert,

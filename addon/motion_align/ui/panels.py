@@ -18,6 +18,27 @@ def _range_label(obj) -> str:
     return f"frames {start}-{end}"
 
 
+class MOTIONALIGN_UL_joint_map(bpy.types.UIList):
+    """Rows of the joint mapping: canonical joint, reference bone, target bone (the active row is
+    edited below the list)."""
+
+    bl_idname = "MOTIONALIGN_UL_joint_map"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname):
+        split = layout.split(factor=0.32, align=True)
+        split.label(text=item.canonical)
+        split = split.split(factor=0.5, align=True)
+        split.label(text=item.reference_bone or "-")
+        split.label(text=item.target_bone or "-")
+
+
+def _bone_field(layout, item, prop: str, obj, text: str) -> None:
+    if obj is not None and obj.type == "ARMATURE":
+        layout.prop_search(item, prop, obj.data, "bones", text=text)
+    else:
+        layout.prop(item, prop, text=text)
+
+
 class MOTIONALIGN_PT_main(bpy.types.Panel):
     """Align two armatures in time"""
 
@@ -54,6 +75,7 @@ class MOTIONALIGN_PT_main(bpy.types.Panel):
         sub = row.row()
         sub.enabled = s.anchored
         sub.prop(s, "tolerance")
+        col.prop(s, "match")
         col.prop(s, "joints_mode")
         col.prop(s, "keyframe_joints")
         if s.method in PER_JOINT_METHODS:
@@ -69,13 +91,38 @@ class MOTIONALIGN_PT_main(bpy.types.Panel):
         row = layout.row()
         row.prop(s, "seed")
 
+        box = layout.box()
+        row = box.row()
+        row.label(text="Joint mapping", icon="ARMATURE_DATA")
+        row.operator("motion_align.map_joints", text="Detect", icon="VIEWZOOM")
+        if len(s.joint_map):
+            box.prop(s, "use_joint_map")
+            header = box.row().split(factor=0.3)
+            header.label(text="joint")
+            header.label(text="reference")
+            header.label(text="target")
+            box.template_list(
+                "MOTIONALIGN_UL_joint_map", "", s, "joint_map", s, "joint_map_index", rows=6
+            )
+            if 0 <= s.joint_map_index < len(s.joint_map):
+                item = s.joint_map[s.joint_map_index]
+                col = box.column(align=True)
+                col.label(text=f"{item.canonical} (found by {item.source or 'you'})")
+                _bone_field(col, item, "reference_bone", s.reference, "Reference")
+                _bone_field(col, item, "target_bone", s.target, "Target")
+        else:
+            box.label(text="Other rigs map onto body joints: Detect shows how")
+
         if s.check_text:
             layout.label(text=s.check_text, icon="INFO")
         if s.has_result:
             box = layout.box()
             box.label(text=f"Method: {s.result_method}")
             box.label(text=f"Frames: {s.result_frames}")
-            box.label(text=f"Joints: {s.result_joints}   Time: {1e3 * s.result_seconds:.0f} ms")
+            joints = f"Joints: {s.result_joints}"
+            if s.result_match == "canonical":
+                joints += " (body joints)"
+            box.label(text=f"{joints}   Time: {1e3 * s.result_seconds:.0f} ms")
             box.label(text=f"Energy: {s.result_energy:.4g}")
             image = bpy.data.images.get(IMAGE_NAME)
             if image is not None and image.preview is not None:
@@ -85,4 +132,4 @@ class MOTIONALIGN_PT_main(bpy.types.Panel):
                 box.label(text="red: keyframes")
 
 
-classes = (MOTIONALIGN_PT_main,)
+classes = (MOTIONALIGN_UL_joint_map, MOTIONALIGN_PT_main)

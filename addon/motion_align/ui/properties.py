@@ -5,6 +5,7 @@ from __future__ import annotations
 import bpy
 from bpy.props import (
     BoolProperty,
+    CollectionProperty,
     EnumProperty,
     FloatProperty,
     IntProperty,
@@ -37,6 +38,20 @@ RETIME_ITEMS = [
     ("REMAP", "Remap keys", "Move every key through the warp; keeps key count and interpolation"),
     ("RESAMPLE", "Resample", "One key per reference frame, valued from the original curve"),
 ]
+MATCH_ITEMS = [
+    (
+        "AUTO",
+        "Automatic",
+        "By bone name for two takes of one rig, else through the canonical body joints",
+    ),
+    ("NAMES", "Bone names", "Bones with the same name on both armatures"),
+    (
+        "CANONICAL",
+        "Body joints",
+        "Map both rigs onto 21 body joints (hips, spine, ..., toes) and compare them after "
+        "normalising size, proportions, place and facing",
+    ),
+]
 JOINT_ITEMS = [
     ("SHARED", "Shared bones", "Every bone both armatures have by name"),
     ("SELECTED", "Selected bones", "The target's selected bones that the reference also has"),
@@ -45,6 +60,21 @@ JOINT_ITEMS = [
 
 def _is_armature(_self, obj) -> bool:
     return obj.type == "ARMATURE"
+
+
+class MotionAlignJointPair(bpy.types.PropertyGroup):
+    """A row of the joint mapping: which bone plays a canonical body joint on each side."""
+
+    canonical: StringProperty(name="Joint", description="Canonical body joint")
+    reference_bone: StringProperty(
+        name="Reference bone", description="Bone of the reference (empty: not used)"
+    )
+    target_bone: StringProperty(
+        name="Target bone", description="Bone of the target (empty: not used)"
+    )
+    source: StringProperty(
+        name="Found by", description="name, hierarchy, topology, override or edited"
+    )
 
 
 class MotionAlignSettings(bpy.types.PropertyGroup):
@@ -86,6 +116,18 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         "(fraction of the target's frames; 0 = exactly through them)",
     )
     joints_mode: EnumProperty(name="Joints", items=JOINT_ITEMS, default="SHARED")
+    match: EnumProperty(name="Match", items=MATCH_ITEMS, default="AUTO")
+    joint_map: CollectionProperty(type=MotionAlignJointPair)
+    joint_map_index: IntProperty(default=0)
+    joint_map_for: StringProperty(
+        default="", description="Reference and target the mapping list was made for"
+    )
+    use_joint_map: BoolProperty(
+        name="Use this mapping",
+        default=True,
+        description="Align with the bones of the list (edit them to override the automatic "
+        "mapping); off: map automatically",
+    )
     keyframe_joints: StringProperty(
         name="Keyframe joints",
         default="",
@@ -108,10 +150,11 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
     result_seconds: FloatProperty(default=0.0)
     result_energy: FloatProperty(default=0.0)
     result_joints: IntProperty(default=0)
+    result_match: StringProperty(default="")
     check_text: StringProperty(default="")
 
 
-classes = (MotionAlignSettings,)
+classes = (MotionAlignJointPair, MotionAlignSettings)
 
 
 def register_properties() -> None:

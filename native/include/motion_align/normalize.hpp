@@ -15,7 +15,7 @@ namespace motion_align {
 /// compare. Features of srvt_r3 and srvt_s2 change with the heading, gram's with the scale
 /// (README, "Across rigs", has the measurements behind these defaults).
 struct NormalizeOptions {
-  bool scale = true;        ///< scale the target to the reference's skeleton size.
+  bool scale = true;  ///< scale the target to the reference's skeleton size.
   /// Give each of the target's bones the reference's length (median over frames), keeping its
   /// direction: the target's pose on the reference's proportions. Needs the same joints with the
   /// same parents on both sides (as canonical motions have); otherwise only `scale` applies.

@@ -75,7 +75,8 @@ struct JointMap {
   int mapped() const;  ///< number of canonical joints found.
 };
 
-/// (canonical joint, joint name) pairs that replace what map_joints() finds; an empty joint name
+/// (canonical joint, joint name) pairs that replace what map_joints() finds (source Override; a
+/// pair naming the joint already found confirms it and keeps its source); an empty joint name
 /// unmaps the canonical joint.
 using JointMapOverrides = std::vector<std::pair<std::string, std::string>>;
 
