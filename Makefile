@@ -82,6 +82,10 @@ demo: build
 	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
 	  --python tools/blender_align.py -- --save out/cmu_131_aligned.blend \
 	  --plot out/cmu_131_warp.png 2>&1 | grep -v '^Blender\|^Read\|^Info:\|^$$'
+	@echo "headless Blender: another rig (Rigify names, other proportions) in karate_rigify_pair.blend"
+	@$(BLENDER) -b blend_samples/karate_rigify_pair.blend --python-exit-code 1 \
+	  --python tools/blender_align.py -- --save out/karate_rigify_aligned.blend \
+	  2>&1 | grep -v '^Blender\|^Read\|^Info:\|^$$'
 
 # An add-on zip for Preferences > Add-ons > Install (Blender 3.4-4.1) or Get Extensions >
 # Install from Disk (4.2+), with the module compiled for Python 3.11.
@@ -102,6 +106,7 @@ bench: build
 	@echo; $(PY) bench/peers.py
 	@echo; $(PY) bench/scaling.py
 	@echo; $(PY) bench/batch.py
+	@echo; $(PY) bench/cross_rig.py
 	@echo; echo "Blender (headless), the 1247-frame CMU 131 take against the 994-frame one:"
 	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
 	  --python tools/blender_align.py 2>&1 | grep '^aligned'

@@ -6,7 +6,7 @@ Pairs: the CMU 07_01 / 08_02 walks (same naming family, two people), by name and
 canonical mapping; the karate takes with the target renamed into Mixamo, its bones changed by
 up to +-20 % and scaled by 1.3, turned and moved. Pose distance: mean joint distance on the
 canonical joints, each frame centred, the target normalised onto the reference (proportions,
-heading), in the reference's units; "before" plays the target stretched linearly.
+heading), in % of the reference's height; "before" plays the target stretched linearly.
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "addon"))
 
+import numpy as np  # noqa: E402
+
 import motion_align as ma  # noqa: E402
 from motion_align.core import rig  # noqa: E402
 
@@ -25,11 +27,7 @@ DATA = ROOT / "tests" / "data"
 
 def canonical_pose_distance(reference: ma.Motion, target: ma.Motion, warp: ma.Warp) -> float:
     """Pose distance of the target played through `warp` (canonical joints, normalised)."""
-    a, b = ma.canonical_motion(reference), ma.canonical_motion(target)
-    shared = [n for n in a.joint_names if n in b.joint_names]
-    a, b = a.select(shared), b.select(shared)
-    b, _ = ma.normalize(b, a)
-    return ma.pose_distance(a, warp.apply(b))
+    return ma.pose_distance(reference, warp.apply(target), match="canonical")
 
 
 def measure(name: str, reference: ma.Motion, target: ma.Motion, **options) -> str:
@@ -37,17 +35,56 @@ def measure(name: str, reference: ma.Motion, target: ma.Motion, **options) -> st
     backward = ma.align(target, reference, **options)
     gap = ma.l1_error(forward, backward.inverse())
     linear = ma.Warp.linear(reference.frames, target.frames)
-    before = canonical_pose_distance(reference, target, linear)
-    after = canonical_pose_distance(reference, target, forward)
+    height = float(np.ptp(reference.positions[0, :, 2])) / 100  # distances in % of the height
+    before = canonical_pose_distance(reference, target, linear) / height
+    after = canonical_pose_distance(reference, target, forward) / height
     info = forward.info
     return (
         f"| {name} | {options.get('method', 'srvt_r3')} | {info['match']} | "
-        f"{len(info['joints'])} | {gap:.3f} % | {before:.3f} | {after:.3f} | "
+        f"{len(info['joints'])} | {gap:.3f} % | {before:.2f} % | {after:.2f} % | "
         f"{100 * (1 - after / before):.0f} % | {1e3 * info['seconds']:.1f} ms |"
     )
 
 
+SEED = 20261213  # as tests/python/test_rig.py
+VARIANTS = (
+    ("srvt_r3", True, "srvt_r3"),
+    ("srvt_r3", ["scale", "proportions", "translation"], "srvt_r3, no heading"),
+    ("gram", True, "gram"),
+    ("gram", ["scale", "translation", "heading"], "gram, no proportions"),
+)
+
+
+def suite() -> None:
+    """The cross-rig suite: every sample renamed into every family, bones +-20 %, turned, moved
+    and retimed by a seeded warp; worst and mean L1 error over the samples and runs."""
+    samples = sorted(DATA.glob("*.bvh"))
+    motions = [ma.load_bvh(p) for p in samples]
+    print(f"cross-rig suite: {len(samples)} samples x 2 runs (70-150 frames) per family")
+    print("| family | " + " | ".join(v[2] for v in VARIANTS) + " |")
+    print("|---|" + "---:|" * len(VARIANTS))
+    for n, family in enumerate(rig.NAMING_FAMILIES):
+        cells = []
+        for method, normalize, _ in VARIANTS:
+            errors = []
+            for motion in motions:
+                result = ma.consistency_check(
+                    motion,
+                    method=method,
+                    runs=2,
+                    frames=(70, 150),
+                    seed=SEED + 10 * n,
+                    normalize=normalize,
+                    transform=lambda t, f=family, s=n: rig.other_rig(t, f, seed=SEED + s),
+                )
+                errors += result.errors
+            cells.append(f"{max(errors):.2f} % (mean {sum(errors) / len(errors):.2f})")
+        print(f"| {family} | " + " | ".join(cells) + " |")
+    print()
+
+
 def main() -> None:
+    suite()
     walk_a = ma.load_bvh(DATA / "cmu_07_01_walk.bvh")
     walk_b = ma.load_bvh(DATA / "cmu_08_02_walk.bvh")
     karate_a = ma.load_bvh(DATA / "karate_right_arm_1.bvh")

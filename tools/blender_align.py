@@ -35,6 +35,12 @@ def parse(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--anchored", action="store_true", help="anchor at elevation keyframes")
     p.add_argument("--tolerance", type=float, default=0.1)
     p.add_argument("--retime", default="REMAP", choices=("REMAP", "RESAMPLE"))
+    p.add_argument(
+        "--match",
+        default="AUTO",
+        choices=("AUTO", "NAMES", "CANONICAL"),
+        help="joints by bone name, or through the canonical body joints (other rigs)",
+    )
     p.add_argument("--save", help="save the .blend here afterwards")
     p.add_argument("--plot", help="save the warp plot (PNG) here")
     return p.parse_args(argv)
@@ -52,6 +58,7 @@ def main() -> int:
             anchored=args.anchored,
             tolerance=args.tolerance,
             retime_mode=args.retime,
+            match=args.match,
         )
     except RuntimeError as exc:  # the operator's error report
         print(f"motion_align: {str(exc).strip()}", file=sys.stderr)
@@ -60,6 +67,10 @@ def main() -> int:
         return 1
     settings = bpy.context.scene.motion_align
     print(settings.result_text)
+    if settings.result_match == "canonical":
+        print("  joint mapping used (canonical: reference bone / target bone, found by):")
+        for row in settings.joint_map:
+            print(f"    {row.canonical:<12} {row.reference_bone} / {row.target_bone} ({row.source})")
     if args.plot:
         from motion_align.blender.plot import IMAGE_NAME, save_png
 

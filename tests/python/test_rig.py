@@ -187,6 +187,12 @@ def test_unmappable_skeletons_are_refused_with_the_mappings(samples):
         ma.align(reference, blob, normalize=["shear"])
 
 
+#: Pose distance drop through the canonical joints on real pairs (measured: CMU 07/08 65 %, CMU
+#: 131 about 30 %, karate 3 %: its takes differ in stance more than in timing).
+POSE_DROP = {"cmu_07_01_walk.bvh": 0.5, "cmu_131_01_start_walk_stop.bvh": 0.2,
+             "karate_right_arm_1.bvh": 0.0}  # fmt: skip
+
+
 @pytest.mark.parametrize(("ref_name", "tgt_name"), PAIRS)
 def test_real_pairs_align_through_the_canonical_joints(samples, ref_name, tgt_name):
     reference, target = samples[ref_name], samples[tgt_name]
@@ -195,3 +201,26 @@ def test_real_pairs_align_through_the_canonical_joints(samples, ref_name, tgt_na
     assert canonical.info["match"] == "canonical"
     # Two skeletons of one family: the canonical joints give (nearly) the same timing.
     assert ma.l1_error(by_name, canonical) < 2.0
+    linear = ma.Warp.linear(reference.frames, target.frames)
+    before = ma.pose_distance(reference, linear.apply(target), match="canonical")
+    after = ma.pose_distance(reference, canonical.apply(target), match="canonical")
+    assert after < (1 - POSE_DROP[ref_name]) * before
+
+
+def test_karate_against_a_renamed_rescaled_take(samples):
+    """Issue 7: the karate take against the other take as a Mixamo rig 1.3 times larger, turned
+    and moved: aligned as well as the two takes on one rig."""
+    reference = samples["karate_right_arm_1.bvh"]
+    same_rig = samples["karate_right_arm_2.bvh"]
+    other = rig.other_rig(same_rig, "mixamo", seed=7, scale=1.3)
+    warp = ma.align(reference, other)
+    assert warp.info["match"] == "canonical"
+    assert ma.l1_error(warp, ma.align(reference, same_rig)) < 1.0
+    # Pose distance (auto: no shared names, so canonical and normalised), before and after.
+    before = ma.pose_distance(
+        reference, ma.Warp.linear(reference.frames, other.frames).apply(other)
+    )
+    after = ma.pose_distance(reference, warp.apply(other))
+    assert after < before
+    with pytest.raises(ValueError, match="unknown match"):
+        ma.pose_distance(reference, reference, match="bones")

@@ -122,13 +122,33 @@ class Motion:
         return f"Motion(frames={self.frames}, joints={self.joints}, fps={self.fps:g})"
 
 
-def pose_distance(a: Motion, b: Motion, joints: Sequence[str] | None = None) -> float:
+def pose_distance(
+    a: Motion, b: Motion, joints: Sequence[str] | None = None, match: str = "auto"
+) -> float:
     """Mean distance between the joints of two motions played frame by frame, after centring each
     frame on its joints' mean (so that where the performers stand does not count). Both must have
-    as many frames; `joints` (default: the names both have) are matched by name."""
+    as many frames.
+
+    With ``match="names"`` (or "auto" when they share joint names) `joints` (default: the names
+    both have) are matched by name. With "canonical" (or "auto" when they share none) both are
+    mapped onto the canonical joints they both have and `b` is normalised onto `a` (proportions,
+    place, heading) first, in `a`'s units; `joints` are then canonical names.
+    """
     if a.frames != b.frames:
         raise ValueError(f"pose_distance needs as many frames, got {a.frames} and {b.frames}")
-    names = list(joints) if joints is not None else [n for n in a.joint_names if n in b.joint_names]
+    if match not in ("auto", "names", "canonical"):
+        raise ValueError(f"unknown match {match!r}; valid: auto, names, canonical")
+    shared = [n for n in a.joint_names if n in b.joint_names]
+    if match == "canonical" or (match == "auto" and not shared and joints is None):
+        from .rig import canonical_motion, normalize
+
+        a, b = canonical_motion(a), canonical_motion(b)
+        shared = [n for n in a.joint_names if n in b.joint_names]
+        if not shared:
+            raise ValueError("pose_distance: the motions share no canonical joint")
+        a, b = a.select(shared), b.select(shared)
+        b, _ = normalize(b, a)
+    names = list(joints) if joints is not None else shared
     if not names:
         raise ValueError("pose_distance: the motions share no joint names")
     pa = a.select(names).positions
