@@ -30,7 +30,7 @@ endif()
 add_subdirectory(native)
 
 if(MOTION_ALIGN_FUZZ)
-  foreach(target bvh align)
+  foreach(target bvh align rig)
     add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE motion_align::core)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -49,18 +49,20 @@ test-blender-gui: build
 
 test: test-cpp test-python test-blender test-bpy test-blender-gui
 
-# libFuzzer targets (clang from Debian) for the BVH reader and align(): FUZZ_SECONDS each, from
-# the committed corpus; new interesting inputs land in build-fuzz/corpus-* (merge the ones worth
-# keeping into fuzz/corpus, which tests/cpp replays in every build).
+# libFuzzer targets (clang from Debian) for the BVH reader, align() and the joint mapping across
+# rigs: FUZZ_SECONDS each, from the committed corpus; new interesting inputs land in
+# build-fuzz/corpus-* (merge the ones worth keeping into fuzz/corpus, which tests/cpp replays in
+# every build). FUZZ_TARGETS picks some of them.
 FUZZ_SECONDS ?= 600
+FUZZ_TARGETS ?= bvh align rig
 fuzz: setup
 	@command -v clang++ >/dev/null || (apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang libclang-rt-14-dev >/dev/null)
 	@CXX=clang++ CC=clang $(CMAKE) -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DMOTION_ALIGN_FUZZ=ON -DMOTION_ALIGN_PYTHON=OFF -DMOTION_ALIGN_TESTS=OFF >/dev/null
 	@$(CMAKE) --build build-fuzz -j $(JOBS) -- --no-print-directory
-	@for t in bvh align; do \
-	  mkdir -p build-fuzz/corpus-$$t && cp -n fuzz/corpus/$$t/* build-fuzz/corpus-$$t/; \
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p build-fuzz/corpus-$$t && cp -n fuzz/corpus/$$t/* build-fuzz/corpus-$$t/ 2>/dev/null; \
 	  echo "fuzzing $$t for $(FUZZ_SECONDS) s"; \
 	  build-fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -max_len=20000 -rss_limit_mb=2048 \
 	    -timeout=10 -print_final_stats=1 build-fuzz/corpus-$$t 2>&1 | \

@@ -13,6 +13,8 @@
 
 #include "motion_align/align.hpp"
 #include "motion_align/bvh.hpp"
+#include "motion_align/normalize.hpp"
+#include "motion_align/skeleton.hpp"
 
 namespace motion_align::fuzz {
 
@@ -81,6 +83,77 @@ inline void align_one(const std::uint8_t* data, std::size_t size) {
     for (Eigen::Index k = 1; k < s.size(); ++k) {
       if (!(s[k] > s[k - 1]) || !std::isfinite(s[k])) __builtin_trap();
     }
+  } catch (const std::invalid_argument&) {
+  }
+}
+
+/// A skeleton of up to 31 joints: names from the naming families (or none), parents decoded
+/// (mostly a tree, sometimes invalid), finite positions (mostly) over up to 24 frames.
+inline Motion skeleton(Reader& r) {
+  static const char* const kNames[] = {
+      "Hips",          "Spine",           "Spine1",      "Chest",        "Neck",
+      "Head",          "Head_end",        "LeftShoulder", "LeftArm",     "LeftForeArm",
+      "LeftHand",      "LeftUpLeg",       "LeftLeg",     "LeftFoot",     "LeftToeBase",
+      "RightShoulder", "RightArm",        "RightForeArm", "RightHand",   "RightUpLeg",
+      "RightLeg",      "RightFoot",       "RightToeBase", "LeftCollar",  "LeftHip",
+      "LeftKnee",      "LeftAnkle",       "LeftWrist",   "lhand",        "DEF-spine",
+      "DEF-spine.003", "DEF-forearm.L",   "ORG-hand.R",  "MCH-thigh.L",  "mixamorig:LeftHand",
+      "Shoulder_L",    "UpperArm_R",      "ShoulderLeft", "ElbowRight",  "WristLeft",
+      "SpineBase",     "l_thigh",         "r_shin",      "thigh.R",      "foot.L"};
+  Motion m;
+  const int frames = r.byte() % 25;
+  const int joints = r.byte() % 32;
+  m.positions.resize(frames, 3 * joints);
+  const bool raw = r.byte() % 8 == 0;  // NaN, Inf and huge values now and then
+  for (int i = 0; i < m.positions.size(); ++i) {
+    m.positions.data()[i] = raw ? r.number() : static_cast<std::int8_t>(r.byte()) / 8.0;
+  }
+  const std::uint8_t naming = r.byte() % 3;
+  for (int j = 0; j < joints && naming > 0; ++j) {
+    const std::uint8_t c = r.byte();
+    m.joint_names.push_back(naming == 1 && c < 200 ? kNames[c % std::size(kNames)]
+                                                   : "b" + std::to_string(j));
+  }
+  if (r.byte() % 4 != 0) {
+    for (int j = 0; j < joints; ++j) {
+      const std::uint8_t c = r.byte();
+      m.parents.push_back(c == 255 ? static_cast<int>(r.byte() % 40) - 2
+                                   : (j == 0 ? -1 : static_cast<int>(c % j)));
+    }
+  }
+  return m;
+}
+
+/// map_joints, canonical_motion, normalisation and align across rigs on decoded skeletons.
+inline void rig_one(const std::uint8_t* data, std::size_t size) {
+  Reader r{data, size};
+  const Motion a = skeleton(r);
+  const Motion b = skeleton(r);
+  try {
+    JointMapOverrides overrides;
+    if (r.byte() % 4 == 0 && !a.joint_names.empty()) {
+      const auto& canon = canonical_joints();
+      overrides.emplace_back(canon[r.byte() % canon.size()],
+                             r.byte() % 3 ? a.joint_names[r.byte() % a.joint_names.size()] : "");
+    }
+    const JointMap ma = map_joints(a, overrides);
+    if (ma.joint.size() != canonical_joints().size()) __builtin_trap();
+    for (int j : ma.joint) {
+      if (j < -1 || j >= a.joints()) __builtin_trap();
+    }
+    if (ma.mapped() > 0) {
+      const Motion ca = canonical_motion(a, ma);
+      validate_motion(ca, "canonical", 0);  // its parents form a tree
+      const Normalization n = normalization(ca, map_joints(ca), ca, map_joints(ca));
+      const Motion back = apply_normalization(ca, n);
+      if (a.positions.allFinite() && !back.positions.allFinite()) __builtin_trap();
+    }
+    AlignOptions o;
+    o.match = "canonical";
+    o.threads = 1;
+    o.method = r.byte() & 1 ? "gram" : "srvt_r3";
+    const AlignResult res = align(a, b, o);
+    if (res.reference_joints.size() != res.joints_used.size()) __builtin_trap();
   } catch (const std::invalid_argument&) {
   }
 }

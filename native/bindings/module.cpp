@@ -272,6 +272,32 @@ PYBIND11_MODULE(_native, m) {
       py::arg("tgt_positions"), py::arg("tgt_names"), py::arg("tgt_fps"), py::arg("tgt_parents"),
       py::arg("options"));
 
+  m.def(
+      "select_joints",
+      [](const py::object& positions, const std::vector<std::string>& names,
+         const std::vector<int>& parents, const std::vector<int>& indices) {
+        const ma::Motion mo = to_motion(positions, names, 30.0, "motion", parents);
+        const ma::Motion out = ma::select_joints(mo, indices);
+        return py::make_tuple(from_positions(out.positions), out.joint_names, out.parents);
+      },
+      py::arg("positions"), py::arg("joint_names"), py::arg("parents"), py::arg("indices"));
+  m.def(
+      "canonical_motion",
+      [](const py::object& positions, const std::vector<std::string>& names,
+         const std::vector<int>& parents, const std::vector<int>& joint) {
+        const ma::Motion mo = to_motion(positions, names, 30.0, "motion", parents);
+        ma::JointMap map;
+        map.joint = joint;
+        map.source.assign(joint.size(), ma::MapSource::Name);
+        for (int j : joint) {
+          if (j < -1 || j >= mo.joints()) {
+            throw std::invalid_argument("canonical_motion: joint index out of range");
+          }
+        }
+        const ma::Motion out = ma::canonical_motion(mo, map);
+        return py::make_tuple(from_positions(out.positions), out.joint_names, out.parents);
+      },
+      py::arg("positions"), py::arg("joint_names"), py::arg("parents"), py::arg("joint"));
   m.def("canonical_joints", &ma::canonical_joints);
   m.def("canonical_parents", &ma::canonical_parents);
   m.def(

@@ -26,22 +26,27 @@ std::string read(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-}  // namespace
-
-TEST(FuzzCorpus, BvhInputsNeverCrash) {
-  const auto files = corpus("bvh");
-  ASSERT_GE(files.size(), 3u);
+// Runs every committed input of corpus `name` through the target `one`.
+void replay(const std::string& name, void (*one)(const std::uint8_t*, std::size_t),
+            std::size_t at_least) {
+  const auto files = corpus(name);
+  ASSERT_GE(files.size(), at_least);
   for (const auto& f : files) {
     const std::string data = read(f);
-    motion_align::fuzz::bvh_one(reinterpret_cast<const std::uint8_t*>(data.data()), data.size());
+    one(reinterpret_cast<const std::uint8_t*>(data.data()), data.size());
   }
 }
 
+}  // namespace
+
+TEST(FuzzCorpus, BvhInputsNeverCrash) {
+  replay("bvh", motion_align::fuzz::bvh_one, 3);
+}
+
 TEST(FuzzCorpus, AlignInputsNeverCrash) {
-  const auto files = corpus("align");
-  ASSERT_GE(files.size(), 1u);
-  for (const auto& f : files) {
-    const std::string data = read(f);
-    motion_align::fuzz::align_one(reinterpret_cast<const std::uint8_t*>(data.data()), data.size());
-  }
+  replay("align", motion_align::fuzz::align_one, 1);
+}
+
+TEST(FuzzCorpus, RigInputsNeverCrash) {
+  replay("rig", motion_align::fuzz::rig_one, 1);
 }

@@ -91,21 +91,10 @@ class Motion:
         """The motion restricted to the named joints, in that order (each joint's parent becomes
         its nearest selected ancestor)."""
         index = [self.index(name) for name in names]
-        parents = None
-        if self.parents is not None:
-            where = {j: n for n, j in enumerate(index)}
-            parents = []
-            for j in index:
-                a = self.parents[j]
-                while a >= 0 and a not in where:
-                    a = self.parents[a]
-                parents.append(where.get(a, -1))
-        return Motion(
-            self.positions[:, index, :],
-            [self.joint_names[i] for i in index],
-            self.fps,
-            parents=parents,
+        positions, names, parents = _native.select_joints(
+            self.positions, self.joint_names, self.parents or [], index
         )
+        return Motion(positions, names, self.fps, parents=parents if self.parents else None)
 
     def with_positions(self, positions: np.ndarray) -> Motion:
         """A motion with the same joints, names, hierarchy and fps but other positions (any

@@ -113,18 +113,13 @@ def canonical_motion(motion: Motion, mapping: JointMap | None = None) -> Motion:
     """The motion on its mapped canonical joints, named canonically, in CANONICAL_JOINTS order,
     with the canonical hierarchy. `mapping` defaults to map_joints(motion)."""
     mapping = map_joints(motion) if mapping is None else mapping
-    names = [c for c in CANONICAL_JOINTS if c in mapping.joints]
-    if not names:
+    if not mapping.joints:
         raise ValueError("canonical_motion: no canonical joint is mapped")
-    picked = motion.select([mapping.joints[c] for c in names])
-    canon_parents = _native.canonical_parents()
-    parents = []
-    for c in names:
-        p = canon_parents[CANONICAL_JOINTS.index(c)]
-        while p >= 0 and CANONICAL_JOINTS[p] not in mapping.joints:
-            p = canon_parents[p]
-        parents.append(names.index(CANONICAL_JOINTS[p]) if p >= 0 else -1)
-    return Motion(picked.positions, names, motion.fps, parents=parents)
+    joint = [motion.index(mapping.joints[c]) if c in mapping else -1 for c in CANONICAL_JOINTS]
+    positions, names, parents = _native.canonical_motion(
+        motion.positions, motion.joint_names, motion.parents or [], joint
+    )
+    return Motion(positions, names, motion.fps, parents=parents)
 
 
 def normalize_steps(value: bool | Iterable[str]) -> tuple[bool, ...]:
