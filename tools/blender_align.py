@@ -70,7 +70,8 @@ def main() -> int:
     if settings.result_match == "canonical":
         print("  joint mapping used (canonical: reference bone / target bone, found by):")
         for row in settings.joint_map:
-            print(f"    {row.canonical:<12} {row.reference_bone} / {row.target_bone} ({row.source})")
+            bones = f"{row.reference_bone} / {row.target_bone}"
+            print(f"    {row.canonical:<12} {bones} ({row.source})")
     if args.plot:
         from motion_align.blender.plot import IMAGE_NAME, save_png
 
