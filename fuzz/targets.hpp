@@ -91,15 +91,15 @@ inline void align_one(const std::uint8_t* data, std::size_t size) {
 /// (mostly a tree, sometimes invalid), finite positions (mostly) over up to 24 frames.
 inline Motion skeleton(Reader& r) {
   static const char* const kNames[] = {
-      "Hips",          "Spine",           "Spine1",      "Chest",        "Neck",
-      "Head",          "Head_end",        "LeftShoulder", "LeftArm",     "LeftForeArm",
-      "LeftHand",      "LeftUpLeg",       "LeftLeg",     "LeftFoot",     "LeftToeBase",
-      "RightShoulder", "RightArm",        "RightForeArm", "RightHand",   "RightUpLeg",
-      "RightLeg",      "RightFoot",       "RightToeBase", "LeftCollar",  "LeftHip",
-      "LeftKnee",      "LeftAnkle",       "LeftWrist",   "lhand",        "DEF-spine",
-      "DEF-spine.003", "DEF-forearm.L",   "ORG-hand.R",  "MCH-thigh.L",  "mixamorig:LeftHand",
-      "Shoulder_L",    "UpperArm_R",      "ShoulderLeft", "ElbowRight",  "WristLeft",
-      "SpineBase",     "l_thigh",         "r_shin",      "thigh.R",      "foot.L"};
+      "Hips",          "Spine",         "Spine1",       "Chest",       "Neck",
+      "Head",          "Head_end",      "LeftShoulder", "LeftArm",     "LeftForeArm",
+      "LeftHand",      "LeftUpLeg",     "LeftLeg",      "LeftFoot",    "LeftToeBase",
+      "RightShoulder", "RightArm",      "RightForeArm", "RightHand",   "RightUpLeg",
+      "RightLeg",      "RightFoot",     "RightToeBase", "LeftCollar",  "LeftHip",
+      "LeftKnee",      "LeftAnkle",     "LeftWrist",    "lhand",       "DEF-spine",
+      "DEF-spine.003", "DEF-forearm.L", "ORG-hand.R",   "MCH-thigh.L", "mixamorig:LeftHand",
+      "Shoulder_L",    "UpperArm_R",    "ShoulderLeft", "ElbowRight",  "WristLeft",
+      "SpineBase",     "l_thigh",       "r_shin",       "thigh.R",     "foot.L"};
   Motion m;
   const int frames = r.byte() % 25;
   const int joints = r.byte() % 32;
