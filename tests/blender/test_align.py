@@ -287,3 +287,34 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     rows = {r.canonical: r for r in s.joint_map}
     assert "neck" not in rows and s.result_joints == 18
+
+
+def test_selected_bones_across_rigs_pick_their_body_joints(open_sample):
+    scene, ref, target = open_sample("karate_rigify_pair.blend")
+    chosen = {"DEF-upper_arm.R", "DEF-forearm.R", "DEF-hand.R", "DEF-spine.003"}
+    for bone in target.pose.bones:
+        compat.select_pose_bone(bone, bone.name in chosen)
+    assert bpy.ops.motion_align.align(
+        reference=ref.name, target=target.name, joints_mode="SELECTED"
+    ) == {"FINISHED"}
+    s = scene.motion_align
+    assert s.result_match == "canonical" and s.result_joints == len(chosen)
+    assert {r.target_bone for r in s.joint_map} == chosen
+    for bone in target.pose.bones:
+        compat.select_pose_bone(bone, False)
+    with pytest.raises(RuntimeError, match="plays a body joint"):
+        bpy.ops.motion_align.align(reference=ref.name, target=target.name, joints_mode="SELECTED")
+
+
+def test_selected_bones_of_one_rig(open_sample):
+    """Same rig: the target's selected bones that the reference shares (every Blender version:
+    5.0 moved the selection onto pose bones)."""
+    scene, ref, target = open_sample("karate_pair.blend")
+    chosen = {"RightArm", "RightForearm", "Chest"}
+    for bone in target.pose.bones:
+        compat.select_pose_bone(bone, bone.name in chosen)
+    assert bpy.ops.motion_align.align(
+        reference=ref.name, target=target.name, joints_mode="SELECTED"
+    ) == {"FINISHED"}
+    assert scene.motion_align.result_match == "names"
+    assert scene.motion_align.result_joints == len(chosen)

@@ -122,9 +122,15 @@ def test_map_and_align_across_rigs(tmp_path):
     assert data["target"]["joints"]["upper_arm.R"] == "RightArm"
     data["target"]["joints"]["spine"] = "LowerBack"
     out.write_text(json.dumps(data))
-    warp_out = tmp_path / "w.json"
-    r = run("align", str(ref), str(tgt), "--map", str(out), "--warp-out", str(warp_out))
+    warp_out, bvh_out = tmp_path / "w.json", tmp_path / "aligned.bvh"
+    r = run(
+        "align", str(ref), str(tgt), "--map", str(out), "--warp-out", str(warp_out),
+        "--bvh-out", str(bvh_out),
+    )  # fmt: skip
     assert r.returncode == 0, r.stderr
+    retimed = ma.load_bvh(bvh_out)  # the target's own skeleton on the reference's timeline
+    assert retimed.joint_names == ma.load_bvh(tgt).joint_names
+    assert retimed.frames == ma.load_bvh(ref).frames
     assert "canonical joints (different skeletons)" in r.stdout
     info = json.loads(warp_out.read_text())["info"]
     assert info["target_map"]["joints"]["spine"] == "LowerBack"

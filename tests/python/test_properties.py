@@ -84,3 +84,37 @@ def test_reparameterize_then_inverse_restores(k, seed, strength):
     back = ma.reparameterize(ma.reparameterize(m, psi), psi.inverse())
     span = np.ptp(m.positions)
     assert np.abs(back.positions - m.positions).max() <= 0.02 * span
+
+
+SKELETONS = ("cmu_07_01_walk.bvh", "cmu_131_01_start_walk_stop.bvh", "karate_right_arm_1.bvh")
+
+
+@PROPERTY
+@given(
+    sample=st.sampled_from(SKELETONS),
+    family=st.sampled_from(sorted(ma.core.rig.NAMING_FAMILIES)),
+    seed=seeds,
+    degrees=st.floats(min_value=-180.0, max_value=180.0),
+    anonymous=st.booleans(),
+)
+def test_mapping_survives_other_names_proportions_and_facing(
+    samples, sample, family, seed, degrees, anonymous
+):
+    """A skeleton renamed into any family (or into meaningless names), its bones changed by up
+    to +-20 %, turned and moved, maps its limbs to the same joints."""
+    from motion_align.core import rig
+
+    motion = samples[sample]
+    original = ma.map_joints(motion)
+    other = rig.other_rig(motion, family, seed=seed, degrees=degrees)
+    if anonymous:
+        other = ma.Motion(
+            other.positions, [f"n{j}" for j in range(other.joints)], parents=other.parents
+        )
+    mapping = ma.map_joints(other)
+    for canonical, joint in original.joints.items():
+        if not canonical.endswith((".L", ".R")) or canonical not in mapping:
+            continue
+        assert mapping[canonical] == other.joint_names[motion.index(joint)], canonical
+    limbs = [c for c in original.joints if c.endswith((".L", ".R"))]
+    assert len([c for c in limbs if c in mapping]) >= len(limbs) - 2  # kinect: no clavicles

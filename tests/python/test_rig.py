@@ -224,3 +224,16 @@ def test_karate_against_a_renamed_rescaled_take(samples):
     assert after < before
     with pytest.raises(ValueError, match="unknown match"):
         ma.pose_distance(reference, reference, match="bones")
+
+
+def test_align_many_across_rigs(samples):
+    template = samples["karate_right_arm_1.bvh"]
+    clips = [
+        rig.other_rig(samples["karate_right_arm_2.bvh"], family, seed=n)
+        for n, family in enumerate(("mixamo", "bandai", "rigify"))
+    ]
+    warps = ma.align_many(template, clips, workers=2)
+    same = ma.align(template, samples["karate_right_arm_2.bvh"])
+    for warp in warps:
+        assert warp.info["match"] == "canonical"
+        assert ma.l1_error(warp, same) < CROSS_RIG_PERCENT

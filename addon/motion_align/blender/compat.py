@@ -82,3 +82,20 @@ def assign_action(obj: bpy.types.Object, action: bpy.types.Action, slot: object 
 def fcurve_group_name(fc) -> str | None:
     """The name of an F-curve's group, if any."""
     return fc.group.name if fc.group is not None else None
+
+
+#: Blender 5.0 moved bone selection in pose mode from ``Bone.select`` to ``PoseBone.select``.
+POSE_BONE_SELECT = "select" in bpy.types.PoseBone.bl_rna.properties
+
+
+def pose_bone_selected(pose_bone: bpy.types.PoseBone) -> bool:
+    """Whether a pose bone is selected (Bone.select before 5.0, PoseBone.select since)."""
+    return bool(pose_bone.select if POSE_BONE_SELECT else pose_bone.bone.select)
+
+
+def select_pose_bone(pose_bone: bpy.types.PoseBone, state: bool) -> None:
+    """Selects or deselects a pose bone, in every Blender version."""
+    if POSE_BONE_SELECT:
+        pose_bone.select = state
+    else:
+        pose_bone.bone.select = state

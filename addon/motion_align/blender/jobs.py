@@ -155,7 +155,7 @@ def shared_joints(
     if not shared:
         raise ValueError(f"'{reference.name}' and '{target.name}' share no bone names")
     if selected_only:
-        chosen = {b.name for b in target.pose.bones if b.bone.select}
+        chosen = {b.name for b in target.pose.bones if compat.pose_bone_selected(b)}
         shared = [n for n in shared if n in chosen or (n.endswith("_end") and n[:-4] in chosen)]
         if not shared:
             raise ValueError(
@@ -244,7 +244,7 @@ def align_armatures(
     if joints is None and match == "names":
         joints = shared_joints(reference, target, selected_only)
     elif joints is None and selected_only:
-        chosen = {b.name for b in target.pose.bones if b.bone.select}
+        chosen = {b.name for b in target.pose.bones if compat.pose_bone_selected(b)}
         tgt_map = core.map_joints(tgt_motion, options.get("target_map"))
         joints = [c for c, bone in tgt_map.joints.items() if bone in chosen]
         if not joints:
