@@ -9,6 +9,7 @@
 #include <functional>
 #include <numeric>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace motion_align {
 namespace {
@@ -335,6 +336,22 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
     side[j] = joint_side(names[j]);
     part[j] = body_part(names[j]);
   }
+  // A generated Rigify rig: its deform (DEF-) bones are the body; its controls ("hips", "chest",
+  // "torso", ...) sit elsewhere, so only deform bones are read.
+  if (std::count(rank.begin(), rank.end(), 0) >= 10) {
+    for (int& r : rank) r = r == 0 ? 0 : -1;
+  }
+  // The deform twin of an ORG- bone (Rigify: same place), else the bone itself.
+  std::unordered_map<std::string, int> index;
+  for (int j = 0; j < n; ++j) index.emplace(names[j], j);
+  auto deform_twin = [&](int j) {
+    if (j < 0 || lower(names[j]).rfind("org-", 0) != 0) return j;
+    const auto twin = index.find("DEF-" + names[j].substr(4));
+    return twin == index.end() ? j : twin->second;
+  };
+  // Rigify numbers its spine from the hips: "spine" (the pelvis, head at the hips), "spine.001"...
+  const bool numbered_spine =
+      std::any_of(part.begin(), part.end(), [](const std::string& p) { return p == "spine001"; });
   auto set = [&](int canon, int j, MapSource source) {
     if (j >= 0 && map.joint[canon] < 0) {
       map.joint[canon] = j;
@@ -379,14 +396,17 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
   auto trunk = [&](int j) { return side[j] == Side::None; };
   // Hips: by name, else where the thighs meet, else the root.
   set(kHips,
-      best_joint(
-          names, rank,
-          [&](int j) {
-            return trunk(j) && one_of(part[j], {"hips", "hip", "pelvis", "spinebase", "hipcenter"});
-          }),
+      best_joint(names, rank,
+                 [&](int j) {
+                   return trunk(j) &&
+                          (one_of(part[j], {"hips", "hip", "pelvis", "spinebase", "hipcenter"}) ||
+                           (numbered_spine && part[j] == "spine"));
+                 }),
       MapSource::Name);
   if (tree) {
-    set(kHips, common_ancestor(m.parents, map.joint[limb(0, kThigh)], map.joint[limb(1, kThigh)]),
+    set(kHips,
+        deform_twin(
+            common_ancestor(m.parents, map.joint[limb(0, kThigh)], map.joint[limb(1, kThigh)])),
         MapSource::Hierarchy);
   }
   // Chest: where the arms hang from; without a hierarchy, the last chest- or spine-like name.
@@ -398,7 +418,7 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
     const int a = arm_root(0), b = arm_root(1);
     int c = common_ancestor(m.parents, a, b);
     if (c == a || c == b) c = c >= 0 ? m.parents[c] : -1;
-    set(kChest, c, MapSource::Hierarchy);
+    set(kChest, deform_twin(c), MapSource::Hierarchy);
   }
   int last_spine = -1;
   for (int j = 0; j < n; ++j) {
@@ -423,9 +443,10 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
     std::vector<int> chain;
     int at = map.joint[kChest];
     for (;;) {
+      // The highest child that carries no arm, read bones first (ignored ones only lead on).
       int next = -1;
       for (int j = 0; j < n; ++j) {
-        if (m.parents[j] != at || rank[j] < 0) continue;
+        if (m.parents[j] != at) continue;
         bool carries_arm = false;
         for (int s = 0; s < 2; ++s) {
           for (int p : {kShoulder, kUpperArm}) {
@@ -433,14 +454,19 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
             carries_arm = carries_arm || (a >= 0 && is_ancestor(m.parents, j, a));
           }
         }
-        if (!carries_arm && (next < 0 || pose.mean(j, 2) > pose.mean(next, 2))) next = j;
+        const bool better =
+            next < 0 || (rank[j] >= 0) > (rank[next] >= 0) ||
+            ((rank[j] >= 0) == (rank[next] >= 0) && pose.mean(j, 2) > pose.mean(next, 2));
+        if (!carries_arm && better) next = j;
       }
       if (next < 0) break;
-      chain.push_back(next);
+      if (rank[next] >= 0) chain.push_back(next);
       at = next;
     }
     // The chain ends in a leaf: an End Site or a bone's tail, above the head.
-    if (chain.size() > 1 || (!chain.empty() && is_end(names[chain.back()]))) chain.pop_back();
+    if (!chain.empty() && chain.back() == at && (chain.size() > 1 || is_end(names[at]))) {
+      chain.pop_back();
+    }
     // Rigify numbers its spine up to the head (spine.006): the last numbered one is the head.
     while (chain.size() > 1 && starts_with(part[chain.front()], "spine") &&
            !starts_with(part[chain.back()], "spine")) {
@@ -700,7 +726,19 @@ JointMap map_by_topology(const Motion& m, const Pose& pose) {
     if (at != spine_path.end()) {
       put(kChest, chest);
       std::vector<int> above(at + 1, spine_path.end());
-      if (above.size() > 1) above.pop_back();  // the leaf: an End Site or a bone's tail
+      // The head is where the face's bones (eyes, jaw, ...) branch off, moved down onto the
+      // first of the joints at its place; without a face, the path's last joint but its leaf
+      // (an End Site or a bone's tail).
+      auto face = std::find_if(above.begin() + std::min<std::size_t>(1, above.size()), above.end(),
+                               [&](int j) { return children[j].size() >= 3; });
+      if (face != above.end()) {
+        while (face - above.begin() > 1 && segment(pose, *face, *(face - 1)) < 1e-3 * pose.height) {
+          --face;
+        }
+        above.erase(face + 1, above.end());
+      } else if (above.size() > 1) {
+        above.pop_back();
+      }
       if (!above.empty()) put(kHead, above.back());
       if (above.size() > 1) put(kNeck, above.front());
       std::vector<int> between(spine_path.begin(), at);

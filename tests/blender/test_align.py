@@ -259,7 +259,8 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     used = {r.canonical: (r.reference_bone, r.target_bone, r.source) for r in s.joint_map}
     assert len(used) == s.result_joints == 19  # karate has no toes
     assert used["upper_arm.L"] == ("LeftArm", "DEF-upper_arm.L", "name")
-    assert used["hips"][2] == "hierarchy"
+    assert used["hips"][2] == "name"  # Rigify numbering: "spine" is the hips
+    assert used["neck"][2] == "hierarchy"
     assert target.animation_data.action.name == f"{original.name}_aligned"
     assert action_snapshot(original) == snapshot
 

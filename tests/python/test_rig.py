@@ -168,7 +168,7 @@ def test_align_reports_the_joints_of_both_rigs(samples):
     pairs = dict(zip(info["joints"], sides, strict=True))
     assert pairs["forearm.R"] == ("RightForearm", "DEF-forearm.R")
     assert pairs["hips"] == ("Hips", "DEF-spine")
-    assert info["target_map"].sources["hips"] == "hierarchy"
+    assert info["target_map"].sources["hips"] == "name"  # Rigify: "spine" before "spine.001"
     assert 0.5 < 1 / info["normalization"]["bone_scale"][1] < 2.0
     # Same names: matched by name, as before.
     same = ma.align(reference, samples["karate_right_arm_2.bvh"])
