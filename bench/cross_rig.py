@@ -63,19 +63,13 @@ def suite() -> None:
     print(f"cross-rig suite: {len(samples)} samples x 2 runs (70-150 frames) per family")
     print("| family | " + " | ".join(v[2] for v in VARIANTS) + " |")
     print("|---|" + "---:|" * len(VARIANTS))
-    for n, family in enumerate(rig.NAMING_FAMILIES):
+    for family in rig.NAMING_FAMILIES:
         cells = []
         for method, normalize, _ in VARIANTS:
             errors = []
             for motion in motions:
-                result = ma.consistency_check(
-                    motion,
-                    method=method,
-                    runs=2,
-                    frames=(70, 150),
-                    seed=SEED + 10 * n,
-                    normalize=normalize,
-                    transform=lambda t, f=family, s=n: rig.other_rig(t, f, seed=SEED + s),
+                result = rig.cross_rig_check(
+                    motion, family, method=method, seed=SEED, normalize=normalize
                 )
                 errors += result.errors
             cells.append(f"{max(errors):.2f} % (mean {sum(errors) / len(errors):.2f})")

@@ -37,10 +37,10 @@ std::string strip_prefix(const std::string& name) {
   return s;
 }
 
-const char* const kParts[] = {"hip",      "thigh", "upleg", "leg",     "knee",   "shin",
-                              "calf",     "foot",  "ankle", "toe",     "collar", "clavicle",
-                              "shoulder", "arm",   "elbow", "forearm", "hand",   "wrist",
-                              "finger",   "thumb", "upper", "lower",   "index"};
+const char* const kParts[] = {
+    "hip",    "thigh",  "upleg",    "leg",      "knee",  "shin",  "calf",    "foot",    "ankle",
+    "toe",    "collar", "clavicle", "shoulder", "arm",   "elbow", "forearm", "hand",    "wrist",
+    "finger", "thumb",  "upper",    "lower",    "index", "femur", "tibia",   "humerus", "radius"};
 
 bool starts_with_part(const std::string& lower_rest) {
   for (const char* p : kParts) {

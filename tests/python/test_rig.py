@@ -14,7 +14,7 @@ from conftest import PAIRS, SAMPLES
 CROSS_RIG_PERCENT = 1.0  # issue 7: L1 error after rename, +-20 % bones, turn, move and a warp
 #: Kinect v2 names have no clavicle: the source's clavicle becomes an unnamed bone whose changed
 #: length bends the chest-to-shoulder segment, which no normalisation can undo (measured: up to
-#: 1.6 % for gram on karate, <= 0.3 % for srvt_r3).
+#: 1.44 % for gram, <= 0.3 % for srvt_r3).
 CROSS_RIG_NO_CLAVICLE_PERCENT = 2.0
 CROSS_RIG_SEED = 20261213
 FAMILIES = tuple(rig.NAMING_FAMILIES)
@@ -132,15 +132,8 @@ def test_normalize_undoes_a_turn_a_move_and_other_proportions(samples):
 def test_cross_rig_alignment_recovers_the_warp(samples, name, method):
     """Issue 7: every family, bones +-20 %, a seeded turn and move, a seeded warp: L1 <= 1 %."""
     motion = samples[name]
-    for n, family in enumerate(FAMILIES):
-        result = ma.consistency_check(
-            motion,
-            method=method,
-            runs=2,
-            frames=(70, 150),
-            seed=CROSS_RIG_SEED + 10 * n,
-            transform=lambda t, f=family, s=n: rig.other_rig(t, f, seed=CROSS_RIG_SEED + s),
-        )
+    for family in FAMILIES:
+        result = rig.cross_rig_check(motion, family, method=method, seed=CROSS_RIG_SEED)
         limit = CROSS_RIG_NO_CLAVICLE_PERCENT if family == "kinect" else CROSS_RIG_PERCENT
         assert max(result.errors) <= limit, (family, result.errors)
         info = result.runs[0].warp.info

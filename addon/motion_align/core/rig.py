@@ -192,6 +192,12 @@ NAMING_FAMILIES: dict[str, dict[str, str | None]] = {
         "Left",
         "Right",
     ),
+    "cmu_asf": _family(  # the CMU database's own ASF bone names
+        "root upperback thorax lowerneck head",
+        "{s}clavicle {s}humerus {s}radius {s}wrist {s}femur {s}tibia {s}foot {s}toes",
+        "l",
+        "r",
+    ),
     "mixamo": _family(
         "mixamorig:Hips mixamorig:Spine mixamorig:Spine2 mixamorig:Neck mixamorig:Head",
         "mixamorig:{s}Shoulder mixamorig:{s}Arm mixamorig:{s}ForeArm mixamorig:{s}Hand "
@@ -303,3 +309,33 @@ def other_rig(
     if offset is None:
         offset = (*rng.uniform(-size, size, 2), 0.0)
     return turn_and_move(changed, degrees, offset)
+
+
+def cross_rig_check(
+    motion: Motion,
+    family: str,
+    method: str = "srvt_r3",
+    runs: int = 2,
+    frames: tuple[int, int] = (70, 150),
+    seed: int = 0,
+    bone_change: float = 0.2,
+    **options: Any,
+):
+    """The consistency check (paper 3.3) across rigs: each run aligns the motion with a seeded
+    reparameterised copy of itself played by another rig (other_rig: renamed into `family`,
+    bones within +-`bone_change`, turned and moved). Seeds derive from `seed` and the family's
+    name, so each family gets its own rig and warps. Returns the ConsistencyResult."""
+    import zlib
+
+    from .consistency import consistency_check
+
+    family_seed = seed + zlib.crc32(family.encode()) % 10_000
+    return consistency_check(
+        motion,
+        method=method,
+        runs=runs,
+        frames=frames,
+        seed=family_seed,
+        transform=lambda t: other_rig(t, family, seed=family_seed, bone_change=bone_change),
+        **options,
+    )
