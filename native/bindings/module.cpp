@@ -286,14 +286,9 @@ PYBIND11_MODULE(_native, m) {
       [](const py::object& positions, const std::vector<std::string>& names,
          const std::vector<int>& parents, const std::vector<int>& joint) {
         const ma::Motion mo = to_motion(positions, names, 30.0, "motion", parents);
-        ma::JointMap map;
+        ma::JointMap map;  // select_joints refuses an index out of range
         map.joint = joint;
         map.source.assign(joint.size(), ma::MapSource::Name);
-        for (int j : joint) {
-          if (j < -1 || j >= mo.joints()) {
-            throw std::invalid_argument("canonical_motion: joint index out of range");
-          }
-        }
         const ma::Motion out = ma::canonical_motion(mo, map);
         return py::make_tuple(from_positions(out.positions), out.joint_names, out.parents);
       },
@@ -353,19 +348,13 @@ PYBIND11_MODULE(_native, m) {
   m.def(
       "default_keyframe_joints",
       [](const py::object& positions, const std::vector<std::string>& names) {
-        ma::Motion mo;
-        mo.positions = to_positions(positions, "motion");
-        mo.joint_names = names;
-        return ma::default_keyframe_joints(mo);
+        return ma::default_keyframe_joints(to_motion(positions, names, 30.0, "motion"));
       },
       py::arg("positions"), py::arg("joint_names"));
   m.def(
       "default_gram_joints",
       [](const py::object& positions, const std::vector<std::string>& names) {
-        ma::Motion mo;
-        mo.positions = to_positions(positions, "motion");
-        mo.joint_names = names;
-        return ma::default_gram_joints(mo);
+        return ma::default_gram_joints(to_motion(positions, names, 30.0, "motion"));
       },
       py::arg("positions"), py::arg("joint_names"));
 

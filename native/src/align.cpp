@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include "median.hpp"
 #include "motion_align/keyframes.hpp"
 #include "motion_align/skeleton.hpp"
 #include "parallel.hpp"
@@ -202,15 +203,9 @@ Warp combine_warps(const std::vector<Warp>& warps, Combine combine,
   Eigen::VectorXd out(n);
   if (combine == Combine::Median) {
     std::vector<double> values(warps.size());
-    const std::size_t half = values.size() / 2;
     for (int k = 0; k < n; ++k) {
       for (std::size_t w = 0; w < warps.size(); ++w) values[w] = warps[w].samples()[k];
-      std::nth_element(values.begin(), values.begin() + half, values.end());
-      double med = values[half];
-      if (values.size() % 2 == 0) {
-        med = 0.5 * (med + *std::max_element(values.begin(), values.begin() + half));
-      }
-      out[k] = med;
+      out[k] = median_in_place(values);
     }
   } else {
     std::vector<double> wts = weights.empty() ? std::vector<double>(warps.size(), 1.0) : weights;
@@ -281,9 +276,7 @@ std::vector<std::pair<double, double>> keyframe_correspondences(const Motion& re
       std::vector<double> v(x.cols());
       for (Eigen::Index k = 0; k < x.rows(); ++k) {
         for (Eigen::Index c = 0; c < x.cols(); ++c) v[c] = x(k, c);
-        std::sort(v.begin(), v.end());
-        const std::size_t h = v.size() / 2;
-        out[k] = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+        out[k] = median_in_place(v);
       }
       return out;
     };

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "median.hpp"
 #include "motion_align/features.hpp"
 
 namespace motion_align {
@@ -18,12 +19,6 @@ double refine(const Eigen::VectorXd& z, int k) {
   const double curvature = a - 2 * b + c;
   if (std::abs(curvature) < 1e-300) return k;
   return k + std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t h = v.size() / 2;
-  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
 }
 
 // Keeps the correspondences that are strictly inside the grid and at least one frame after the
@@ -180,7 +175,7 @@ std::vector<std::pair<double, double>> match_keyframes(
       r.push_back(reference_events[j][e]);
       t.push_back(target_events[j][e]);
     }
-    candidates.emplace_back(median(r), median(t));
+    candidates.emplace_back(median_in_place(r), median_in_place(t));
   }
   return filter_keyframes(candidates, reference_frames, target_frames);
 }

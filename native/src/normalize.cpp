@@ -6,17 +6,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "median.hpp"
+
 namespace motion_align {
 namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const std::size_t h = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + h, v.end());
-  double m = v[h];
-  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + h));
-  return m;
-}
 
 // Index of canonical joint `name` in the map's motion, or -1.
 int mapped(const JointMap& map, const char* name) {
@@ -38,7 +31,7 @@ double bone_length(const Motion& m, int j) {
   for (int f = 0; f < m.frames(); ++f) {
     lengths[f] = (m.position(f, j) - m.position(f, m.parents[j])).norm();
   }
-  return median(lengths);
+  return median_in_place(lengths);
 }
 
 }  // namespace
@@ -62,7 +55,7 @@ double skeleton_size(const Motion& motion) {
     for (int j = 0; j < motion.joints(); ++j) s += (motion.position(f, j) - c).squaredNorm();
     lengths[f] = std::sqrt(s / motion.joints());
   }
-  return median(lengths);
+  return median_in_place(lengths);
 }
 
 std::optional<double> facing(const Motion& motion, const JointMap& map) {

@@ -6,7 +6,6 @@
 #include <array>
 #include <cctype>
 #include <cmath>
-#include <functional>
 #include <numeric>
 #include <stdexcept>
 #include <unordered_map>
@@ -320,6 +319,18 @@ double segment(const Pose& pose, int a, int b) {
   return (pose.mean.row(a) - pose.mean.row(b)).norm();
 }
 
+// The spine: among `candidates`, the joint nearest the midpoint of `a` and `b` (-1 if none).
+int nearest_midpoint(const Pose& pose, const std::vector<int>& candidates, int a, int b) {
+  const Eigen::RowVector3d mid = 0.5 * (pose.mean.row(a) + pose.mean.row(b));
+  int best = -1;
+  for (int j : candidates) {
+    if (best < 0 || (pose.mean.row(j) - mid).norm() < (pose.mean.row(best) - mid).norm()) {
+      best = j;
+    }
+  }
+  return best;
+}
+
 // Names: limbs by side and body part, then the trunk from names and hierarchy.
 JointMap map_by_names(const Motion& m, const Pose& pose) {
   JointMap map;
@@ -492,32 +503,42 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
         }
       }
     }
-    const Eigen::RowVector3d mid = 0.5 * (pose.mean.row(hips) + pose.mean.row(chest));
-    int best = -1;
-    for (int j : candidates) {
-      if (best < 0 || (pose.mean.row(j) - mid).norm() < (pose.mean.row(best) - mid).norm()) {
-        best = j;
-      }
-    }
-    set(kSpine, best, tree ? MapSource::Hierarchy : MapSource::Name);
+    set(kSpine, nearest_midpoint(pose, candidates, hips, chest),
+        tree ? MapSource::Hierarchy : MapSource::Name);
   }
   map.method = "names";
   return map;
 }
 
+// For every joint, the summed segment length of its longest branch down to a leaf.
+std::vector<double> reaches(const std::vector<std::vector<int>>& children,
+                            const std::vector<int>& parents, const Pose& pose) {
+  const int n = static_cast<int>(children.size());
+  std::vector<int> order;  // parents before children
+  for (int r = 0; r < n; ++r) {
+    if (parents[r] >= 0) continue;
+    for (std::vector<int> stack{r}; !stack.empty();) {
+      const int j = stack.back();
+      stack.pop_back();
+      order.push_back(j);
+      stack.insert(stack.end(), children[j].begin(), children[j].end());
+    }
+  }
+  std::vector<double> reach(n, 0.0);
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    for (int c : children[*it]) reach[*it] = std::max(reach[*it], segment(pose, *it, c) + reach[c]);
+  }
+  return reach;
+}
+
 // The chain from `start` down its longest branch (by summed segment length) to a leaf.
-std::vector<int> main_chain(const std::vector<std::vector<int>>& children, const Pose& pose,
-                            int start) {
-  std::function<double(int)> reach = [&](int j) {
-    double best = 0;
-    for (int c : children[j]) best = std::max(best, segment(pose, j, c) + reach(c));
-    return best;
-  };
+std::vector<int> main_chain(const std::vector<std::vector<int>>& children,
+                            const std::vector<double>& reach, const Pose& pose, int start) {
   std::vector<int> chain{start};
   for (int at = start; !children[at].empty();) {
     int next = children[at][0];
     for (int c : children[at]) {
-      if (segment(pose, at, c) + reach(c) > segment(pose, at, next) + reach(next)) next = c;
+      if (segment(pose, at, c) + reach[c] > segment(pose, at, next) + reach[next]) next = c;
     }
     chain.push_back(next);
     at = next;
@@ -591,6 +612,7 @@ JointMap map_by_topology(const Motion& m, const Pose& pose) {
   for (int j = 0; j < n; ++j) {
     if (parents[j] >= 0) children[parents[j]].push_back(j);
   }
+  const std::vector<double> reach = reaches(children, parents, pose);
   auto subtree_leaves = [&](int root) {
     std::vector<int> leaves, stack{root};
     while (!stack.empty()) {
@@ -653,7 +675,7 @@ JointMap map_by_topology(const Motion& m, const Pose& pose) {
   for (int s : spine_path) {
     for (int c : children[s]) {
       if (std::find(spine_path.begin(), spine_path.end(), c) != spine_path.end()) continue;
-      const std::vector<int> chain = main_chain(children, pose, c);
+      const std::vector<int> chain = main_chain(children, reach, pose, c);
       double len = segment(pose, s, c);
       for (std::size_t i = 1; i < chain.size(); ++i) len += segment(pose, chain[i - 1], chain[i]);
       branches.emplace_back(len, c);
@@ -668,15 +690,17 @@ JointMap map_by_topology(const Motion& m, const Pose& pose) {
     }
   };
   put(kHips, hips);
-  auto legs = limb_pair(
-      {hips, hips},
-      {main_chain(children, pose, leg_roots[0]), main_chain(children, pose, leg_roots[1])}, pose);
+  auto legs = limb_pair({hips, hips},
+                        {main_chain(children, reach, pose, leg_roots[0]),
+                         main_chain(children, reach, pose, leg_roots[1])},
+                        pose);
   const bool has_arms = branches.size() >= 2;
   std::array<std::array<int, 5>, 2> arms{};
   if (has_arms) {
     const int a = branches[0].second, b = branches[1].second;
     arms = limb_pair({parents[a], parents[b]},
-                     {main_chain(children, pose, a), main_chain(children, pose, b)}, pose);
+                     {main_chain(children, reach, pose, a), main_chain(children, reach, pose, b)},
+                     pose);
   }
   // Left and right: left = up x forward, forward from the toes, else the knees, else the travel.
   Eigen::Vector3d forward = Eigen::Vector3d::Zero();
@@ -741,15 +765,7 @@ JointMap map_by_topology(const Motion& m, const Pose& pose) {
       }
       if (!above.empty()) put(kHead, above.back());
       if (above.size() > 1) put(kNeck, above.front());
-      std::vector<int> between(spine_path.begin(), at);
-      const Eigen::RowVector3d mid = 0.5 * (pose.mean.row(hips) + pose.mean.row(chest));
-      int best = -1;
-      for (int j : between) {
-        if (best < 0 || (pose.mean.row(j) - mid).norm() < (pose.mean.row(best) - mid).norm()) {
-          best = j;
-        }
-      }
-      put(kSpine, best);
+      put(kSpine, nearest_midpoint(pose, std::vector<int>(spine_path.begin(), at), hips, chest));
     }
   }
   return map;

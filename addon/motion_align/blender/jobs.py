@@ -181,10 +181,20 @@ def _same_body_names(ref_motion: core.Motion, tgt_motion: core.Motion) -> bool:
     return all(b in names for b in core.map_joints(ref_motion).joints.values())
 
 
-def detect_mapping(
-    scene, reference, target, reference_range=None, target_range=None
-) -> list[JointPair]:
-    """How both armatures' bones map onto the canonical joints (by name, else hierarchy)."""
+@dataclass
+class _SampledPair:
+    """Both armatures sampled over their ranges (the target playing its original action)."""
+
+    reference: core.Motion
+    target: core.Motion
+    reference_range: tuple[int, int]
+    target_range: tuple[int, int]
+    target_action: bpy.types.Action
+    target_slot: object | None
+
+
+def _sample_pair(scene, reference, target, reference_range=None, target_range=None):
+    """Checks both armatures and their ranges (ValueError), then samples them."""
     check_armature(reference, "reference")
     check_armature(target, "target")
     ref_action, _ = compat.object_action(reference)
@@ -194,7 +204,15 @@ def detect_mapping(
     ref_motion = sample_armature(reference, r0, r1, scene)
     with _Playing(target, tgt_action, tgt_slot):
         tgt_motion = sample_armature(target, t0, t1, scene)
-    return mapping_rows(core.map_joints(ref_motion), core.map_joints(tgt_motion))
+    return _SampledPair(ref_motion, tgt_motion, (r0, r1), (t0, t1), tgt_action, tgt_slot)
+
+
+def detect_mapping(
+    scene, reference, target, reference_range=None, target_range=None
+) -> list[JointPair]:
+    """How both armatures' bones map onto the canonical joints (by name, else hierarchy)."""
+    pair = _sample_pair(scene, reference, target, reference_range, target_range)
+    return mapping_rows(core.map_joints(pair.reference), core.map_joints(pair.target))
 
 
 def _remove_if_ours_and_unused(action) -> None:
@@ -228,15 +246,11 @@ def align_armatures(
     check_armature(target, "target")
     if reference == target:
         raise ValueError("reference and target are the same armature; choose two")
-    ref_action, _ = compat.object_action(reference)
-    tgt_action, tgt_slot = original_action(target)
-    r0, r1 = check_range(reference_range or action_range(ref_action), "reference")
-    t0, t1 = check_range(target_range or action_range(tgt_action), "target")
-
     start = time.perf_counter()
-    ref_motion = sample_armature(reference, r0, r1, scene)
-    with _Playing(target, tgt_action, tgt_slot):
-        tgt_motion = sample_armature(target, t0, t1, scene)
+    pair = _sample_pair(scene, reference, target, reference_range, target_range)
+    ref_motion, tgt_motion = pair.reference, pair.target
+    (r0, r1), (t0, t1) = pair.reference_range, pair.target_range
+    tgt_action, tgt_slot = pair.target_action, pair.target_slot
     sampled = time.perf_counter()
     match = options.pop("match", "auto")
     if match == "auto":

@@ -9,6 +9,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 
 from ..blender import jobs
 from ..blender.plot import warp_image
+from ..core import CANONICAL_JOINTS
 from .properties import COMBINE_ITEMS, JOINT_ITEMS, MATCH_ITEMS, METHOD_ITEMS, RETIME_ITEMS
 
 _SHARED = (
@@ -83,8 +84,6 @@ def mapping_overrides(settings, reference, target) -> dict:
         return {}
     if not len(settings.joint_map):
         return {}
-    from ..core import CANONICAL_JOINTS
-
     rows = {r.canonical: r for r in settings.joint_map}
     # Every canonical joint: the list's bone, or none for a row taken out of the list.
     return {
