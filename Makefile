@@ -1,6 +1,8 @@
 # motion_align: `make demo` runs the main job on the bundled samples, `make test` runs the tests.
 # Both do all set-up first (Debian packages, .venv, build), so they work on a fresh machine.
 
+SHELL     := /bin/bash
+.SHELLFLAGS := -o pipefail -c
 VENV      := .venv
 PY        := $(VENV)/bin/python
 BUILD     := build
@@ -10,10 +12,21 @@ JOBS      ?= $(shell nproc 2>/dev/null || echo 2)
 export PYTHONPATH := $(CURDIR)/addon
 
 BLENDER   ?= blender
+# The module is built for every Python a supported Blender embeds: 3.11 (Blender 4.1-5.0, and
+# Debian's 3.4 on the system Python) in $(BUILD) with the C++ tests, 3.10 (the official Blender
+# 3.4-4.0 builds) and 3.13 (Blender 5.1+) in build-py310 / build-py313, each where this machine
+# has that Python (scripts/pythons.sh; PYTHON310 / PYTHON313 name one).
+HAVE_PY310 := $(shell bash scripts/pythons.sh 3.10 >/dev/null && echo yes)
+HAVE_PY313 := $(shell bash scripts/pythons.sh 3.13 >/dev/null && echo yes)
+VENV_py310 := .venv-py310
+VENV_py313 := .venv-bpy53
+EXTRA_PYTHONS := $(if $(HAVE_PY310),py310) $(if $(HAVE_PY313),py313)
+# The bpy modules from PyPI the Blender tests run in: 4.5 LTS and 5.0 (Python 3.11), 5.3 (3.13).
+BPY_VENVS := .venv-bpy45 .venv-bpy50 $(if $(HAVE_PY313),.venv-bpy53)
 XVFB      := xvfb-run -a -s "-screen 0 1600x1000x24"
 VERSION   := $(shell sed -n 's/^version = "\(.*\)"/\1/p' pyproject.toml)
 
-.PHONY: setup build test test-cpp test-python test-blender test-bpy test-blender-gui \
+.PHONY: setup build test test-cpp test-python test-python310 test-blender test-bpy test-blender-gui \
         test-sanitize fuzz demo bench \
         lint format clean addon-zip blend-samples screenshot
 
@@ -25,8 +38,16 @@ $(BUILD)/CMakeCache.txt: CMakeLists.txt | setup
 	  -DPython_EXECUTABLE=$(CURDIR)/$(PY) \
 	  -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir) >/dev/null
 
-build: setup $(BUILD)/CMakeCache.txt
+build-py%/CMakeCache.txt: CMakeLists.txt | setup
+	@$(CMAKE) -S . -B build-py$* -DCMAKE_BUILD_TYPE=Release -DMOTION_ALIGN_TESTS=OFF \
+	  -DPython_EXECUTABLE=$(CURDIR)/$(VENV_py$*)/bin/python \
+	  -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir) >/dev/null
+
+build: setup $(BUILD)/CMakeCache.txt $(foreach p,$(EXTRA_PYTHONS),build-$(p)/CMakeCache.txt)
 	@$(CMAKE) --build $(BUILD) -j $(JOBS) -- --no-print-directory
+	@for p in $(EXTRA_PYTHONS); do \
+	  $(CMAKE) --build build-$$p -j $(JOBS) -- --no-print-directory || exit 1; \
+	done
 
 test-cpp: build
 	@$(CTEST) --test-dir $(BUILD) --output-on-failure -j $(JOBS)
@@ -34,20 +55,34 @@ test-cpp: build
 test-python: build
 	@$(PY) -m pytest -q tests/python
 
+# ... and under Python 3.10, against the module built for it (no Blender here embeds 3.10).
+test-python310: build
+ifeq ($(HAVE_PY310),yes)
+	@$(VENV_py310)/bin/python -m pytest -q -p no:cacheprovider tests/python
+else
+	@echo "test-python310: skipped, no Python 3.10 on this machine (PYTHON310=/path names one)"
+endif
+
 # Inside Debian's Blender 3.4 (legacy actions) ...
 test-blender: build
 	@$(BLENDER) -b --factory-startup --python-exit-code 1 \
 	  --python tests/blender/run_in_blender.py -- tests/blender -q
 
-# ... with the bpy module from PyPI (Blender 5.0, slotted actions) ...
+# ... with the bpy modules from PyPI (4.5 LTS, 5.0 and 5.3: slotted actions) ...
 test-bpy: build
-	@.venv-bpy/bin/python -m pytest -q -p no:cacheprovider tests/blender
+	@for v in $(BPY_VENVS); do \
+	  echo "tests/blender in $$v:"; \
+	  $$v/bin/python -m pytest -q -p no:cacheprovider tests/blender || exit 1; \
+	done
+ifneq ($(HAVE_PY313),yes)
+	@echo "test-bpy: bpy 5.3 skipped, no Python 3.13 on this machine (PYTHON313=/path names one)"
+endif
 
 # ... and the checks that need Blender's window (undo), on a virtual screen.
 test-blender-gui: build
 	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py
 
-test: test-cpp test-python test-blender test-bpy test-blender-gui
+test: test-cpp test-python test-python310 test-blender test-bpy test-blender-gui
 
 # libFuzzer targets (clang from Debian) for the BVH reader, align() and the joint mapping across
 # rigs: FUZZ_SECONDS each, from the committed corpus; new interesting inputs land in
@@ -88,11 +123,16 @@ demo: build
 	@$(BLENDER) -b blend_samples/karate_rigify_pair.blend --python-exit-code 1 \
 	  --python tools/blender_align.py -- --save out/karate_rigify_aligned.blend \
 	  2>&1 | grep -v '^Blender\|^Read\|^Info:\|^$$'
+ifeq ($(HAVE_PY313),yes)
+	@echo "the same in the bpy 5.3 module (Python 3.13), as Blender 5.1+ runs it"
+	@.venv-bpy53/bin/python tools/blender_align.py --file blend_samples/cmu_131_pair.blend \
+	  --save out/cmu_131_aligned_bpy53.blend 2>&1 | grep -v '^Read\|^Info:\|^$$'
+endif
 
 # An add-on zip for Preferences > Add-ons > Install (Blender 3.4-4.1) or Get Extensions >
-# Install from Disk (4.2+), with the module compiled for Python 3.11.
+# Install from Disk (4.2+), with the module compiled for each Python built (3.10, 3.11, 3.13).
 addon-zip: build
-	@$(PY) scripts/make_addon_zip.py --out out/motion_align-$(VERSION)-linux-x64-cp311.zip
+	@$(PY) scripts/make_addon_zip.py --out out/motion_align-$(VERSION)-linux-x64.zip
 
 # Regenerates blend_samples/*.blend with Debian's Blender 3.4 (the oldest supported).
 blend-samples: build
@@ -129,4 +169,4 @@ format: setup
 	@clang-format -i $(CXX_SOURCES)
 
 clean:
-	rm -rf $(BUILD) build-asan build-fuzz addon/motion_align/_native*.so out
+	rm -rf $(BUILD) build-py310 build-py313 build-asan build-fuzz addon/motion_align/_native*.so out

@@ -1,6 +1,9 @@
 """Builds the installable add-on zip: addon/motion_align with its compiled module, without caches.
 
-python scripts/make_addon_zip.py --out out/motion_align-0.1.0-linux-x64-cp311.zip
+python scripts/make_addon_zip.py --out out/motion_align-0.1.0-linux-x64.zip
+
+The zip holds every compiled module of the package folder (one per Python a supported Blender
+embeds: 3.10, 3.11, 3.13); each Python loads the one whose suffix matches its own.
 """
 
 from __future__ import annotations
@@ -34,9 +37,8 @@ def main() -> int:
                 continue
             z.write(path, path.relative_to(PACKAGE.parent))
             count += 1
-    print(
-        f"wrote {out} ({count} files, {out.stat().st_size // 1024} KiB, module {modules[0].name})"
-    )
+    names = ", ".join(m.name for m in modules)
+    print(f"wrote {out} ({count} files, {out.stat().st_size // 1024} KiB, modules {names})")
     return 0
 
 

@@ -4,6 +4,10 @@
         --reference A --target B [--method srvt_r3] [--anchored] [--tolerance 0.1] \\
         [--retime REMAP|RESAMPLE] [--save OUT.blend] [--plot OUT.png]
 
+or with the bpy module from PyPI (which has no command line of its own to open a file):
+
+    python tools/blender_align.py --file FILE.blend [the same options]
+
 Registers the add-on from this checkout (or uses the installed one), runs the
 ``motion_align.align`` operator exactly as the Align button does, prints its summary, and saves
 the file and the warp plot if asked. Exits non-zero with the operator's message on failure.
@@ -41,15 +45,39 @@ def parse(argv: list[str]) -> argparse.Namespace:
         choices=("AUTO", "NAMES", "CANONICAL"),
         help="joints by bone name, or through the canonical body joints (other rigs)",
     )
+    p.add_argument("--file", help="open this .blend first (for the bpy module)")
     p.add_argument("--save", help="save the .blend here afterwards")
     p.add_argument("--plot", help="save the warp plot (PNG) here")
     return p.parse_args(argv)
 
 
+def arguments() -> list[str]:
+    """The tool's own arguments: after "--" inside Blender, all of them with the bpy module."""
+    if "--" in sys.argv:
+        return sys.argv[sys.argv.index("--") + 1 :]
+    return [] if bpy.app.binary_path else sys.argv[1:]
+
+
 def main() -> int:
-    args = parse(sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else [])
-    if not hasattr(bpy.types.Scene, "motion_align"):
+    args = parse(arguments())
+    if args.file:
+        if not os.path.isfile(args.file):
+            print(f"motion_align: no file {args.file}", file=sys.stderr)
+            return 1
+        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.file))
+    registered = not hasattr(bpy.types.Scene, "motion_align")
+    if registered:
         motion_align.register()
+    try:
+        return run(args)
+    finally:
+        if registered:  # the bpy 4.5 module hangs at exit with operators still registered
+            motion_align.unregister()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Aligns as the Align button does, prints the summary, saves what was asked for."""
+    print(f"motion_align in Blender {bpy.app.version_string} (Python {sys.version.split()[0]})")
     try:
         result = bpy.ops.motion_align.align(
             reference=args.reference,

@@ -3,6 +3,7 @@ and helpers to open the project's .blend samples."""
 
 from __future__ import annotations
 
+import os
 import pathlib
 import sys
 
@@ -28,6 +29,23 @@ DATA = ROOT / "tests" / "data"
 
 def pytest_report_header(config):
     return f"Blender {bpy.app.version_string}, Python {sys.version.split()[0]}"
+
+
+#: The bpy 4.5 module never exits once Rigify has generated a rig (its leak report prints, then
+#: the process waits forever; 5.0 and 5.3 exit): leave with pytest's status once it has reported.
+HANGS_AT_EXIT = not bpy.app.binary_path and bpy.app.version[:2] == (4, 5)
+_exit_status = [0]
+
+
+def pytest_sessionfinish(session, exitstatus):
+    _exit_status[0] = int(exitstatus)
+
+
+def pytest_unconfigure(config):
+    if HANGS_AT_EXIT:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(_exit_status[0])
 
 
 @pytest.fixture(scope="session", autouse=True)

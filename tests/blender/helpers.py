@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import pathlib
+import subprocess
+import sys
+
 import bpy
 import numpy as np
 
@@ -34,3 +39,26 @@ def duplicate(obj, name: str):
     copy.name = name
     bpy.context.scene.collection.objects.link(copy)
     return copy
+
+
+def run_in_new_blender(
+    tmp_path: pathlib.Path, code: str | pathlib.Path, *args: str
+) -> subprocess.CompletedProcess:
+    """Runs `code` (Python source, or a script's path) with `args` in a new Blender process like
+    this one (Debian's binary, or this Python with the bpy module), with its user folders in
+    tmp_path and without this checkout on its path."""
+    env = dict(
+        os.environ,
+        BLENDER_USER_SCRIPTS=str(tmp_path / "scripts"),
+        BLENDER_USER_CONFIG=str(tmp_path / "config"),
+        BLENDER_USER_EXTENSIONS=str(tmp_path / "extensions"),
+        BLENDER_USER_RESOURCES=str(tmp_path / "resources"),
+    )
+    env.pop("PYTHONPATH", None)
+    is_file = isinstance(code, pathlib.Path)
+    if bpy.app.binary_path:
+        command = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1"]
+        command += ["--python" if is_file else "--python-expr", str(code), "--", *args]
+    else:
+        command = [sys.executable, *([str(code)] if is_file else ["-c", code]), *args]
+    return subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)

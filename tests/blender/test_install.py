@@ -1,69 +1,94 @@
-"""The add-on zip installs through Blender's own add-on installer and aligns a sample."""
+"""The add-on zip installs through Blender's own installers and aligns a sample: as a legacy add-on
+(Preferences > Add-ons > Install, Blender 3.4-4.1) and as an extension (Get Extensions > Install
+from Disk, 4.2+), each in a fresh user folder, in a separate Blender process that loads the
+compiled module of its own Python from the installed copy."""
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
+import sysconfig
 
 import bpy
 import pytest
 
 from conftest import ROOT, SAMPLES
+from helpers import run_in_new_blender
+
+#: Blender 4.2 introduced extensions (blender_manifest.toml); older ones install add-ons.
+EXTENSIONS = bpy.app.version >= (4, 2, 0)
 
 SCRIPT = """
 import bpy, sys
-bpy.ops.preferences.addon_install(filepath=sys.argv[-1])
-bpy.ops.preferences.addon_enable(module="motion_align")
-import motion_align
-print("installed from", motion_align.__file__)
+zip_path, sample = sys.argv[-2], sys.argv[-1]
+bpy.ops.wm.open_mainfile(filepath=sample)
+if {extension}:
+    assert bpy.ops.extensions.package_install_files(
+        filepath=zip_path, repo="user_default", enable_on_install=True) == {{"FINISHED"}}
+    module = sys.modules["bl_ext.user_default.motion_align"]
+else:
+    bpy.ops.preferences.addon_install(filepath=zip_path)
+    bpy.ops.preferences.addon_enable(module="motion_align")
+    module = sys.modules["motion_align"]
+print("installed from", module.__file__)
+print("native", module._native.__file__)
 s = bpy.context.scene.motion_align
-assert bpy.ops.motion_align.align(reference=s.reference.name, target=s.target.name) == {"FINISHED"}
+result = bpy.ops.motion_align.align(reference=s.reference.name, target=s.target.name)
+assert result == {{"FINISHED"}}
 print("ALIGNED", s.result_text)
 """
 
 
-@pytest.mark.skipif(
-    not bpy.app.binary_path,
-    reason="the bpy module has no Blender executable "
-    "to install an add-on into; Debian's Blender runs this test",
-)
-def test_zip_installs_and_runs(tmp_path):
+def make_zip(tmp_path) -> str:
     zip_path = tmp_path / "motion_align.zip"
+    # Debian's Blender embeds the system Python, which runs the zip script as well.
+    python = "python3" if bpy.app.binary_path else sys.executable
     subprocess.run(
-        [
-            sys.executable if not bpy.app.binary_path else "python3",
-            str(ROOT / "scripts" / "make_addon_zip.py"),
-            "--out",
-            str(zip_path),
-        ],
+        [python, str(ROOT / "scripts" / "make_addon_zip.py"), "--out", str(zip_path)],
         check=True,
         capture_output=True,
     )
-    env = dict(
-        os.environ,
-        BLENDER_USER_SCRIPTS=str(tmp_path / "scripts"),
-        BLENDER_USER_CONFIG=str(tmp_path / "config"),
-    )
-    env.pop("PYTHONPATH", None)
-    r = subprocess.run(
-        [
-            bpy.app.binary_path,
-            "-b",
-            str(SAMPLES / "karate_pair.blend"),
-            "--factory-startup",
-            "--python-exit-code",
-            "1",
-            "--python-expr",
-            SCRIPT,
-            "--",
-            str(zip_path),
-        ],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=300,
-    )
+    return str(zip_path)
+
+
+def test_zip_installs_and_runs(tmp_path):
+    zip_path = make_zip(tmp_path)
+    sample = str(SAMPLES / "karate_pair.blend")
+    r = run_in_new_blender(tmp_path, SCRIPT.format(extension=EXTENSIONS), zip_path, sample)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "installed from " + str(tmp_path / "scripts") in r.stdout
+    where = "extensions" if EXTENSIONS else "scripts"
+    assert "installed from " + str(tmp_path / where) in r.stdout
+    suffix = sysconfig.get_config_var("EXT_SUFFIX")
+    assert f"native {tmp_path / where}" in r.stdout and suffix + "\n" in r.stdout
     assert "ALIGNED aligned karate_2" in r.stdout
+
+
+@pytest.mark.skipif(not EXTENSIONS, reason="extensions (and their manifest) start at Blender 4.2")
+def test_the_manifest_names_this_blender_and_platform():
+    import tomllib
+
+    manifest = tomllib.loads(
+        (ROOT / "addon" / "motion_align" / "blender_manifest.toml").read_text()
+    )
+    minimum = tuple(int(v) for v in manifest["blender_version_min"].split("."))
+    assert (4, 2, 0) <= minimum <= bpy.app.version
+    assert manifest["platforms"] == ["linux-x64"]
+
+
+def test_a_blender_without_its_module_is_told_which_blenders_the_zip_supports(tmp_path):
+    import zipfile
+
+    full = make_zip(tmp_path)
+    own = "_native" + sysconfig.get_config_var("EXT_SUFFIX")
+    partial = tmp_path / "motion_align_other_pythons.zip"
+    with zipfile.ZipFile(full) as src, zipfile.ZipFile(partial, "w") as dst:
+        for item in src.infolist():
+            if not item.filename.endswith(own):
+                dst.writestr(item, src.read(item))
+    script = SCRIPT.format(extension=EXTENSIONS)
+    r = run_in_new_blender(tmp_path, script, str(partial), str(SAMPLES / "karate_pair.blend"))
+    output = r.stdout + r.stderr
+    assert r.returncode != 0
+    assert f"needs {own}" in output
+    assert "This copy of the add-on supports Python" in output
+    assert "ALIGNED aligned" not in output

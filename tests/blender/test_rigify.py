@@ -20,11 +20,20 @@ METARIG = {
 }  # fmt: skip
 
 
-@pytest.fixture
-def metarig(open_sample):
-    """Rigify's human metarig in a fresh scene of a sample file."""
-    if not addon_utils.check("rigify")[1]:
+@pytest.fixture(scope="module")
+def rigify():
+    """Blender's Rigify add-on, enabled for these tests and disabled after them."""
+    enabled_here = not addon_utils.check("rigify")[1]
+    if enabled_here:
         addon_utils.enable("rigify", default_set=True)
+    yield
+    if enabled_here:
+        addon_utils.disable("rigify", default_set=True)
+
+
+@pytest.fixture
+def metarig(open_sample, rigify):
+    """Rigify's human metarig in a fresh scene of a sample file."""
     scene, _, _ = open_sample("karate_pair.blend")
     bpy.ops.object.armature_human_metarig_add()
     return scene, bpy.context.active_object
