@@ -126,7 +126,7 @@ demo: build
 ifeq ($(HAVE_PY313),yes)
 	@echo "the same in the bpy 5.3 module (Python 3.13), as Blender 5.1+ runs it"
 	@.venv-bpy53/bin/python tools/blender_align.py --file blend_samples/cmu_131_pair.blend \
-	  --save out/cmu_131_aligned_bpy53.blend 2>&1 | grep -v '^Read\|^Info:\|^$$'
+	  --save out/cmu_131_aligned_bpy53.blend 2>&1 | grep -v 'Read blend\|Info:\|^$$'
 endif
 
 # An add-on zip for Preferences > Add-ons > Install (Blender 3.4-4.1) or Get Extensions >

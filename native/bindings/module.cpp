@@ -421,6 +421,13 @@ PYBIND11_MODULE(_native, m) {
           d["parent"] = j.parent;
           d["offset"] = std::vector<double>{j.offset.x(), j.offset.y(), j.offset.z()};
           d["end_site"] = j.end_site;
+          std::vector<std::string> channels;
+          for (ma::Channel c : j.channels) {
+            static const char* kNames[] = {"Xposition", "Yposition", "Zposition",
+                                           "Xrotation", "Yrotation", "Zrotation"};
+            channels.push_back(kNames[static_cast<int>(c)]);
+          }
+          d["channels"] = channels;
           d["position_channels"] =
               std::count_if(j.channels.begin(), j.channels.end(), [](ma::Channel c) {
                 return c == ma::Channel::Xposition || c == ma::Channel::Yposition ||

@@ -1,6 +1,7 @@
 #include "motion_align/bvh.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -292,10 +293,14 @@ Eigen::Matrix3d axis_rotation(int axis, double radians) {
   return Eigen::AngleAxisd(radians, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
 }
 
-// Rotation and translation of joint j at frame f (local to its parent).
+// Rotation and translation of joint j at frame f (local to its parent). Position channels, where
+// the joint has any, are its translation in place of the OFFSET (an axis without a channel is 0),
+// as Blender's importer and MotionBuilder read them.
 Eigen::Isometry3d local_transform(const BvhData& bvh, int j, int f) {
   const BvhJoint& joint = bvh.joints[j];
-  Eigen::Vector3d translation = joint.offset;
+  const bool positioned = std::any_of(joint.channels.begin(), joint.channels.end(),
+                                      [](Channel c) { return !is_rotation(c); });
+  Eigen::Vector3d translation = positioned ? Eigen::Vector3d::Zero() : joint.offset;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   for (std::size_t c = 0; c < joint.channels.size(); ++c) {
     const double v = bvh.channels(f, joint.first_channel + c);
@@ -303,7 +308,7 @@ Eigen::Isometry3d local_transform(const BvhData& bvh, int j, int f) {
     if (is_rotation(ch)) {
       rotation = rotation * axis_rotation(axis_of(ch), v * kDegree);
     } else {
-      translation[axis_of(ch)] += v;
+      translation[axis_of(ch)] = v;
     }
   }
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();

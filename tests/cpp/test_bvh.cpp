@@ -79,6 +79,32 @@ TEST(Bvh, ForwardKinematicsMatchesHandComputedPositions) {
   EXPECT_LT((m.position(1, 2) - Eigen::Vector3d(0, -3, 2)).norm(), kPositionTolerance);
 }
 
+TEST(Bvh, PositionChannelsReplaceTheOffset) {
+  // The root's OFFSET (5, 0, 0) is replaced by its position channels; the chest, with position
+  // channels of its own (MotionBuilder style), sits at them instead of at its OFFSET (0, 2, 0);
+  // its End Site, without channels, at its OFFSET. An axis without a channel is 0.
+  std::string text = replace(kTwoJoints, "OFFSET 0 0 0", "OFFSET 5 0 0");
+  text = replace(text, "CHANNELS 3 Xrotation Yrotation Zrotation",
+                 "CHANNELS 5 Xposition Yposition Xrotation Yrotation Zrotation");
+  text = replace(text, "0 0 0 0 0 0 0 0 0\n", "0 0 0 0 0 0 0 2 0 0 0\n");
+  text = replace(text, "1 2 3 90 0 0 90 0 0", "1 2 3 0 0 0 0 4 0 0 0");
+  const ma::Motion m = ma::bvh_to_motion(ma::parse_bvh(text));
+  // Frame 0: root at (0,0,0), chest at (0,2,0), end at (0,2,1), BVH axes; Z up below.
+  EXPECT_LT((m.position(0, 0) - Eigen::Vector3d(0, 0, 0)).norm(), kPositionTolerance);
+  EXPECT_LT((m.position(0, 1) - Eigen::Vector3d(0, 0, 2)).norm(), kPositionTolerance);
+  EXPECT_LT((m.position(0, 2) - Eigen::Vector3d(0, -1, 2)).norm(), kPositionTolerance);
+  // Frame 1: root at (1,2,3); chest 4 up from it (its channels, Z absent: 0), end 1 ahead.
+  EXPECT_LT((m.position(1, 0) - Eigen::Vector3d(1, -3, 2)).norm(), kPositionTolerance);
+  EXPECT_LT((m.position(1, 1) - Eigen::Vector3d(1, -3, 6)).norm(), kPositionTolerance);
+  EXPECT_LT((m.position(1, 2) - Eigen::Vector3d(1, -4, 6)).norm(), kPositionTolerance);
+  // The local transforms say the same: translations are the channels, or the offset.
+  const ma::BvhLocalTransforms t = ma::bvh_local_transforms(ma::parse_bvh(text));
+  EXPECT_LT((t.translations.block<1, 3>(1, 3).transpose() - Eigen::Vector3d(0, 0, 4)).norm(),
+            kPositionTolerance);
+  EXPECT_LT((t.translations.block<1, 3>(1, 6).transpose() - Eigen::Vector3d(0, -1, 0)).norm(),
+            kPositionTolerance);
+}
+
 TEST(Bvh, AcceptsCrlfAndTabs) {
   std::string crlf;
   for (char c : std::string(kTwoJoints)) {

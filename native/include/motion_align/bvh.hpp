@@ -39,14 +39,17 @@ BvhData parse_bvh(const std::string& text, const std::string& source = "<string>
 BvhData read_bvh(const std::string& path);
 
 /// Forward kinematics: world positions of every joint (End Sites included) at every frame.
-/// Each joint's local transform is translation(offset + position channels) followed by its
-/// rotation channels composed in file order (intrinsic, as in every BVH reader). BVH axes are Y
-/// up; the result is Z up: (x, y, z)_bvh -> (x, -z, y). fps = 1 / frame_time.
+/// Each joint's local transform is a translation followed by its rotation channels composed in
+/// file order (intrinsic, as in every BVH reader). The translation is the joint's position
+/// channels where it has any (they *replace* the OFFSET, an axis without a channel being 0: the
+/// root's place in the world; every joint's in MotionBuilder exports), else its OFFSET; Blender's
+/// importer (pose location = channel values - rest head) and MotionBuilder read them so. BVH axes
+/// are Y up; the result is Z up: (x, y, z)_bvh -> (x, -z, y). fps = 1 / frame_time.
 Motion bvh_to_motion(const BvhData& bvh);
 
 /// Each joint's local transform at every frame in the library's axes (Z up), as used by
 /// bvh_to_motion: rotations F x J x 4 quaternions (w, x, y, z), continuous in sign over time, and
-/// translations F x J x 3 (offset + position channels). With C the axis change
+/// translations F x J x 3 (position channels, or the offset; as bvh_to_motion). With C the axis change
 /// (x, y, z) -> (x, -z, y), the local rotation is C R C^T and the translation C t.
 struct BvhLocalTransforms {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rotations;     ///< F x 4J
