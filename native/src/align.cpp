@@ -24,6 +24,16 @@ std::string joint_label(const Motion& m, int j) {
   return m.joint_names.empty() ? "#" + std::to_string(j) : m.joint_names[j];
 }
 
+// Unnamed motions correspond joint by joint, so only with as many joints.
+std::invalid_argument unnamed_joint_counts(const Motion& reference, const Motion& target) {
+  return std::invalid_argument(
+      "reference has " + std::to_string(reference.joints()) + " joints and target " +
+      std::to_string(target.joints()) +
+      ": the joint counts differ and the motions do not name their joints, so nothing says which "
+      "joints correspond; give both motions joint names (or parents, to map their skeletons by "
+      "topology)");
+}
+
 JointPairs pairs_by_name(const Motion& reference, const Motion& target,
                          const std::vector<std::string>& joints) {
   std::unordered_set<std::string> seen;
@@ -50,10 +60,11 @@ JointPairs resolve_joints(const Motion& reference, const Motion& target,
     if (all_there) return pairs_by_name(reference, target, reference.joint_names);
   }
   if (reference.joints() != target.joints()) {
+    if (!named) throw unnamed_joint_counts(reference, target);
     throw std::invalid_argument("reference has " + std::to_string(reference.joints()) +
                                 " joints and target " + std::to_string(target.joints()) +
-                                (named ? " with different names" : "") +
-                                "; pass joints=[...] to choose shared joints");
+                                " with different names; pass joints=[...] to choose shared "
+                                "joints");
   }
   for (int j = 0; j < reference.joints(); ++j) {
     pairs.reference.push_back(j);
@@ -250,9 +261,7 @@ std::vector<std::pair<double, double>> keyframe_correspondences(const Motion& re
     ref_idx = joint_indices(reference, names, "keyframe_joints: reference");
     tgt_idx = joint_indices(target, names, "keyframe_joints: target");
   } else {  // unnamed motions: the joints the defaults pick on the reference, by position
-    if (reference.joints() != target.joints()) {
-      throw std::invalid_argument("keyframes: unnamed motions need as many joints");
-    }
+    if (reference.joints() != target.joints()) throw unnamed_joint_counts(reference, target);
     names = default_keyframe_joints(reference);
     for (const auto& n : names) ref_idx.push_back(std::stoi(n.substr(1)));
     tgt_idx = ref_idx;

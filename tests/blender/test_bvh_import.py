@@ -66,7 +66,9 @@ def write_bvh(path: pathlib.Path, joints: list[dict], values: np.ndarray, frame_
 
 def columns(joints: list[dict]) -> list[tuple[int, str]]:
     """(joint, channel) of each column of the MOTION section."""
-    return [(j, c) for j, joint in enumerate(joints) if not joint["end_site"] for c in joint["channels"]]
+    return [
+        (j, c) for j, joint in enumerate(joints) if not joint["end_site"] for c in joint["channels"]
+    ]
 
 
 def variant_root_offset(source: ma.Motion, path: pathlib.Path) -> None:
@@ -86,7 +88,7 @@ def variant_channels6(source: ma.Motion, path: pathlib.Path, frames: int = 80) -
     rng = np.random.default_rng(6)
     joints, old = [], columns(bvh.joints)
     values = []
-    for j, joint in enumerate(bvh.joints):
+    for joint in bvh.joints:
         joint = dict(joint)
         if not joint["end_site"] and joint["parent"] >= 0:
             rotations = [c for c in joint["channels"] if c.endswith("rotation")]

@@ -54,6 +54,32 @@ TEST(Align, CombineKeepsMonotonicity) {
   EXPECT_THROW(ma::parse_combine("average"), std::invalid_argument);
 }
 
+TEST(Align, UnnamedMotionsOfDifferentJointCountsAreRefused) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal;
+  auto walk = [&](int frames, int joints) {
+    ma::Motion m;
+    m.positions.resize(frames, 3 * joints);
+    for (int c = 0; c < 3 * joints; ++c) {
+      double x = 0;
+      for (int f = 0; f < frames; ++f) m.positions(f, c) = x += normal(rng);
+    }
+    return m;
+  };
+  const ma::Motion five = walk(50, 5), six = walk(60, 6);
+  for (const char* method : {"srvt_r3", "gram", "keyframes"}) {
+    ma::AlignOptions o;
+    o.method = method;
+    try {
+      ma::align(five, six, o);
+      ADD_FAILURE() << method << " aligned unnamed motions of 5 and 6 joints";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("joint counts differ"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(ma::align(five, walk(60, 5)));
+}
+
 TEST(Align, RejectsBadInput) {
   ma::Motion m = downsampled(sample("karate_right_arm_1.bvh"), 20);
   ma::Motion nan = m;

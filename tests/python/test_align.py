@@ -129,6 +129,28 @@ def test_mismatched_joint_counts(karate):
         ma.align(karate, fewer)
 
 
+@pytest.mark.parametrize(
+    "options",
+    [{}, {"method": "gram"}, {"method": "keyframes"}, {"anchored": True}, {"combine": "median"}],
+)
+def test_unnamed_motions_of_different_joint_counts_are_refused(options):
+    rng = np.random.default_rng(5)
+    five = ma.Motion(np.cumsum(rng.normal(size=(50, 5, 3)), axis=0))
+    six = ma.Motion(np.cumsum(rng.normal(size=(60, 6, 3)), axis=0))
+    assert not five.named and not six.named
+    with pytest.raises(ValueError, match="5 joints and target 6.*joint counts differ.*names"):
+        ma.align(five, six, **options)
+    with pytest.raises(ValueError, match="joint counts differ.*names"):
+        ma.align(five, six, joints=["joint0", "joint1"], **options)
+    with pytest.raises(ValueError, match="5 and 6 joints.*joint_names"):
+        ma.pose_distance(five, ma.Motion(six.positions[:50]))
+    # As many joints: joint by joint, by index, as before; names may pick some of them.
+    same = ma.Motion(six.positions[:, :5])
+    assert ma.align(five, same, **options).info["target_joints"][0] == "joint0"
+    picked = ma.align(five, same, joints=["joint1", "joint3"])
+    assert picked.info["joints"] == ["joint1", "joint3"]
+
+
 def test_unknown_joint_names(karate):
     with pytest.raises(ValueError, match="unknown joint name.*'Tail'"):
         ma.align(karate, karate, joints=["Hips", "Tail"])

@@ -154,6 +154,13 @@ def native_options(method: str, joints: Sequence[str] | None, **options: Any) ->
     return o
 
 
+def _labels(names: Sequence[str], motion: Motion) -> list[str]:
+    """The core's joint labels with an unnamed motion's "#j" given its generated name."""
+    if motion.named:
+        return list(names)
+    return [motion.joint_names[int(n[1:])] if n.startswith("#") else n for n in names]
+
+
 def align(
     reference: Motion,
     target: Motion,
@@ -190,14 +197,24 @@ def align(
     if not isinstance(reference, Motion) or not isinstance(target, Motion):
         raise ValueError("reference and target must be motion_align.Motion objects")
     o = native_options(method, joints, **options)
+    ref_names, tgt_names = reference.native_names, target.native_names
+    if (o.joints or o.keyframe_joints) and not (reference.named and target.named):
+        # Joints chosen by the generated names of unnamed motions: the same index on both sides.
+        if reference.joints != target.joints:
+            raise ValueError(
+                f"reference has {reference.joints} joints and target {target.joints}: the joint "
+                "counts differ and the motions do not both name their joints, so `joints` cannot "
+                "say which joints correspond; give both motions joint names"
+            )
+        ref_names, tgt_names = reference.joint_names, target.joint_names
     start = time.perf_counter()
     out = _native.align(
         reference.positions,
-        reference.joint_names,
+        ref_names,
         reference.fps,
         reference.parents or [],
         target.positions,
-        target.joint_names,
+        tgt_names,
         target.fps,
         target.parents or [],
         o,
@@ -208,10 +225,10 @@ def align(
         "combine": o.combine,
         "anchored": bool(o.anchored or o.anchors),
         "tolerance": o.tolerance,
-        "joints": list(out["joints_used"]),
+        "joints": _labels(out["joints_used"], reference),
         "match": out["match"],
-        "reference_joints": list(out["reference_joints"]),
-        "target_joints": list(out["target_joints"]),
+        "reference_joints": _labels(out["reference_joints"], reference),
+        "target_joints": _labels(out["target_joints"], target),
         "keyframes": [list(k) for k in out["keyframes"]],
         "keyframe_joints": list(out["keyframe_joints"]),
         "cells": int(out["cells"]),

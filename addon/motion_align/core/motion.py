@@ -15,6 +15,8 @@ class Motion:
     Attributes:
         positions: float64 array of shape (K, N, 3), world coordinates, Z up.
         joint_names: N distinct names (generated as ``joint0`` ... when not given).
+        named: whether the names were given (generated names say nothing about which joint is
+            which: unnamed motions align joint by joint, and only with as many joints).
         fps: frames per second of the recording.
         parents: N parent indices (-1 for a root), or None when the hierarchy is unknown; lets
             map_joints read skeletons whose names say little.
@@ -28,6 +30,7 @@ class Motion:
         *,
         parents: Sequence[int] | None = None,
         _bvh: object | None = None,
+        _named: bool | None = None,
     ) -> None:
         try:
             array = np.array(positions, dtype=np.float64, copy=True, order="C")
@@ -57,7 +60,13 @@ class Motion:
         self.joint_names: list[str] = names
         self.fps: float = fps
         self.parents: list[int] | None = parents
+        self.named: bool = joint_names is not None if _named is None else bool(_named)
         self._bvh = _bvh
+
+    @property
+    def native_names(self) -> list[str]:
+        """The names the compiled core sees: none for an unnamed motion."""
+        return self.joint_names if self.named else []
 
     @property
     def frames(self) -> int:
@@ -94,12 +103,16 @@ class Motion:
         positions, names, parents = _native.select_joints(
             self.positions, self.joint_names, self.parents or [], index
         )
-        return Motion(positions, names, self.fps, parents=parents if self.parents else None)
+        return Motion(
+            positions, names, self.fps, parents=parents if self.parents else None, _named=self.named
+        )
 
     def with_positions(self, positions: np.ndarray) -> Motion:
         """A motion with the same joints, names, hierarchy and fps but other positions (any
         frame count)."""
-        return Motion(positions, self.joint_names, self.fps, parents=self.parents)
+        return Motion(
+            positions, self.joint_names, self.fps, parents=self.parents, _named=self.named
+        )
 
     def resampled(self, frames: int) -> Motion:
         """The same motion over the same time span on `frames` frames (linear interpolation)."""
@@ -127,6 +140,11 @@ def pose_distance(
         raise ValueError(f"pose_distance needs as many frames, got {a.frames} and {b.frames}")
     if match not in ("auto", "names", "canonical"):
         raise ValueError(f"unknown match {match!r}; valid: auto, names, canonical")
+    if (not a.named or not b.named) and joints is None and a.joints != b.joints:
+        raise ValueError(
+            f"pose_distance: the motions have {a.joints} and {b.joints} joints and do not both "
+            "name them, so which joints correspond is unknown; give joint_names"
+        )
     shared = [n for n in a.joint_names if n in b.joint_names]
     if match == "canonical" or (match == "auto" and not shared and joints is None):
         from .rig import canonical_motion, normalize

@@ -49,8 +49,8 @@ Motion bvh_to_motion(const BvhData& bvh);
 
 /// Each joint's local transform at every frame in the library's axes (Z up), as used by
 /// bvh_to_motion: rotations F x J x 4 quaternions (w, x, y, z), continuous in sign over time, and
-/// translations F x J x 3 (position channels, or the offset; as bvh_to_motion). With C the axis change
-/// (x, y, z) -> (x, -z, y), the local rotation is C R C^T and the translation C t.
+/// translations F x J x 3 (position channels, or the offset; as bvh_to_motion). With C the axis
+/// change (x, y, z) -> (x, -z, y), the local rotation is C R C^T and the translation C t.
 struct BvhLocalTransforms {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rotations;     ///< F x 4J
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> translations;  ///< F x 3J
