@@ -149,6 +149,7 @@ bench: build
 	@echo; $(PY) bench/scaling.py
 	@echo; $(PY) bench/batch.py
 	@echo; $(PY) bench/cross_rig.py
+	@echo; $(PY) bench/repeating.py
 	@echo; echo "Blender (headless), the 1247-frame CMU 131 take against the 994-frame one:"
 	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
 	  --python tools/blender_align.py 2>&1 | grep '^aligned'

@@ -58,7 +58,7 @@ VARIANTS = (
 def suite() -> None:
     """The cross-rig suite: every sample renamed into every family, bones +-20 %, turned, moved
     and retimed by a seeded warp; worst and mean L1 error over the samples and runs."""
-    samples = sorted(DATA.glob("*.bvh"))
+    samples = sorted(p for p in DATA.glob("*.bvh") if not p.name.startswith("cmu_salsa"))
     motions = [ma.load_bvh(p) for p in samples]
     print(f"cross-rig suite: {len(samples)} samples x 2 runs (70-150 frames) per family")
     print("| family | " + " | ".join(v[2] for v in VARIANTS) + " |")

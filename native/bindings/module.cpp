@@ -193,6 +193,10 @@ PYBIND11_MODULE(_native, m) {
           [](const ma::AlignOptions& o) { return std::string(ma::combine_name(o.combine)); },
           [](ma::AlignOptions& o, const std::string& c) { o.combine = ma::parse_combine(c); })
       .def_readwrite("anchored", &ma::AlignOptions::anchored)
+      .def_readwrite("anchor_checks", &ma::AlignOptions::anchor_checks)
+      .def_readwrite("anchor_confidence", &ma::AlignOptions::anchor_confidence)
+      .def_readwrite("anchor_energy_rise", &ma::AlignOptions::anchor_energy_rise)
+      .def_readwrite("anchor_spacing", &ma::AlignOptions::anchor_spacing)
       .def_readwrite("keyframe_joints", &ma::AlignOptions::keyframe_joints)
       .def_readwrite("keyframe_smoothing", &ma::AlignOptions::keyframe_smoothing)
       .def_readwrite("keyframe_events", &ma::AlignOptions::keyframe_events)
@@ -251,10 +255,23 @@ PYBIND11_MODULE(_native, m) {
         py::dict out;
         out["warp"] = r.warp;
         out["energy"] = r.energy;
+        out["energy_scale"] = r.energy_scale;
         out["cells"] = r.cells;
         out["joints_used"] = r.joints_used;
         out["joint_warps"] = r.joint_warps;
         out["keyframes"] = r.keyframes;
+        out["keyframe_confidence"] = r.keyframe_confidence;
+        py::list dropped;
+        for (const ma::DroppedAnchor& d : r.dropped_anchors) {
+          py::dict e;
+          e["reference_frame"] = d.reference;
+          e["target_frame"] = d.target;
+          e["confidence"] = d.confidence;
+          e["reason"] = d.reason;
+          if (d.reason == "energy") e["energy_rise"] = d.energy_rise;
+          dropped.append(e);
+        }
+        out["dropped_anchors"] = dropped;
         out["keyframe_joints"] = r.keyframe_joints;
         out["energy_field"] = r.energy_field;
         out["coarse_levels"] = r.coarse_levels;
@@ -396,6 +413,7 @@ PYBIND11_MODULE(_native, m) {
         py::dict out;
         out["warp"] = r.warp;
         out["energy"] = r.energy;
+        out["energy_scale"] = r.energy_scale;
         out["cells"] = r.cells;
         out["path"] = r.path;
         return out;

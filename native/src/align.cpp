@@ -1,8 +1,14 @@
 #include "motion_align/align.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <optional>
 #include <stdexcept>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "median.hpp"
@@ -239,11 +245,50 @@ Warp combine_warps(const std::vector<Warp>& warps, Combine combine,
   return Warp(std::move(out), m);
 }
 
-std::vector<std::pair<double, double>> keyframe_correspondences(const Motion& reference,
-                                                                const Motion& target,
-                                                                const AlignOptions& options,
-                                                                std::vector<std::string>* used) {
-  if (options.keyframe_events != "extrema" && options.keyframe_events != "three") {
+namespace {
+
+// moving_joints() of both motions at once (their frames one after the other), among the joints
+// both have: the same joints whichever motion is the reference.
+std::vector<std::string> shared_moving_joints(const Motion& reference, const Motion& target) {
+  std::vector<int> ref_idx, tgt_idx;
+  if (reference.joint_names.empty() || target.joint_names.empty()) {
+    if (reference.joints() != target.joints()) throw unnamed_joint_counts(reference, target);
+    for (int j = 0; j < reference.joints(); ++j) ref_idx.push_back(j);
+    tgt_idx = ref_idx;
+  } else {
+    std::unordered_map<std::string, int> in_target;
+    for (int j = 0; j < target.joints(); ++j) in_target.emplace(target.joint_names[j], j);
+    for (int j = 0; j < reference.joints(); ++j) {
+      const auto it = in_target.find(reference.joint_names[j]);
+      if (it != in_target.end()) {
+        ref_idx.push_back(j);
+        tgt_idx.push_back(it->second);
+      }
+    }
+    if (ref_idx.empty()) {
+      throw std::invalid_argument("keyframes: the motions share no joint names");
+    }
+  }
+  Motion both;
+  both.positions.resize(reference.frames() + target.frames(), 3 * ref_idx.size());
+  for (std::size_t j = 0; j < ref_idx.size(); ++j) {
+    both.positions.block(0, 3 * j, reference.frames(), 3) =
+        reference.positions.middleCols(3 * ref_idx[j], 3);
+    both.positions.block(reference.frames(), 3 * j, target.frames(), 3) =
+        target.positions.middleCols(3 * tgt_idx[j], 3);
+  }
+  std::vector<std::string> names;
+  for (int j : moving_joints(both)) names.push_back(joint_label(reference, ref_idx[j]));
+  return names;
+}
+
+}  // namespace
+
+std::vector<KeyframePair> keyframe_correspondences(const Motion& reference, const Motion& target,
+                                                   const AlignOptions& options,
+                                                   std::vector<std::string>* used) {
+  const bool extrema = options.keyframe_events == "extrema";
+  if (!extrema && options.keyframe_events != "three") {
     throw std::invalid_argument("unknown keyframe_events '" + options.keyframe_events +
                                 "'; valid: 'extrema', 'three'");
   }
@@ -252,60 +297,46 @@ std::vector<std::pair<double, double>> keyframe_correspondences(const Motion& re
     throw std::invalid_argument("keyframe_swing must be in (0, 1]");
   }
   const int smoothing = options.keyframe_smoothing;
+  // The keyframe joints: given, else the most moving ones ("extrema") or the most vertical arm
+  // ("three", the paper's), chosen on the reference and found by name in the target (by index
+  // for unnamed motions).
   std::vector<int> ref_idx, tgt_idx;
   std::vector<std::string> names = options.keyframe_joints;
-  if (names.empty() && !reference.joint_names.empty()) {
-    names = default_keyframe_joints(reference);
+  if (names.empty()) {
+    if (extrema) {
+      names = shared_moving_joints(reference, target);
+    } else {
+      names = default_keyframe_joints(reference);
+    }
   }
-  if (!names.empty() && !reference.joint_names.empty()) {
+  if (!reference.joint_names.empty()) {
     ref_idx = joint_indices(reference, names, "keyframe_joints: reference");
     tgt_idx = joint_indices(target, names, "keyframe_joints: target");
-  } else {  // unnamed motions: the joints the defaults pick on the reference, by position
+  } else {
     if (reference.joints() != target.joints()) throw unnamed_joint_counts(reference, target);
-    names = default_keyframe_joints(reference);
     for (const auto& n : names) ref_idx.push_back(std::stoi(n.substr(1)));
     tgt_idx = ref_idx;
   }
   if (used) *used = names;
-  if (options.keyframe_events == "extrema") {
-    // One elevation signal: the pointwise median over joints of each joint's elevation, scaled to
-    // [0, 1] by its range (over both motions), so every joint weighs alike.
-    Eigen::MatrixXd sr(reference.frames(), ref_idx.size()), st(target.frames(), ref_idx.size());
+  if (extrema) {
+    Eigen::MatrixXd zr(reference.frames(), ref_idx.size()), zt(target.frames(), ref_idx.size());
     for (std::size_t j = 0; j < ref_idx.size(); ++j) {
-      const Eigen::VectorXd zr = reference.positions.col(3 * ref_idx[j] + 2);
-      const Eigen::VectorXd zt = target.positions.col(3 * tgt_idx[j] + 2);
-      const double lo = std::min(zr.minCoeff(), zt.minCoeff());
-      const double range = std::max(zr.maxCoeff(), zt.maxCoeff()) - lo;
-      const double scale = range > 0 ? 1.0 / range : 0.0;
-      sr.col(j) = (zr.array() - lo) * scale;
-      st.col(j) = (zt.array() - lo) * scale;
+      zr.col(j) = reference.positions.col(3 * ref_idx[j] + 2);
+      zt.col(j) = target.positions.col(3 * tgt_idx[j] + 2);
     }
-    auto rowwise_median = [](const Eigen::MatrixXd& x) {
-      Eigen::VectorXd out(x.rows());
-      std::vector<double> v(x.cols());
-      for (Eigen::Index k = 0; k < x.rows(); ++k) {
-        for (Eigen::Index c = 0; c < x.cols(); ++c) v[c] = x(k, c);
-        out[k] = median_in_place(v);
-      }
-      return out;
-    };
-    const Eigen::VectorXd zr = rowwise_median(sr), zt = rowwise_median(st);
-    const double range =
-        std::max(zr.maxCoeff(), zt.maxCoeff()) - std::min(zr.minCoeff(), zt.minCoeff());
-    if (range > 0) {
-      const double swing = options.keyframe_swing * range;
-      auto matched = match_extrema(elevation_extrema(zr, swing, smoothing),
-                                   elevation_extrema(zt, swing, smoothing), reference.frames(),
-                                   target.frames(), range);
-      if (!matched.empty()) return matched;
-    }
+    auto matched = match_elevations(zr, zt, options.keyframe_swing, smoothing);
+    if (!matched.empty()) return matched;
   }
   std::vector<std::array<double, 3>> re, te;
   for (std::size_t j = 0; j < ref_idx.size(); ++j) {
     re.push_back(elevation_events(reference.positions.col(3 * ref_idx[j] + 2), smoothing));
     te.push_back(elevation_events(target.positions.col(3 * tgt_idx[j] + 2), smoothing));
   }
-  return match_keyframes(re, te, reference.frames(), target.frames());
+  std::vector<KeyframePair> out;
+  for (const auto& [r, t] : match_keyframes(re, te, reference.frames(), target.frames())) {
+    out.push_back({r, t, 1.0});
+  }
+  return out;
 }
 
 namespace {
@@ -405,6 +436,142 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
 
 namespace {
 
+// The mean of the rows of `q` (features on the N - 1 frame intervals) over groups of intervals:
+// the same features on `coarse_frames` frames (their L2 projection on the coarser intervals).
+RowMatrix coarse_rows(const RowMatrix& q, int coarse_frames) {
+  const Eigen::Index cells = q.rows(), coarse = coarse_frames - 1;
+  if (coarse >= cells) return q;
+  RowMatrix out(coarse, q.cols());
+  for (Eigen::Index c = 0; c < coarse; ++c) {
+    const Eigen::Index b0 = c * cells / coarse, b1 = (c + 1) * cells / coarse;
+    out.row(c) = q.middleRows(b0, b1 - b0).colwise().mean();
+  }
+  return out;
+}
+
+// The frame counts of the anchor check's coarse grid: a sixth of the frames, at least 16 (two
+// such DPs cost about 1/18 of the full one).
+int anchor_check_frames(int frames) {
+  return std::min(frames, std::max(16, (frames + 5) / 6));
+}
+
+// The DP of the problem being aligned on the anchor check's coarse grid, forward or with both
+// motions reversed in time, keeping its energy field.
+using CoarseDp = std::function<DpResult(bool reversed)>;
+
+// The anchors of an anchored DP from the keyframe correspondences, each checked: confident,
+// `anchor_spacing` apart (the most confident first, and from the ends), reachable through the
+// slope neighbourhood, and not raising the energy of the coarse problem's best path through its
+// pinch above the optimum by more than anchor_energy_rise.
+std::vector<std::pair<double, double>> checked_anchors(int n, int m, const AlignOptions& options,
+                                                       const std::vector<KeyframePair>& matched,
+                                                       const CoarseDp& coarse_dp,
+                                                       AlignResult* result) {
+  auto drop = [&](const KeyframePair& k, const char* reason, double rise = 0.0) {
+    result->dropped_anchors.push_back({k.reference, k.target, k.confidence, reason, rise});
+  };
+  // Confident, most confident first, a spacing apart.
+  std::vector<std::size_t> order(matched.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return matched[a].confidence > matched[b].confidence;
+  });
+  // Apart in the normalised time of either motion, also from the ends (which the path joins
+  // anyway: an anchor beside one only forces the path's first or last steps).
+  auto close = [&](const KeyframePair& a, const KeyframePair& b) {
+    return std::abs(a.reference - b.reference) < options.anchor_spacing * (n - 1) ||
+           std::abs(a.target - b.target) < options.anchor_spacing * (m - 1);
+  };
+  const KeyframePair start{0.0, 0.0, 1.0}, end{n - 1.0, m - 1.0, 1.0};
+  std::vector<KeyframePair> kept;
+  for (std::size_t i : order) {
+    const KeyframePair& k = matched[i];
+    if (k.confidence < options.anchor_confidence) {
+      drop(k, "weak");
+    } else if (close(k, start) || close(k, end) ||
+               std::any_of(kept.begin(), kept.end(),
+                           [&](const KeyframePair& o) { return close(k, o); })) {
+      drop(k, "crowded");
+    } else {
+      kept.push_back(k);
+    }
+  }
+  std::sort(kept.begin(), kept.end(),
+            [](const KeyframePair& a, const KeyframePair& b) { return a.reference < b.reference; });
+  // Reachable.
+  std::vector<std::pair<double, double>> pairs;
+  for (const KeyframePair& k : kept) pairs.emplace_back(k.reference, k.target);
+  const auto reachable = feasible_anchors(pairs, n, m, options.dp.neighbourhood);
+  std::vector<KeyframePair> checked;
+  for (const KeyframePair& k : kept) {
+    const bool in = std::any_of(reachable.begin(), reachable.end(), [&](const auto& p) {
+      return p.first == k.reference && p.second == k.target;
+    });
+    if (in) {
+      checked.push_back(k);
+    } else {
+      drop(k, "unreachable");
+    }
+  }
+  // The energy of the best coarse path through each anchor's pinch, against the optimum:
+  // forward field + backward field (both motions reversed) is the energy of the best path
+  // through a cell. The backward DP runs only when the optimum misses some anchor's pinch.
+  const int nc = anchor_check_frames(n), mc = anchor_check_frames(m);
+  if (!checked.empty() && nc >= 8 && mc >= 8 && std::isfinite(options.anchor_energy_rise)) {
+    const DpResult forward = coarse_dp(false);
+    result->cells += forward.cells;
+    // The anchored DP's pinch at an anchor (anchored_window), in target frames, and the same
+    // rows and columns on the coarse grid.
+    const double half = std::max(1.0, options.dp.tolerance * (m - 1)) + 1.0;
+    const double to_coarse_r = (nc - 1.0) / (n - 1), to_coarse_t = (mc - 1.0) / (m - 1);
+    auto on_path = [&](const KeyframePair& k) {
+      const double g = forward.warp(k.reference * to_coarse_r) / to_coarse_t;
+      return std::abs(g - k.target) <= half;
+    };
+    DpResult backward;
+    if (!std::all_of(checked.begin(), checked.end(), on_path)) {
+      backward = coarse_dp(true);
+      result->cells += backward.cells;
+    }
+    const double scale = std::max(forward.energy_scale, 1e-300);
+    std::vector<KeyframePair> passed;
+    for (const KeyframePair& k : checked) {
+      double rise = 0.0;
+      if (!on_path(k)) {
+        const int i =
+            std::clamp(static_cast<int>(std::lround(k.reference * to_coarse_r)), 0, nc - 1);
+        const double tc = k.target * to_coarse_t, hc = half * to_coarse_t;
+        const int lo = std::clamp(static_cast<int>(std::ceil(tc - hc)), 0, mc - 1);
+        const int hi = std::clamp(static_cast<int>(std::floor(tc + hc)), lo, mc - 1);
+        double through = std::numeric_limits<double>::infinity();
+        for (int j = lo; j <= hi; ++j) {
+          const double e =
+              forward.energy_field(i, j) + backward.energy_field(nc - 1 - i, mc - 1 - j);
+          if (std::isfinite(e)) through = std::min(through, e);
+        }
+        rise = (through - forward.energy) / scale;
+      }
+      if (rise <= options.anchor_energy_rise) {
+        passed.push_back(k);
+      } else {
+        drop(k, "energy", std::isfinite(rise) ? rise : 1.0);
+      }
+    }
+    checked = std::move(passed);
+  }
+  std::vector<std::pair<double, double>> anchors;
+  result->keyframe_confidence.clear();
+  for (const KeyframePair& k : checked) {
+    anchors.emplace_back(k.reference, k.target);
+    result->keyframe_confidence.push_back(k.confidence);
+  }
+  return anchors;
+}
+
+}  // namespace
+
+namespace {
+
 AlignResult align_matched(const Motion& reference, const Motion& target,
                           const AlignOptions& options) {
   const auto methods = method_names();
@@ -413,8 +580,7 @@ AlignResult align_matched(const Motion& reference, const Motion& target,
     for (const auto& m : methods) valid += (valid.empty() ? "'" : ", '") + m + "'";
     throw std::invalid_argument("unknown method '" + options.method + "'; valid: " + valid);
   }
-  validate_motion(reference, "reference");
-  validate_motion(target, "target");
+  // Both motions were validated by align() (align_canonical builds valid ones from them).
   require_motion(reference, "reference");
   require_motion(target, "target");
   if (options.threads < 0) throw std::invalid_argument("threads must be >= 0");
@@ -433,6 +599,15 @@ AlignResult align_matched(const Motion& reference, const Motion& target,
     throw std::invalid_argument("unknown coarse_to_fine '" + options.coarse_to_fine +
                                 "'; valid: 'auto', 'on', 'off'");
   }
+  auto in_unit = [](double v) { return std::isfinite(v) && v >= 0 && v <= 1; };
+  if (!in_unit(options.anchor_confidence)) {
+    throw std::invalid_argument("anchor_confidence must be in [0, 1]");
+  }
+  if (!in_unit(options.anchor_spacing))
+    throw std::invalid_argument("anchor_spacing must be in [0, 1]");
+  if (!(options.anchor_energy_rise >= 0)) {
+    throw std::invalid_argument("anchor_energy_rise must be >= 0 (inf: no energy check)");
+  }
   if (options.band < 1) throw std::invalid_argument("band must be >= 1");
   if (options.coarse_to_fine_cells < 1) {
     throw std::invalid_argument("coarse_to_fine_cells must be >= 1");
@@ -443,9 +618,13 @@ AlignResult align_matched(const Motion& reference, const Motion& target,
   DpOptions dp = options.dp;
   dp.threads = options.threads;
   const bool wants_keyframes = options.method == "keyframes" || options.anchored;
+  std::vector<KeyframePair> matched;
   if (wants_keyframes && dp.anchors.empty()) {
-    result.keyframes =
-        keyframe_correspondences(reference, target, options, &result.keyframe_joints);
+    matched = keyframe_correspondences(reference, target, options, &result.keyframe_joints);
+    for (const KeyframePair& k : matched) {
+      result.keyframes.emplace_back(k.reference, k.target);
+      result.keyframe_confidence.push_back(k.confidence);
+    }
   }
   if (options.method == "keyframes") {
     result.warp = keyframe_warp(result.keyframes, n, m);
@@ -455,10 +634,64 @@ AlignResult align_matched(const Motion& reference, const Motion& target,
   }
   if (!dp.anchors.empty()) {
     result.keyframes = dp.anchors;  // explicit anchors, validated by the DP
-  } else if (options.anchored) {
+    result.keyframe_confidence.assign(dp.anchors.size(), 1.0);
+  }
+  // Keyframe anchors, checked (the default) or, without anchor_checks, every reachable one a node
+  // of the path (the paper's anchored DP).
+  const bool keyframe_anchors = options.anchored && dp.anchors.empty();
+  const bool check_anchors = keyframe_anchors && options.anchor_checks;
+  if (keyframe_anchors && !options.anchor_checks) {
     dp.anchors = feasible_anchors(result.keyframes, n, m, dp.neighbourhood);
     result.keyframes = dp.anchors;
+    result.keyframe_confidence.assign(dp.anchors.size(), 1.0);
   }
+  const int nc = anchor_check_frames(n), mc = anchor_check_frames(m);
+  DpOptions coarse_dp_options;
+  coarse_dp_options.neighbourhood = dp.neighbourhood;
+  coarse_dp_options.keep_energy_field = true;
+
+  // The features (or, for gram, the selected joints) first: the anchor check reads them.
+  std::optional<JointPairs> pairs;
+  Motion gram_a, gram_b;
+  RowMatrix q1, q2;
+  if (options.method == "gram") {
+    const std::vector<std::string> active = options.joints.empty() && !reference.joint_names.empty()
+                                                ? default_gram_joints(reference)
+                                                : options.joints;
+    pairs = resolve_joints(reference, target, active);
+    gram_a = select_joints(reference, pairs->reference);
+    gram_b = select_joints(target, pairs->target);
+    if (check_anchors) {
+      const RowMatrix costs = gram_frame_costs(reparameterize(gram_a, Warp::linear(nc, n)),
+                                               reparameterize(gram_b, Warp::linear(mc, m)));
+      dp.anchors = checked_anchors(
+          n, m, options, matched,
+          [&](bool reversed) {
+            return frame_cost_dp(reversed ? RowMatrix(costs.reverse()) : costs, coarse_dp_options);
+          },
+          &result);
+    }
+  } else {
+    pairs = resolve_joints(reference, target, options.joints);
+    q1 = method_features(options.method, select_joints(reference, pairs->reference), options);
+    q2 = method_features(options.method, select_joints(target, pairs->target), options);
+    if (check_anchors) {
+      const RowMatrix c1 = coarse_rows(q1, nc), c2 = coarse_rows(q2, mc);
+      dp.anchors = checked_anchors(
+          n, m, options, matched,
+          [&](bool reversed) {
+            return reversed ? elastic_dp(c1.colwise().reverse(), c2.colwise().reverse(),
+                                         coarse_dp_options)
+                            : elastic_dp(c1, c2, coarse_dp_options);
+          },
+          &result);
+    }
+  }
+  if (check_anchors) {
+    result.keyframes = dp.anchors;
+    dp.anchor_nodes = false;  // keyframes bound the corridor; only explicit anchors are nodes
+  }
+  set_joints_used(result, reference, target, *pairs);
 
   // Long clips: solve at half resolution first, then exactly inside a band around that path.
   const std::int64_t grid = static_cast<std::int64_t>(n) * m;
@@ -469,72 +702,101 @@ AlignResult align_matched(const Motion& reference, const Motion& target,
       !user_window && n >= 8 && m >= 8 &&
       (options.coarse_to_fine == "on" || (options.coarse_to_fine == "auto" && too_big));
   if (coarse) {
-    dp.window = coarse_window(reference, target, options, &result);
+    AlignOptions anchored_as_here = options;  // the half-resolution DP keeps these anchors
+    anchored_as_here.anchored = false;
+    anchored_as_here.dp.anchors = dp.anchors;
+    anchored_as_here.dp.anchor_nodes = dp.anchor_nodes;
+    dp.window = coarse_window(reference, target, anchored_as_here, &result);
   } else {
     check_memory(n, m, options, user_window ? window_cells(dp.window) : grid);
   }
 
-  if (options.method == "gram") {
-    const std::vector<std::string> active = options.joints.empty() && !reference.joint_names.empty()
-                                                ? default_gram_joints(reference)
-                                                : options.joints;
-    const JointPairs pairs = resolve_joints(reference, target, active);
-    const Motion a = select_joints(reference, pairs.reference);
-    const Motion b = select_joints(target, pairs.target);
-    DpResult r;
-    if (!dp.window.lo.empty() && window_cells(dp.window) < grid / 2) {
-      BandedMatrix costs = banded_layout(dp.window, dp.neighbourhood, n, m);
-      gram_frame_costs(a, b, costs);
-      r = frame_cost_dp(costs, dp);
+  // The DPs of the method: one (gram, stacked) or one per joint.
+  const int joints = static_cast<int>(pairs->names.size());
+  auto solve = [&](const DpOptions& o) {
+    std::vector<DpResult> out;
+    if (options.method == "gram") {
+      if (!o.window.lo.empty() && window_cells(o.window) < grid / 2) {
+        BandedMatrix costs = banded_layout(o.window, o.neighbourhood, n, m);
+        gram_frame_costs(gram_a, gram_b, costs);
+        out.push_back(frame_cost_dp(costs, o));
+      } else {
+        out.push_back(frame_cost_dp(gram_frame_costs(gram_a, gram_b), o));
+      }
+    } else if (options.combine == Combine::Stacked) {
+      out.push_back(elastic_dp(q1, q2, o));
     } else {
-      r = frame_cost_dp(gram_frame_costs(a, b), dp);
+      out.resize(joints);
+      DpOptions joint_dp = o;
+      joint_dp.threads = 1;  // parallel over joints instead
+      joint_dp.keep_energy_field = false;
+      parallel_for(joints, options.threads, [&](int j) {
+        out[j] = elastic_dp(q1.middleCols(3 * j, 3), q2.middleCols(3 * j, 3), joint_dp);
+      });
     }
+    return out;
+  };
+  std::vector<DpResult> solved = solve(dp);
+
+  // Checked anchors only bound the corridor: where the best path inside it runs along its edge,
+  // the corridor, not the motion, decided the path there; the anchor nearest goes and the DP
+  // runs again.
+  if (check_anchors && !coarse && !user_window) {
+    while (!dp.anchors.empty()) {
+      int row = -1;
+      for (const DpResult& r : solved) {
+        if (r.window.lo.empty()) continue;
+        for (std::size_t p = 1; p + 1 < r.path.size() && row < 0; ++p) {
+          const auto [i, j] = r.path[p];
+          const bool low = j <= r.window.lo[i] && r.window.lo[i] > 0;
+          const bool high = j >= r.window.hi[i] && r.window.hi[i] < m - 1;
+          if (low || high) row = i;
+        }
+      }
+      if (row < 0) break;
+      std::size_t nearest = 0;
+      for (std::size_t a = 1; a < dp.anchors.size(); ++a) {
+        if (std::abs(dp.anchors[a].first - row) < std::abs(dp.anchors[nearest].first - row)) {
+          nearest = a;
+        }
+      }
+      result.dropped_anchors.push_back({dp.anchors[nearest].first, dp.anchors[nearest].second,
+                                        result.keyframe_confidence[nearest], "corridor", 0.0});
+      dp.anchors.erase(dp.anchors.begin() + static_cast<long>(nearest));
+      result.keyframe_confidence.erase(result.keyframe_confidence.begin() +
+                                       static_cast<long>(nearest));
+      for (const DpResult& r : solved) result.cells += r.cells;  // the discarded DP's work
+      solved = solve(dp);
+    }
+    result.keyframes = dp.anchors;
+  }
+
+  if (solved.size() == 1 && (options.method == "gram" || options.combine == Combine::Stacked)) {
+    DpResult& r = solved.front();
     result.warp = r.warp;
     result.energy = r.energy;
+    result.energy_scale = r.energy_scale;
     result.cells += r.cells;
-    set_joints_used(result, reference, target, pairs);
     result.energy_field = std::move(r.energy_field);
     return result;
   }
 
-  const JointPairs pairs = resolve_joints(reference, target, options.joints);
-  set_joints_used(result, reference, target, pairs);
-  const RowMatrix q1 =
-      method_features(options.method, select_joints(reference, pairs.reference), options);
-  const RowMatrix q2 =
-      method_features(options.method, select_joints(target, pairs.target), options);
-
-  if (options.combine == Combine::Stacked) {
-    DpResult r = elastic_dp(q1, q2, dp);
-    result.warp = r.warp;
-    result.energy = r.energy;
-    result.cells += r.cells;
-    result.energy_field = std::move(r.energy_field);
-    return result;
-  }
-
-  const int joints = static_cast<int>(pairs.names.size());
-  std::vector<DpResult> per_joint(joints);
+  // Per joint: joints that barely move carry no timing information; leave them out.
   std::vector<double> weight(joints);
-  DpOptions joint_dp = dp;
-  joint_dp.threads = 1;  // parallel over joints instead
-  joint_dp.keep_energy_field = false;
-  parallel_for(joints, options.threads, [&](int j) {
-    const RowMatrix a = q1.middleCols(3 * j, 3);
-    const RowMatrix b = q2.middleCols(3 * j, 3);
-    per_joint[j] = elastic_dp(a, b, joint_dp);
+  for (int j = 0; j < joints; ++j) {
+    const auto a = q1.middleCols(3 * j, 3), b = q2.middleCols(3 * j, 3);
     weight[j] = std::sqrt(a.squaredNorm() / a.rows() * b.squaredNorm() / b.rows());
-  });
-  // Joints that barely move carry no timing information: leave them out of the combination.
+  }
   const double max_weight = *std::max_element(weight.begin(), weight.end());
   std::vector<Warp> warps;
   std::vector<double> kept_weights;
   for (int j = 0; j < joints; ++j) {
-    result.energy += per_joint[j].energy;
-    result.cells += per_joint[j].cells;
-    result.joint_warps.push_back(per_joint[j].warp);
+    result.energy += solved[j].energy;
+    result.energy_scale += solved[j].energy_scale;
+    result.cells += solved[j].cells;
+    result.joint_warps.push_back(solved[j].warp);
     if (weight[j] > 1e-6 * max_weight) {
-      warps.push_back(per_joint[j].warp);
+      warps.push_back(solved[j].warp);
       kept_weights.push_back(weight[j]);
     }
   }

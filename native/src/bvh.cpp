@@ -254,15 +254,14 @@ class BvhParser {
     if (!(data_.frame_time > 0)) {
       lex_.fail(time_line[0].line, "frame time must be positive, got '" + time_line[2].text + "'");
     }
-    // Values are stored as they arrive: nothing is allocated from the declared count.
+    // Values are stored as they arrive: nothing is allocated from the declared count. Every
+    // frame line is read, also past the declared count, as Blender's importer reads them (real
+    // files declare one frame too few); fewer than declared means a truncated file.
     std::vector<double> values;
     std::int64_t frames = 0;
     const std::size_t width = static_cast<std::size_t>(channel_count_);
     while (!lex_.done()) {
       const auto& line = lex_.take_line("frame values");
-      if (static_cast<double>(frames) >= declared) {
-        lex_.fail(line[0].line, "more frames than the declared " + frames_line[1].text);
-      }
       if (line.size() != width) {
         lex_.fail(line[0].line, "frame " + std::to_string(frames) + " has " +
                                     std::to_string(line.size()) + " values, expected " +
@@ -271,7 +270,7 @@ class BvhParser {
       for (const Token& t : line) values.push_back(lex_.number(t));
       ++frames;
     }
-    if (static_cast<double>(frames) != declared) {
+    if (static_cast<double>(frames) < declared) {
       lex_.fail(lex_.last_line(), "truncated: " + frames_line[1].text + " frames declared, " +
                                       std::to_string(frames) + " found");
     }

@@ -242,7 +242,9 @@ Solved solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOptions&
     std::vector<int> must_rows;
     if (!anchors.empty()) {
       window = anchored_window(options.anchors, options.tolerance, options.spread, n, m, window);
-      for (const auto& a : anchors) must_rows.push_back(a.first);
+      if (options.anchor_nodes) {
+        for (const auto& a : anchors) must_rows.push_back(a.first);
+      }
     }
     const KernelOut k = run_kernel(whole, slopes, stencils, window, field, m, must_rows);
     if (k.path.empty()) {
@@ -466,7 +468,8 @@ DpResult finish_elastic(Solved s, const Eigen::VectorXd& q1_norm2, const Eigen::
   const double h1 = 1.0 / (n - 1);
   const double h2 = 1.0 / (m - 1);
   DpResult r;
-  r.energy = std::max(0.0, h1 * q1_norm2.sum() + h2 * q2_norm2.sum() - 2.0 * s.best);
+  r.energy_scale = h1 * q1_norm2.sum() + h2 * q2_norm2.sum();
+  r.energy = std::max(0.0, r.energy_scale - 2.0 * s.best);
   r.path = std::move(s.path);
   r.warp = warp_from_path(r.path);
   r.cells = s.cells;
@@ -487,8 +490,9 @@ DpResult finish_elastic(Solved s, const Eigen::VectorXd& q1_norm2, const Eigen::
   return r;
 }
 
-DpResult finish_frame(Solved s, bool keep_field) {
+DpResult finish_frame(Solved s, bool keep_field, double mean_cost) {
   DpResult r;
+  r.energy_scale = mean_cost;
   r.energy = std::max(0.0, -s.best);
   r.path = std::move(s.path);
   r.warp = warp_from_path(r.path);
@@ -629,7 +633,7 @@ DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
       full_view(score.data(), score.cols(), n, m),
       [&](int i0, int j0, int sn, int sm) { return full_gram_view(score, i0, j0, sn, sm); },
       DpCost::Frame, options);
-  return finish_frame(std::move(s), options.keep_energy_field);
+  return finish_frame(std::move(s), options.keep_energy_field, cost.mean());
 }
 
 DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options) {
@@ -637,17 +641,20 @@ DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options) {
     throw std::invalid_argument("frame_cost_dp: banded cost of the wrong size");
   }
   BandedMatrix score = cost;
+  double total = 0.0;
   for (double& v : score.data) {
     if (!std::isfinite(v) || v < 0) {
       throw std::invalid_argument("frame_cost_dp: costs must be finite and >= 0");
     }
+    total += v;
     v = -v;
   }
   Solved s = solve(
       band_view(score, false),
       [&](int i0, int j0, int sn, int sm) { return band_view(score, false, i0, j0, sn, sm); },
       DpCost::Frame, options);
-  return finish_frame(std::move(s), options.keep_energy_field);
+  const double mean = score.data.empty() ? 0.0 : total / static_cast<double>(score.data.size());
+  return finish_frame(std::move(s), options.keep_energy_field, mean);
 }
 
 }  // namespace motion_align

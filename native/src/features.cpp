@@ -18,7 +18,7 @@ void srvt_in_place(RowMatrix& v, int group, double guard) {
     const double eps = std::max(guard * rms, 1e-12);
     for (Eigen::Index k = 0; k < block.rows(); ++k) {
       const double s2 = block.row(k).squaredNorm();
-      block.row(k) /= std::pow(s2 + eps * eps, 0.25);
+      block.row(k) /= std::sqrt(std::sqrt(s2 + eps * eps));  // a fourth root, without pow
     }
   }
 }

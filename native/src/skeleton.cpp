@@ -37,9 +37,11 @@ std::string strip_prefix(const std::string& name) {
 }
 
 const char* const kParts[] = {
-    "hip",    "thigh",  "upleg",    "leg",      "knee",  "shin",  "calf",    "foot",    "ankle",
-    "toe",    "collar", "clavicle", "shoulder", "arm",   "elbow", "forearm", "hand",    "wrist",
-    "finger", "thumb",  "upper",    "lower",    "index", "femur", "tibia",   "humerus", "radius"};
+    "hip",   "thigh",   "upleg",  "leg",      "knee",     "shin",  "calf",  "foot",
+    "ankle", "toe",     "collar", "clavicle", "shoulder", "arm",   "elbow", "forearm",
+    "hand",  "wrist",   "finger", "thumb",    "upper",    "lower", "index", "femur",
+    "tibia", "humerus", "radius", "shldr",    "buttock"};  // the last two: Poser / DAZ (rShldr is
+                                                           // the upper arm, rButtock the hip)
 
 bool starts_with_part(const std::string& lower_rest) {
   for (const char* p : kParts) {
@@ -85,8 +87,8 @@ double vertical_range(const Motion& m, int j) {
 }
 
 bool is_arm_part(const std::string& part) {
-  for (const char* p : {"shoulder", "collar", "clavicle", "arm", "uparm", "upperarm", "forearm",
-                        "lowerarm", "elbow", "hand", "wrist"}) {
+  for (const char* p : {"shoulder", "shldr", "collar", "clavicle", "arm", "uparm", "upperarm",
+                        "forearm", "lowerarm", "elbow", "hand", "wrist"}) {
     if (part == p) return true;
   }
   return false;
@@ -376,7 +378,7 @@ JointMap map_by_names(const Motion& m, const Pose& pose) {
                         [&](int j) { return side[j] == want && one_of(part[j], parts); });
     };
     const int clavicle = find({"clavicle", "collar", "collarbone"});
-    const int shoulder = find({"shoulder"});
+    const int shoulder = find({"shoulder", "shldr"});
     const int upper = find({"upperarm", "uparm", "arm", "humerus"});
     const int fore = find({"forearm", "lowerarm", "elbow", "radius"});
     const int wrist = find({"wrist"});

@@ -130,6 +130,67 @@ TEST(Keyframes, ThreeElevationEventsOfASwing) {
   EXPECT_NEAR(x[2].frame, 50.0, 0.5);
 }
 
+TEST(Keyframes, AnExtraExtremumIsSkippedNotShiftedOnto) {
+  // Five alike peaks and troughs on both sides; the target has one extra small bump in the third
+  // cycle. Matched in order every later pair would shift by one; matched elastically it is
+  // skipped.
+  auto cycles = [](int frames, bool bump) {
+    Eigen::VectorXd z(frames);
+    for (int k = 0; k < frames; ++k) {
+      const double t = static_cast<double>(k) / (frames - 1);
+      z[k] = std::sin(2 * kPi * 5 * t) * (1.0 + 0.1 * t);
+      if (bump) z[k] += 0.6 * std::exp(-std::pow((t - 0.35) / 0.01, 2));  // in a trough
+    }
+    return z;
+  };
+  const auto a = ma::elevation_extrema(cycles(300, false), 0.2, 0);
+  const auto b = ma::elevation_extrema(cycles(300, true), 0.2, 0);
+  ASSERT_EQ(b.size(), a.size() + 2);  // the bump: a maximum and a minimum more
+  const auto pairs = ma::match_extrema(a, b, 300, 300, 2.2);
+  EXPECT_GE(pairs.size(), a.size() - 1);
+  // Away from the bump (which splits the trough at frame 105 in two) every pair is exact.
+  for (const auto& [r, t] : pairs) {
+    if (std::abs(r - 104.7) > 10) {
+      EXPECT_NEAR(r, t, 1.0) << r << " paired with " << t;
+    }
+  }
+}
+
+TEST(Keyframes, MatchedElevationsRecoverAWarpOfRepeatingCycles) {
+  // Three joints' elevations over eight cycles of a walk-like motion, and the same played through
+  // a warp: every matched pair lies on the warp.
+  const int n = 240;
+  const ma::Warp psi = ma::random_warp(n, n, {0.5, 3, 4});
+  Eigen::MatrixXd ref(n, 3), tgt(n, 3);
+  for (int k = 0; k < n; ++k) {
+    for (int j = 0; j < 3; ++j) {
+      auto z = [&](double t) { return std::sin(2 * kPi * 8 * t + j) * (1 + 0.3 * j * t); };
+      ref(k, j) = z(static_cast<double>(k) / (n - 1));
+      tgt(k, j) = z(psi(k) / (n - 1));
+    }
+  }
+  // tgt = ref o psi, so target frame k shows reference frame psi(k): pairs (psi(t), t).
+  const auto pairs = ma::match_elevations(ref, tgt, 0.1, 0);
+  ASSERT_GE(pairs.size(), 20u);
+  for (const ma::KeyframePair& p : pairs) {
+    EXPECT_NEAR(psi(p.target), p.reference, 1.5) << p.target;
+    EXPECT_GT(p.confidence, 0.0);
+    EXPECT_LE(p.confidence, 1.0);
+  }
+}
+
+TEST(Keyframes, MovingJointsSkipJointsThatMoveAlike) {
+  ma::Motion m;
+  m.positions = Eigen::MatrixXd::Zero(100, 12);  // 4 joints
+  for (int k = 0; k < 100; ++k) {
+    m.positions(k, 2) = std::sin(0.1 * k);           // joint 0 moves most
+    m.positions(k, 5) = 0.99 * std::sin(0.1 * k);    // joint 1: the same, a little less
+    m.positions(k, 8) = 0.5 * std::cos(0.23 * k);    // joint 2: its own motion
+    m.positions(k, 11) = 0.001 * std::cos(0.5 * k);  // joint 3: barely moves
+  }
+  EXPECT_EQ(ma::moving_joints(m), (std::vector<int>{0, 2}));
+}
+
 TEST(Keyframes, WarpThroughCorrespondences) {
   const ma::Warp w = ma::keyframe_warp({{10.0, 20.0}, {30.0, 35.0}}, 41, 51);
   EXPECT_DOUBLE_EQ(w(10.0), 20.0);

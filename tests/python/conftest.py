@@ -13,7 +13,15 @@ sys.path.insert(0, str(ROOT / "addon"))
 import motion_align as ma  # noqa: E402
 
 DATA = ROOT / "tests" / "data"
-SAMPLES = sorted(p.name for p in DATA.glob("*.bvh"))
+#: The single-performer samples every method and rig test runs on.
+SAMPLES = sorted(p.name for p in DATA.glob("*.bvh") if not p.name.startswith("cmu_salsa"))
+#: The CMU salsa pairs (lead, follower), captured together: repeating motion, two performers.
+SALSA = (
+    ("cmu_salsa_60_02_lead.bvh", "cmu_salsa_61_02_follow.bvh"),
+    ("cmu_salsa_60_03_lead.bvh", "cmu_salsa_61_03_follow.bvh"),
+)
+#: Long CMU clips of Debian's assimp-testmodels package (scripts/setup.sh installs it).
+ASSIMP_BVH = pathlib.Path("/usr/share/assimp/models/BVH")
 #: Real take pairs of the same action (reference, target).
 PAIRS = (
     ("karate_right_arm_1.bvh", "karate_right_arm_2.bvh"),

@@ -146,7 +146,9 @@ def test_unnamed_motions_of_different_joint_counts_are_refused(options):
         ma.pose_distance(five, ma.Motion(six.positions[:50]))
     # As many joints: joint by joint, by index, as before; names may pick some of them.
     same = ma.Motion(six.positions[:, :5])
-    assert ma.align(five, same, **options).info["target_joints"][0] == "joint0"
+    used = ma.align(five, same, **options).info
+    assert used["target_joints"] == used["reference_joints"]
+    assert all(name in same.joint_names for name in used["target_joints"])
     picked = ma.align(five, same, joints=["joint1", "joint3"])
     assert picked.info["joints"] == ["joint1", "joint3"]
 

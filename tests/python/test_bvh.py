@@ -75,7 +75,6 @@ def test_hand_computed_positions(tmp_path):
         (GOOD.replace("OFFSET 0 2 0", "OFFSET 0 two 0"), ":8: expected a number, got 'two'"),
         (GOOD.replace("1 2 3 90 0 0 90 0 0", "1 2 3 90 0 0 90 0"), ":20: frame 1 has 8 values"),
         (GOOD.replace("2 2 3 90 0 0 45 0 0\n", ""), "truncated: 3 frames declared, 2 found"),
-        (GOOD.replace("Frames: 3", "Frames: 2"), ":21: more frames than the declared 2"),
         (GOOD.replace("CHANNELS 3", "CHANNELS 2"), ":9: CHANNELS declares 2 channels"),
         (GOOD.replace("Frame Time: 0.04", "Frame Time: -1"), "frame time must be positive"),
         (GOOD.replace("HIERARCHY", "HIERARCHIE"), ":1: expected HIERARCHY"),
@@ -92,6 +91,14 @@ def test_malformed_files(tmp_path, text, message):
     path.write_text(text)
     with pytest.raises(ValueError, match=message):
         ma.load_bvh(path)
+
+
+def test_frame_lines_past_the_declared_count_are_read(tmp_path):
+    """As Blender's importer reads them: real files (Debian's assimp-testmodels Boxing_Toes.bvh)
+    declare one frame fewer than they hold."""
+    path = tmp_path / "extra.bvh"
+    path.write_text(GOOD.replace("Frames: 3", "Frames: 2"))
+    assert ma.load_bvh(path).frames == 3
 
 
 def test_missing_file(tmp_path):

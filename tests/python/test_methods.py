@@ -14,7 +14,8 @@ from test_align import REFLEXIVITY_PERCENT, assert_valid_warp
 DP_METHODS = ("srvt_r3", "gram", "moving_frames", "srvt_s2")
 VARIANTS = [("keyframes", False)] + [(m, a) for m in DP_METHODS for a in (False, True)]
 SYMMETRY_GAP_PERCENT = 2.0  # issue 3: align(T, R) vs align(R, T)^-1 on real pairs
-ANCHOR_SLACK_POINTS = 0.05  # issue 3: anchored DP never worse than DP by more than this
+ANCHOR_SLACK_POINTS = 0.05  # anchored DP never worse than DP by more than this (L1 points)
+ANCHORED_CELLS_FRACTION = 0.5  # anchored DP's cells over the plain DP's, protocol total: 0.37
 
 
 @pytest.mark.parametrize("name", SAMPLES)
@@ -65,9 +66,14 @@ def test_anchored_is_as_accurate_and_visits_fewer_cells(consistency, method):
     mean_dp = np.mean([e for r in dp for e in r.errors])
     mean_anchored = np.mean([e for r in anchored for e in r.errors])
     assert mean_anchored <= mean_dp + ANCHOR_SLACK_POINTS
+    total_dp = total_anchored = 0
     for r_dp, r_an in zip(dp, anchored, strict=True):
         for a, b in zip(r_dp.runs, r_an.runs, strict=True):
-            assert b.warp.info["cells"] < a.warp.info["cells"]
+            total_dp += a.warp.info["cells"]
+            total_anchored += b.warp.info["cells"]
+            if b.warp.info["keyframes"]:  # without a kept anchor it is the plain DP and its check
+                assert b.warp.info["cells"] < a.warp.info["cells"]
+    assert total_anchored < ANCHORED_CELLS_FRACTION * total_dp
 
 
 @pytest.mark.parametrize(("ref", "tgt"), PAIRS)
@@ -112,12 +118,19 @@ def test_tolerance_zero_splits_into_sub_grids(karate):
         ({"keyframe_events": "some"}, "keyframe_events"),
         ({"keyframe_swing": 0.0}, "keyframe_swing"),
         ({"anchors": [(30, 20)], "tolerance": "wide"}, "tolerance must be a number"),
+        ({"anchored": True, "anchor_confidence": 1.5}, r"anchor_confidence must be in \[0, 1\]"),
+        ({"anchored": True, "anchor_spacing": -0.1}, r"anchor_spacing must be in \[0, 1\]"),
+        ({"anchored": True, "anchor_energy_rise": np.nan}, "anchor_energy_rise must be >= 0"),
+        ({"anchored": True, "anchor_checks": "yes"}, None),
     ],
 )
 def test_bad_anchor_options(karate, options, message):
     method = (
         "keyframes" if "keyframe_events" in options or "keyframe_swing" in options else ("srvt_r3")
     )
+    if message is None:  # a truthy value passes for a boolean, as in the rest of the API
+        ma.align(karate, karate, method=method, **options)
+        return
     with pytest.raises(ValueError, match=message):
         ma.align(karate, karate, method=method, **options)
 

@@ -69,7 +69,7 @@ class AlignReport:
         r0, r1 = self.reference_range
         t0, t1 = self.target_range
         info = self.warp.info
-        anchored = " anchored" if info.get("anchored") else ""
+        anchored = f" anchored at {core.anchors_text(info)}" if info.get("anchored") else ""
         if info.get("coarse_levels"):
             anchored += f", coarse-to-fine ({info['coarse_levels']} coarser levels)"
         return (

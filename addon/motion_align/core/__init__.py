@@ -1,6 +1,6 @@
 """bpy-free core of motion_align: motions, warps, alignment, consistency checks, BVH I/O."""
 
-from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align
+from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align, anchors_text
 from .batch import align_many
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
@@ -20,6 +20,7 @@ __all__ = [
     "Warp",
     "align",
     "align_many",
+    "anchors_text",
     "canonical_motion",
     "consistency_check",
     "l1_error",

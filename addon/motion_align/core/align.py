@@ -21,35 +21,6 @@ COMBINES: tuple[str, ...] = ("stacked", "median", "mean")
 #: How joints correspond (align's ``match``).
 MATCHES: tuple[str, ...] = ("auto", "names", "canonical")
 
-#: Options of align() with their defaults (see README, "Options").
-DEFAULT_OPTIONS: dict[str, Any] = {
-    "match": "auto",
-    "reference_map": None,
-    "target_map": None,
-    "normalize": True,
-    "combine": "stacked",
-    "neighbourhood": 7,
-    "smoothing": -1,
-    "speed_guard": 1e-3,
-    "frame_smoothing": -1,
-    "torsion_guard": 0.1,
-    "anchored": False,
-    "tolerance": 0.1,
-    "spread": 1.0,
-    "anchors": None,
-    "keyframe_joints": None,
-    "keyframe_smoothing": -1,
-    "keyframe_events": "three",
-    "keyframe_swing": 0.2,
-    "threads": 0,
-    "window": None,
-    "keep_energy_field": False,
-    "coarse_to_fine": "auto",
-    "coarse_to_fine_cells": 4_000_000,
-    "band": 16,
-    "max_memory_mb": 4096.0,
-}
-
 _INT_OPTIONS = (
     "neighbourhood",
     "smoothing",
@@ -64,9 +35,35 @@ _FLOAT_OPTIONS = (
     "torsion_guard",
     "tolerance",
     "spread",
+    "anchor_confidence",
+    "anchor_energy_rise",
+    "anchor_spacing",
     "keyframe_swing",
     "max_memory_mb",
 )
+_STRING_OPTIONS = ("match", "combine", "keyframe_events", "coarse_to_fine")
+_BOOL_OPTIONS = ("anchored", "anchor_checks", "keep_energy_field")
+
+
+def _native_defaults() -> dict[str, Any]:
+    """The defaults of the options that pass through to the C++ AlignOptions, read from it."""
+    o = _native.AlignOptions()
+    return {
+        n: getattr(o, n) for n in (*_STRING_OPTIONS, *_BOOL_OPTIONS, *_INT_OPTIONS, *_FLOAT_OPTIONS)
+    }
+
+
+#: Options of align() with their defaults (see README, "Options"): the C++ AlignOptions' own,
+#: and those the Python layer turns into them.
+DEFAULT_OPTIONS: dict[str, Any] = {
+    **_native_defaults(),
+    "reference_map": None,
+    "target_map": None,
+    "normalize": True,
+    "anchors": None,
+    "keyframe_joints": None,
+    "window": None,
+}
 
 
 def _resolve_options(method: str, options: dict[str, Any]) -> dict[str, Any]:
@@ -131,9 +128,9 @@ def native_options(method: str, joints: Sequence[str] | None, **options: Any) ->
             setattr(o, name, int(value))
         elif name in _FLOAT_OPTIONS:
             setattr(o, name, float(value))
-        elif name in ("combine", "keyframe_events", "coarse_to_fine", "match"):
+        elif name in _STRING_OPTIONS:
             setattr(o, name, str(value))
-        elif name in ("anchored", "keep_energy_field"):
+        elif name in _BOOL_OPTIONS:
             setattr(o, name, bool(value))
     o.reference_map = joint_map_overrides(opts["reference_map"], "reference_map")
     o.target_map = joint_map_overrides(opts["target_map"], "target_map")
@@ -230,6 +227,9 @@ def align(
         "reference_joints": _labels(out["reference_joints"], reference),
         "target_joints": _labels(out["target_joints"], target),
         "keyframes": [list(k) for k in out["keyframes"]],
+        "keyframe_confidence": list(out["keyframe_confidence"]),
+        "dropped_anchors": list(out["dropped_anchors"]),
+        "energy_scale": float(out["energy_scale"]),
         "keyframe_joints": list(out["keyframe_joints"]),
         "cells": int(out["cells"]),
         "coarse_levels": int(out["coarse_levels"]),
@@ -246,3 +246,18 @@ def align(
     field = out["energy_field"]
     warp.energy_field = field if field.size else None
     return warp
+
+
+def anchors_text(info: dict[str, Any]) -> str:
+    """What an anchored alignment's info says of its anchors, for one-line summaries:
+    "3 anchors (5 crowded, 2 weak left out)"; empty when the alignment was not anchored."""
+    if not info.get("anchored"):
+        return ""
+    reasons: dict[str, int] = {}
+    for d in info.get("dropped_anchors", []):
+        reasons[d["reason"]] = reasons.get(d["reason"], 0) + 1
+    left_out = ", ".join(f"{n} {r}" for r, n in sorted(reasons.items()))
+    count = len(info.get("keyframes", []))
+    return f"{count} anchor{'s' if count != 1 else ''}" + (
+        f" ({left_out} left out)" if left_out else ""
+    )

@@ -9,7 +9,7 @@ import sys
 import time
 from collections.abc import Sequence
 
-from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align
+from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align, anchors_text
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import consistency_check
 from .motion import Motion
@@ -71,7 +71,15 @@ def _add_align_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--keyframe-joints",
         default=None,
-        help="comma-separated joints of the keyframe procedure (default: the most vertical arm)",
+        help="comma-separated joints of the keyframe procedure (default: the joints that move "
+        "most, up to 8, no two alike; with --keyframe-events three, the most vertical arm)",
+    )
+    p.add_argument(
+        "--keyframe-events",
+        default=DEFAULT_OPTIONS["keyframe_events"],
+        choices=("extrema", "three"),
+        help="extrema: every prominent extremum, matched between the motions (default); three: "
+        "the paper's three events, paired in order",
     )
     p.add_argument(
         "--match",
@@ -158,6 +166,7 @@ def _align_kwargs(args: argparse.Namespace) -> dict:
         "smoothing": args.smoothing,
         "anchored": args.anchored,
         "tolerance": args.tolerance,
+        "keyframe_events": args.keyframe_events,
     }
     if args.anchors:
         kwargs["anchors"] = args.anchors
@@ -177,6 +186,8 @@ def summary(reference: Motion, target: Motion, warp: Warp, ref_name: str, tgt_na
     how = f", coarse-to-fine ({levels} coarser levels)" if levels else ""
     if info.get("match") == "canonical":
         how += ", canonical joints (different skeletons)"
+    if info.get("anchored"):
+        how += ", " + anchors_text(info)
     return (
         f"aligned {tgt_name} ({target.frames} frames) to {ref_name} ({reference.frames} frames): "
         f"{info['method']}/{info['combine']}{how} over {len(info['joints'])} joints, "

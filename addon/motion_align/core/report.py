@@ -25,7 +25,7 @@ PAPER = {
     "keyframes": (4.57, "5 ms", None, None),
 }
 LABELS = {
-    "keyframes": "Keyframes (arm elevation)",
+    "keyframes": "Keyframes (elevation extrema)",
     "srvt_r3": "SRVT in R³",
     "gram": "Gram matrices",
     "moving_frames": "Moving frames in SO(3)",
@@ -172,9 +172,10 @@ def _pyplot():
 
 
 def figure_elevation(reference: Motion, target: Motion, truth: Warp, path: str) -> None:
-    """Fig. 1: arm elevation before and after keyframe alignment, and the correspondence."""
+    """Fig. 1: arm elevation before and after keyframe alignment, and the correspondence, with
+    the paper's three elevation events of the most vertical arm (keyframe_events="three")."""
     plt = _pyplot()
-    warp = align(reference, target, method="keyframes")
+    warp = align(reference, target, method="keyframes", keyframe_events="three")
     joint = warp.info["keyframe_joints"][-1]  # the most distal joint of the arm
     zr, zt = reference.joint(joint)[:, 2], target.joint(joint)[:, 2]
     aligned = reparameterize(target, warp).joint(joint)[:, 2]

@@ -27,7 +27,11 @@ METHOD_ITEMS = [
         "Moving frames",
         "Curvature and torsion of each trajectory (ignores size and orientation; noisier)",
     ),
-    ("keyframes", "Keyframes", "Arm elevation events only: coarse and instant"),
+    (
+        "keyframes",
+        "Keyframes",
+        "Elevation extrema of the most moving joints, matched between the takes: coarse, instant",
+    ),
 ]
 COMBINE_ITEMS = [
     ("stacked", "Stacked", "One alignment over all joints at once (default)"),
@@ -105,7 +109,8 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
     anchored: BoolProperty(
         name="Anchored",
         default=False,
-        description="Anchor the alignment at arm-elevation keyframes",
+        description="Anchor the alignment at elevation keyframes, each checked first (the report "
+        "says which were used)",
     )
     tolerance: FloatProperty(
         name="Tolerance",
@@ -132,7 +137,7 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         name="Keyframe joints",
         default="",
         description="Comma-separated bones for the elevation "
-        "keyframes (empty: the arm that moves most vertically)",
+        "keyframes (empty: the bones that move most vertically, up to 8)",
     )
     combine: EnumProperty(name="Combine", items=COMBINE_ITEMS, default="stacked")
     retime_mode: EnumProperty(name="Retime", items=RETIME_ITEMS, default="REMAP")

@@ -8,6 +8,7 @@
 
 #include "motion_align/dp.hpp"
 #include "motion_align/features.hpp"
+#include "motion_align/keyframes.hpp"
 #include "motion_align/motion.hpp"
 #include "motion_align/normalize.hpp"
 #include "motion_align/skeleton.hpp"
@@ -58,20 +59,43 @@ struct AlignOptions {
   /// given (and imply anchoring).
   DpOptions dp;
   /// Anchor the DP at the keyframe correspondences of the keyframe procedure (paper 3.4), within
-  /// dp.tolerance. Keyframes that no path through the neighbourhood can join are dropped.
+  /// dp.tolerance. Only checked anchors are kept (AlignResult::dropped_anchors says why the
+  /// others went): confidence at least anchor_confidence, anchor_spacing apart (and from the
+  /// ends), reachable through the neighbourhood, not raising the energy of the best path through
+  /// its pinch above the unanchored optimum by more than anchor_energy_rise (on a coarse grid of
+  /// a sixth of the frames, forward and backward), and not making the DP's path run along the
+  /// corridor's edge (the DP then runs again without it). They bound the corridor only: the path
+  /// needs no node on their rows. Explicit dp.anchors are always kept, as nodes.
   bool anchored = false;
-  /// Joints of the keyframe procedure; empty: default_keyframe_joints(reference).
+  /// Check the keyframe anchors as described under `anchored`, and let them bound the corridor
+  /// only (false: the paper's anchored DP, every reachable keyframe an anchor the path has a
+  /// node on, unchecked; README measures both).
+  bool anchor_checks = true;
+  /// Smallest confidence (KeyframePair::confidence) of a keyframe used as an anchor, in [0, 1].
+  double anchor_confidence = 0.3;
+  /// Smallest distance between two anchors, as a fraction of the reference frames, in [0, 1]:
+  /// every anchor forces a node on its row, so many anchors bend the path (README).
+  double anchor_spacing = 0.1;
+  /// Largest rise of the coarse energy an anchor may cause, as a fraction of the energy of
+  /// matching nothing (AlignResult::energy_scale), >= 0; infinity skips the check. Measured on
+  /// the repeating clips (README): correct anchors off the coarse optimum rise by up to 0.08
+  /// (mostly at 50-70 frames), anchors a sixth of a clip off by 0.02-0.12; dropping a correct
+  /// anchor only costs speed, so the bound is low.
+  double anchor_energy_rise = 0.005;
+  /// Joints of the keyframe procedure; empty: the reference's moving_joints() for "extrema",
+  /// default_keyframe_joints(reference) (the most vertical arm) for "three".
   std::vector<std::string> keyframe_joints;
   /// Savitzky-Golay half-window of the elevations (-1: automatic).
   int keyframe_smoothing = -1;
-  /// Which elevation events make keyframes: "three", the paper's three events per joint (highest,
-  /// lowest after it, highest after that), median over joints; "extrema", every prominent
-  /// extremum (swings of at least keyframe_swing of the range) of the joints' median elevation,
-  /// matched in order, falling back to "three" when nothing matches. "three" is the default: on
-  /// periodic motions (walks) "extrema" matches the wrong cycles more often (README).
-  std::string keyframe_events = "three";
+  /// Which elevation events make keyframes: "extrema" (default), every prominent extremum of each
+  /// keyframe joint's elevation (swings of at least keyframe_swing of its range), matched
+  /// elastically between the motions joint by joint and kept where the joints agree
+  /// (match_elevations), falling back to "three" when nothing matches; "three", the paper's
+  /// three events per joint (highest, lowest after it, highest after that), median over joints,
+  /// paired in order, which on repeating motions pairs the wrong cycles (README).
+  std::string keyframe_events = "extrema";
   /// Smallest swing of a prominent extremum, as a fraction of the joint's vertical range (0, 1].
-  double keyframe_swing = 0.2;
+  double keyframe_swing = 0.07;
   /// Worker threads for per-joint DPs and anchored segments: 0 = hardware concurrency.
   int threads = 0;
   /// Coarse-to-fine DP for long clips: "auto" (above coarse_to_fine_cells grid cells or
@@ -86,18 +110,39 @@ struct AlignOptions {
   double max_memory_mb = 4096;
 };
 
+/// A keyframe correspondence the anchored DP did not use.
+struct DroppedAnchor {
+  double reference = 0.0;  ///< reference frame
+  double target = 0.0;     ///< target frame
+  double confidence = 0.0;
+  /// "weak" (confidence below anchor_confidence), "crowded" (within anchor_spacing of a more
+  /// confident anchor), "unreachable" (no path through the slope
+  /// neighbourhood joins it to its neighbours), "energy" (the best path through it costs more
+  /// than anchor_energy_rise above the optimum) or "corridor" (the anchored DP's path ran along
+  /// the corridor's edge near it: the corridor, not the motion, decided the path there).
+  std::string reason;
+  /// With "energy": the rise, as a fraction of the energy of matching nothing.
+  double energy_rise = 0.0;
+};
+
 /// What align() computed.
 struct AlignResult {
   Warp warp = Warp::identity(2);  ///< reference frames -> fractional target frames.
   /// Energy: of the DP (stacked or frame cost), or the sum of the per-joint energies; 0 for
   /// keyframes.
   double energy = 0.0;
+  /// The scale of `energy` (DpResult::energy_scale, summed over per-joint DPs; 0 for keyframes).
+  double energy_scale = 0.0;
   std::int64_t cells = 0;                ///< DP cells computed, over all DPs.
   std::vector<std::string> joints_used;  ///< reference joint names (or "#j") in order.
   std::vector<Warp> joint_warps;         ///< per-joint warps (median / mean only).
   /// Keyframe correspondences (reference frame, target frame): the keyframe warp's knots, or
   /// the anchors of an anchored DP (empty otherwise).
   std::vector<std::pair<double, double>> keyframes;
+  /// Each keyframe's confidence (KeyframePair::confidence; 1 for explicit anchors).
+  std::vector<double> keyframe_confidence;
+  /// Anchored DP: the keyframes left out as anchors, and why.
+  std::vector<DroppedAnchor> dropped_anchors;
   std::vector<std::string> keyframe_joints;  ///< joints the keyframes were read from.
   /// With dp.keep_energy_field and a single DP (stacked or gram): its N x M energy field.
   RowMatrix energy_field;
@@ -120,11 +165,11 @@ struct AlignResult {
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options = {});
 
 /// Keyframe correspondences of the keyframe procedure between two motions, with the keyframe
-/// options of `options` (keyframe_joints, empty: default_keyframe_joints(reference);
-/// keyframe_smoothing, keyframe_events, keyframe_swing). `used` receives the joint names.
-std::vector<std::pair<double, double>> keyframe_correspondences(
-    const Motion& reference, const Motion& target, const AlignOptions& options,
-    std::vector<std::string>* used = nullptr);
+/// options of `options` (keyframe_joints, keyframe_smoothing, keyframe_events, keyframe_swing).
+/// `used` receives the joint names.
+std::vector<KeyframePair> keyframe_correspondences(const Motion& reference, const Motion& target,
+                                                   const AlignOptions& options,
+                                                   std::vector<std::string>* used = nullptr);
 
 /// The band of the coarse-to-fine DP: aligns both motions at half resolution (recursively) with
 /// `options` and returns the window of +-options.band target frames around the projected path.

@@ -32,7 +32,9 @@ struct BvhData {
   int frames() const { return static_cast<int>(channels.rows()); }
 };
 
-/// Parses BVH text: any channel order, any number of roots, End Sites, CRLF or LF, tabs.
+/// Parses BVH text: any channel order, any number of roots, End Sites, CRLF or LF, tabs. Every
+/// frame line is read, also past the declared `Frames:` (as Blender's importer does); fewer frame
+/// lines than declared is an error (a truncated file).
 /// Throws std::invalid_argument "<source>:<line>: <problem>" for malformed input.
 BvhData parse_bvh(const std::string& text, const std::string& source = "<string>");
 /// Reads and parses a file; throws std::invalid_argument if it cannot be read.

@@ -60,7 +60,7 @@ struct DpOptions {
   /// coordinates and strictly inside the grid (fractional frames are rounded to the nearest).
   /// Empty: no anchors.
   std::vector<std::pair<double, double>> anchors;
-  /// With anchors: the path has a node on each anchor's reference frame, within
+  /// With anchors: the path has a node on each anchor's reference frame (see anchor_nodes), within
   /// max(1, tolerance * (M - 1)) target frames (+1 for rounding) of the anchor, in a corridor
   /// that widens between anchors (see anchored_window). 0 splits the grid into
   /// independent sub-grids between consecutive anchors, which the path crosses exactly at the
@@ -68,6 +68,10 @@ struct DpOptions {
   double tolerance = 0.1;
   /// How fast the corridor widens away from an anchor (anchored_window). >= 0.
   double spread = 1.0;
+  /// With anchors and tolerance > 0: the path has a node on each anchor's reference frame (no
+  /// step jumps over it). False keeps only the corridor, so that a path the corridor contains is
+  /// not bent (align() uses it for the keyframe anchors it checked itself).
+  bool anchor_nodes = true;
   /// Keep the accumulated energy of every cell in DpResult::energy_field (N x M).
   bool keep_energy_field = false;
   /// Threads for the independent sub-grids of tolerance-0 anchors (0 = hardware concurrency).
@@ -88,6 +92,10 @@ struct DpResult {
   /// Energy of the path, >= 0. Elastic: int |q1 - sqrt(gamma') q2 o gamma|^2 dt, exact for
   /// features constant on frame intervals. Frame: int C (dt + dgamma) / 2.
   double energy = 0.0;
+  /// The energy of matching nothing, the scale of `energy`: elastic, int |q1|^2 + int |q2|^2 (the
+  /// energy of a path along which the features never meet); frame cost, the mean cost (of the
+  /// cells computed).
+  double energy_scale = 0.0;
   /// Cells whose optimal predecessor was computed (the DP's work).
   std::int64_t cells = 0;
   /// With keep_energy_field: N x M, the energy of the best path from (0, 0) to each cell (same
