@@ -27,6 +27,7 @@ XVFB      := xvfb-run -a -s "-screen 0 1600x1000x24"
 VERSION   := $(shell sed -n 's/^version = "\(.*\)"/\1/p' pyproject.toml)
 
 .PHONY: setup build test test-cpp test-python test-python310 test-blender test-bpy test-blender-gui \
+        test-pip \
         test-sanitize fuzz demo bench \
         lint format clean addon-zip blend-samples screenshot
 
@@ -82,7 +83,17 @@ endif
 test-blender-gui: build
 	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py
 
-test: test-cpp test-python test-python310 test-blender test-bpy test-blender-gui
+# `pip install .` of the tracked sources (as a fresh clone has them, without the modules `make
+# build` puts in the package folder) in a new venv, then the installed package aligns.
+test-pip: setup
+	@rm -rf build-pip && mkdir -p build-pip/src
+	@git ls-files -co --exclude-standard -z | grep -zv '^addon/motion_align/_native' | \
+	  xargs -0 tar cf - | tar xf - -C build-pip/src
+	@$(shell bash scripts/pythons.sh 3.11 || echo python3) -m venv build-pip/venv
+	@build-pip/venv/bin/python -m pip install -q --disable-pip-version-check build-pip/src
+	@cd /tmp && env -u PYTHONPATH $(CURDIR)/build-pip/venv/bin/python $(CURDIR)/scripts/check_installed.py
+
+test: test-cpp test-python test-python310 test-blender test-bpy test-blender-gui test-pip
 
 # libFuzzer targets (clang from Debian) for the BVH reader, align() and the joint mapping across
 # rigs: FUZZ_SECONDS each, from the committed corpus; new interesting inputs land in
@@ -157,8 +168,9 @@ bench: build
 	  --python tools/blender_align.py -- --retime RESAMPLE 2>&1 | grep '^aligned'
 
 
-CXX_SOURCES = $(wildcard native/include/motion_align/*.hpp native/src/*.cpp native/src/*.hpp \
-                native/bindings/*.cpp tests/cpp/*.cpp fuzz/*.cpp fuzz/*.hpp)
+CXX_SOURCES = $(wildcard native/include/motion_align/*.hpp native/src/*.cpp \
+                native/src/internal/*.hpp native/bindings/*.cpp native/bindings/*.hpp \
+                tests/cpp/*.cpp fuzz/*.cpp fuzz/*.hpp)
 
 lint: setup
 	@$(VENV)/bin/ruff check addon tests bench tools blend_samples scripts
@@ -170,4 +182,5 @@ format: setup
 	@clang-format -i $(CXX_SOURCES)
 
 clean:
-	rm -rf $(BUILD) build-py310 build-py313 build-asan build-fuzz addon/motion_align/_native*.so out
+	rm -rf $(BUILD) build-py310 build-py313 build-asan build-fuzz build-pip \
+	  addon/motion_align/_native*.so out

@@ -20,7 +20,7 @@ sys.path.insert(0, str(ROOT / "addon"))
 import numpy as np  # noqa: E402
 
 import motion_align as ma  # noqa: E402
-from motion_align.core import rig  # noqa: E402
+from motion_align import testing  # noqa: E402
 
 DATA = ROOT / "tests" / "data"
 
@@ -63,12 +63,12 @@ def suite() -> None:
     print(f"cross-rig suite: {len(samples)} samples x 2 runs (70-150 frames) per family")
     print("| family | " + " | ".join(v[2] for v in VARIANTS) + " |")
     print("|---|" + "---:|" * len(VARIANTS))
-    for family in rig.NAMING_FAMILIES:
+    for family in testing.NAMING_FAMILIES:
         cells = []
         for method, normalize, _ in VARIANTS:
             errors = []
             for motion in motions:
-                result = rig.cross_rig_check(
+                result = testing.cross_rig_check(
                     motion, family, method=method, seed=SEED, normalize=normalize
                 )
                 errors += result.errors
@@ -83,7 +83,7 @@ def main() -> None:
     walk_b = ma.load_bvh(DATA / "cmu_08_02_walk.bvh")
     karate_a = ma.load_bvh(DATA / "karate_right_arm_1.bvh")
     karate_same = ma.load_bvh(DATA / "karate_right_arm_2.bvh")
-    karate_b = rig.other_rig(karate_same, "mixamo", seed=7, scale=1.3)
+    karate_b = testing.other_rig(karate_same, "mixamo", seed=7, scale=1.3)
     print(
         "| pair | method | match | joints | symmetry gap | pose distance before | after | "
         "drop | align |"

@@ -25,9 +25,8 @@ import numpy as np  # noqa: E402
 from mathutils import Matrix  # noqa: E402
 
 import motion_align  # noqa: E402
-from motion_align import _native  # noqa: E402
+from motion_align import _native, testing  # noqa: E402
 from motion_align.blender import compat  # noqa: E402
-from motion_align.core import rig  # noqa: E402
 
 DATA = os.path.join(ROOT, "tests", "data")
 #: (file, reference BVH, target BVH, reference name, target name)
@@ -151,10 +150,10 @@ def build_armature(name: str, motion, scale: float, x_offset: float) -> bpy.type
 
 
 def other_rig_bvh(path: str, family: str, seed: int, bone_change: float):
-    """The BVH as another rig: joints renamed into `family` (rig.rename_to_family) and every
+    """The BVH as another rig: joints renamed into `family` (testing.rename_to_family) and every
     OFFSET below the root scaled by a seeded factor within +-bone_change. Returns a Motion."""
     motion = motion_align.load_bvh(path)
-    names = rig.rename_to_family(motion, family).joint_names
+    names = testing.rename_to_family(motion, family).joint_names
     factors = np.random.default_rng(seed).uniform(1 - bone_change, 1 + bone_change, len(names))
     with open(path, encoding="utf-8") as f:
         lines = f.read().splitlines()
@@ -175,8 +174,10 @@ def other_rig_bvh(path: str, family: str, seed: int, bone_change: float):
             line = indent + "OFFSET " + " ".join(f"{v:.6f}" for v in values)
         out.append(line)
     bvh = _native.parse_bvh("\n".join(out) + "\n", os.path.basename(path))
-    positions, joint_names, fps, parents = _native.bvh_to_motion(bvh)
-    return motion_align.Motion(positions, joint_names, fps, parents=parents, _bvh=bvh)
+    core = _native.bvh_to_motion(bvh)
+    return motion_align.Motion(
+        core.positions, core.joint_names, core.fps, parents=core.parents, _bvh=bvh
+    )
 
 
 def make_pair(

@@ -67,15 +67,15 @@ inline void align_one(const std::uint8_t* data, std::size_t size) {
   const Motion b = motion(r);
   AlignOptions o;
   const auto methods = method_names();
-  o.method = methods[r.byte() % methods.size()];
+  o.method = parse_method(methods[r.byte() % methods.size()]);
   o.combine = static_cast<Combine>(r.byte() % 3);
   o.anchored = r.byte() & 1;
   o.dp.tolerance = (r.byte() & 1) ? r.number() : 0.1;
   o.dp.neighbourhood = static_cast<int>(r.byte() % 18);
   if (r.byte() & 1) o.dp.anchors = {{r.number(), r.number()}};
-  o.coarse_to_fine = (r.byte() & 1) ? "on" : "auto";
+  o.coarse_to_fine = (r.byte() & 1) ? CoarseToFine::On : CoarseToFine::Auto;
   o.band = 1 + r.byte() % 20;
-  o.threads = 1;
+  o.dp.threads = 1;
   try {
     const AlignResult res = align(a, b, o);
     const auto& s = res.warp.samples();
@@ -149,9 +149,9 @@ inline void rig_one(const std::uint8_t* data, std::size_t size) {
       if (a.positions.allFinite() && !back.positions.allFinite()) __builtin_trap();
     }
     AlignOptions o;
-    o.match = "canonical";
-    o.threads = 1;
-    o.method = r.byte() & 1 ? "gram" : "srvt_r3";
+    o.match = Match::Canonical;
+    o.dp.threads = 1;
+    o.method = r.byte() & 1 ? Method::Gram : Method::SrvtR3;
     const AlignResult res = align(a, b, o);
     if (res.reference_joints.size() != res.joints_used.size()) __builtin_trap();
   } catch (const std::invalid_argument&) {

@@ -3,9 +3,17 @@ add_library(motion_align_core STATIC
   src/warp.cpp
   src/features.cpp
   src/dp.cpp
+  src/options.cpp
+  src/joint_pairs.cpp
+  src/anchors.cpp
+  src/coarse_to_fine.cpp
   src/align.cpp
   src/bvh.cpp
   src/keyframes.cpp
+  src/names.cpp
+  src/joint_sets.cpp
+  src/map_names.cpp
+  src/map_topology.cpp
   src/skeleton.cpp
   src/normalize.cpp)
 add_library(motion_align::core ALIAS motion_align_core)

@@ -26,6 +26,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(HERE), "addon"))
 import bpy  # noqa: E402
 
 import motion_align  # noqa: E402
+from motion_align.blender import actions  # noqa: E402
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
@@ -94,12 +95,13 @@ def run(args: argparse.Namespace) -> int:
     if result != {"FINISHED"}:
         return 1
     settings = bpy.context.scene.motion_align
-    print(settings.result_text)
-    if settings.result_match == "canonical":
+    target = bpy.data.objects.get(args.target) if args.target else settings.target
+    result = actions.stored_result(target)  # what the operator wrote on the retimed action
+    print(result["summary"])
+    if result["match"] == "canonical":
         print("  joint mapping used (canonical: reference bone / target bone, found by):")
-        for row in settings.joint_map:
-            bones = f"{row.reference_bone} / {row.target_bone}"
-            print(f"    {row.canonical:<12} {bones} ({row.source})")
+        for canonical, reference_bone, target_bone, source in result["mapping"]:
+            print(f"    {canonical:<12} {reference_bone} / {target_bone} ({source})")
     if args.plot:
         from motion_align.blender.plot import IMAGE_NAME, save_png
 

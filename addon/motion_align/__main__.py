@@ -1,7 +1,7 @@
-"""``python -m motion_align``: the command line (see motion_align.core.cli)."""
+"""``python -m motion_align``: the command line (motion_align.cli)."""
 
 import sys
 
-from .core.cli import main
+from .cli import main
 
 sys.exit(main())

@@ -1,4 +1,5 @@
 #include "motion_align/bvh.hpp"
+#include "internal/euler.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -11,6 +12,8 @@
 #include <unordered_set>
 
 namespace motion_align {
+using internal::euler_to_matrix;
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -360,8 +363,8 @@ BvhData read_bvh(const std::string& path) {
   return parse_bvh(text, path);
 }
 
-Eigen::Matrix3d euler_to_matrix(const std::vector<Channel>& rotation_order,
-                                const std::vector<double>& degrees) {
+Eigen::Matrix3d internal::euler_to_matrix(const std::vector<Channel>& rotation_order,
+                                          const std::vector<double>& degrees) {
   if (rotation_order.size() != degrees.size()) {
     throw std::invalid_argument("euler_to_matrix: one angle per channel needed");
   }

@@ -1,4 +1,8 @@
 #include "motion_align/dp.hpp"
+#include "internal/banded.hpp"
+#include "internal/parallel.hpp"
+#include "internal/stencil.hpp"
+#include "internal/windows.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +11,15 @@
 #include <stdexcept>
 #include <string>
 
-#include "parallel.hpp"
-
 namespace motion_align {
+using internal::anchored_window;
+using internal::banded_layout;
+using internal::BandedMatrix;
+using internal::DpCost;
+using internal::parallel_for;
+using internal::slope_stencil;
+using internal::StencilTerm;
+
 namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
@@ -358,8 +368,9 @@ std::int64_t window_cells(const Window& window) {
   return cells;
 }
 
-Window anchored_window(const std::vector<std::pair<double, double>>& anchors, double tolerance,
-                       double spread, int reference_frames, int target_frames, const Window& base) {
+Window internal::anchored_window(const std::vector<std::pair<double, double>>& anchors,
+                                 double tolerance, double spread, int reference_frames,
+                                 int target_frames, const Window& base) {
   const int n = reference_frames;
   const int m = target_frames;
   // Knots of the piecewise-linear warp through the anchors.
@@ -398,7 +409,8 @@ Window anchored_window(const std::vector<std::pair<double, double>>& anchors, do
   return w;
 }
 
-std::vector<StencilTerm> slope_stencil(const Slope& slope, double h1, double h2, DpCost cost) {
+std::vector<StencilTerm> internal::slope_stencil(const Slope& slope, double h1, double h2,
+                                                 DpCost cost) {
   const double m = (slope.b * h2) / (slope.a * h1);
   const double factor = cost == DpCost::Frame ? 0.5 * (1.0 + m) : std::sqrt(m);
   std::vector<StencilTerm> terms;
@@ -521,8 +533,8 @@ GridView full_gram_view(const RowMatrix& g, int i0, int j0, int sn, int sm) {
 
 }  // namespace
 
-BandedMatrix banded_layout(const Window& window, int neighbourhood, int reference_frames,
-                           int target_frames, bool on_frames) {
+BandedMatrix internal::banded_layout(const Window& window, int neighbourhood, int reference_frames,
+                                     int target_frames, bool on_frames) {
   validate_window(window, reference_frames, target_frames);
   const int n = reference_frames;
   const int rows = score_rows(n, on_frames);
@@ -636,7 +648,7 @@ DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
   return finish_frame(std::move(s), options.keep_energy_field, cost.mean());
 }
 
-DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options) {
+DpResult internal::frame_cost_dp(const BandedMatrix& cost, const DpOptions& options) {
   if (cost.rows < 1 || cost.cols < 1 || cost.data.size() != cost.size()) {
     throw std::invalid_argument("frame_cost_dp: banded cost of the wrong size");
   }

@@ -1,4 +1,6 @@
 #include "motion_align/features.hpp"
+#include "internal/banded.hpp"
+#include "internal/smoothing.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -7,6 +9,10 @@
 #include <string>
 
 namespace motion_align {
+using internal::cell_velocities;
+using internal::resolved_smoothing;
+using internal::savitzky_golay;
+
 namespace {
 
 // SRVT of vectors v (rows) in groups of `group` columns: v / (|v|^2 + eps^2)^(1/4), with eps
@@ -39,7 +45,8 @@ Eigen::Vector3d row3(const RowMatrix& m, Eigen::Index k, Eigen::Index j) {
 
 }  // namespace
 
-RowMatrix savitzky_golay(const RowMatrix& signal, int half_window, int degree, int derivative) {
+RowMatrix internal::savitzky_golay(const RowMatrix& signal, int half_window, int degree,
+                                   int derivative) {
   if (half_window < 0) throw std::invalid_argument("savitzky_golay: half_window must be >= 0");
   if (degree < 0 || degree > 6) throw std::invalid_argument("savitzky_golay: degree in [0, 6]");
   if (derivative < 0 || derivative > degree) {
@@ -80,13 +87,13 @@ RowMatrix savitzky_golay(const RowMatrix& signal, int half_window, int degree, i
   return out;
 }
 
-RowMatrix cell_velocities(const RowMatrix& signal) {
+RowMatrix internal::cell_velocities(const RowMatrix& signal) {
   if (signal.rows() < 2) throw std::invalid_argument("cell_velocities: needs at least 2 frames");
   const double scale = static_cast<double>(signal.rows() - 1);
   return (signal.bottomRows(signal.rows() - 1) - signal.topRows(signal.rows() - 1)) * scale;
 }
 
-int resolved_smoothing(int smoothing, int frames, double divisor, int minimum) {
+int internal::resolved_smoothing(int smoothing, int frames, double divisor, int minimum) {
   if (smoothing >= 0) return smoothing;
   return std::max(minimum, static_cast<int>(std::lround(frames / divisor)));
 }
@@ -244,7 +251,8 @@ RowMatrix gram_frame_costs(const Motion& reference, const Motion& target) {
   return cost;
 }
 
-void gram_frame_costs(const Motion& reference, const Motion& target, BandedMatrix& costs) {
+void internal::gram_frame_costs(const Motion& reference, const Motion& target,
+                                internal::BandedMatrix& costs) {
   const GramCosts g(reference, target);
   if (costs.rows != g.rows() || costs.cols != g.cols()) {
     throw std::invalid_argument("gram: banded costs of the wrong size");

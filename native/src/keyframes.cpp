@@ -1,4 +1,6 @@
 #include "motion_align/keyframes.hpp"
+#include "internal/median.hpp"
+#include "internal/smoothing.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,10 +9,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "median.hpp"
-#include "motion_align/features.hpp"
-
 namespace motion_align {
+using internal::median_in_place;
+using internal::resolved_smoothing;
+using internal::savitzky_golay;
+
 namespace {
 
 // Parabolic refinement of an extremum at interior frame k.

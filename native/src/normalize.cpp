@@ -1,4 +1,5 @@
 #include "motion_align/normalize.hpp"
+#include "internal/median.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -6,9 +7,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "median.hpp"
-
 namespace motion_align {
+using internal::median_in_place;
+
 namespace {
 
 // Index of canonical joint `name` in the map's motion, or -1.

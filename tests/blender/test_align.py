@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import motion_align as ma
-from motion_align.blender import compat, jobs
-from motion_align.blender.sampling import sample_armature
+from motion_align.blender import actions, compat, jobs
+from motion_align.blender.sampling import action_range, sample_armature
 
 from conftest import DATA, ROOT
 from helpers import action_snapshot, duplicate
@@ -33,9 +33,9 @@ def test_consistency_through_the_add_on(open_sample, mode):
         "FINISHED"
     }
     assert target.animation_data.action.name.endswith("_aligned")
-    warp_error = ma.l1_error(_last_warp(scene, ref, target), psi.inverse())
+    warp_error = ma.l1_error(actions.stored_result(target)["warp"], psi.inverse())
     assert warp_error <= WARP_PERCENT
-    start, end = jobs.action_range(compat.object_action(ref)[0])
+    start, end = action_range(compat.object_action(ref)[0])
     a = sample_armature(ref, start, end, scene)
     b = sample_armature(target, start, end, scene)
     distance = np.linalg.norm(a.positions - b.positions, axis=2)
@@ -44,21 +44,29 @@ def test_consistency_through_the_add_on(open_sample, mode):
     assert distance.max() <= WORST_HEIGHTS * height
 
 
-def _last_warp(scene, ref, target) -> ma.Warp:
-    """The warp of the last align, recomputed the way the operator computed it."""
-    tgt_action, tgt_slot = jobs.original_action(target)
-    r0, r1 = jobs.action_range(compat.object_action(ref)[0])
-    t0, t1 = jobs.action_range(tgt_action)
-    with jobs._Playing(target, tgt_action, tgt_slot):
-        b = sample_armature(target, t0, t1, scene)
-    a = sample_armature(ref, r0, r1, scene)
-    return ma.align(a, b, joints=jobs.shared_joints(ref, target))
+def test_the_result_is_kept_on_the_action_it_wrote(open_sample):
+    """The operator's own warp, summary and ranges live on the retimed action (not only in the
+    panel's text): saved with the file, read by Revert, the headless tool and these tests."""
+    scene, ref, target = open_sample("karate_pair.blend")
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    result = actions.stored_result(target)
+    assert result["summary"] == scene.motion_align.result_text
+    assert result["reference_range"] == list(action_range(compat.object_action(ref)[0]))
+    assert (
+        result["warp"].reference_frames
+        == result["reference_range"][1] - result["reference_range"][0] + 1
+    )
+    assert result["method"] == "srvt_r3" and result["match"] == "names"
+    original = target.get(actions.ORIGINAL_ACTION)
+    assert actions.stored_result(bpy.data.actions[original]) is None  # the original: untouched
+    assert bpy.ops.motion_align.revert(target=target.name) == {"FINISHED"}
+    assert actions.stored_result(target) is None
 
 
 @pytest.mark.parametrize("blend", ["cmu_131_pair.blend", "cmu_07_08_walks.blend"])
 def test_real_pairs_play_closer_after_alignment(open_sample, blend):
     scene, ref, target = open_sample(blend)
-    start, end = jobs.action_range(compat.object_action(ref)[0])
+    start, end = action_range(compat.object_action(ref)[0])
     a = sample_armature(ref, start, end, scene)
     before = ma.pose_distance(a, sample_armature(target, start, end, scene))
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
@@ -101,7 +109,7 @@ def test_retimed_action_keeps_every_curve(open_sample):
         assert target.animation_data.action_slot.identifier.startswith("OB")
     bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode="RESAMPLE")
     resampled = action_snapshot(target.animation_data.action)
-    frames = jobs.action_range(compat.object_action(ref)[0])
+    frames = action_range(compat.object_action(ref)[0])
     for key in before:  # resample: one key per reference frame
         assert len(resampled[key]["co"]) // 8 == frames[1] - frames[0] + 1
 
@@ -268,11 +276,11 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     ref_motion = ma.load_bvh(DATA / "karate_right_arm_1.bvh")
     core = ma.align(ref_motion, _rig_pair_target_motion())
     assert core.info["match"] == "canonical"
-    start, end = jobs.action_range(compat.object_action(ref)[0])
-    t0, t1 = jobs.action_range(original)
-    with jobs._Playing(target, original, None if not compat.SLOTTED else original.slots[0]):
+    start, end = action_range(compat.object_action(ref)[0])
+    t0, t1 = action_range(original)
+    with actions.Playing(target, original, None if not compat.SLOTTED else original.slots[0]):
         tgt_motion = sample_armature(target, t0, t1, scene)
-    addon_warp = ma.align(sample_armature(ref, start, end, scene), tgt_motion)
+    addon_warp = actions.stored_result(target)["warp"]  # the operator's own
     assert ma.l1_error(addon_warp, core) <= CROSS_RIG_WARP_PERCENT
 
     # Retimed: the target now plays its original through the warp on the reference's frames.

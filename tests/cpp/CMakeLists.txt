@@ -11,6 +11,7 @@ target_compile_options(motion_align_tests PRIVATE ${MOTION_ALIGN_WARNINGS})
 target_compile_definitions(motion_align_tests PRIVATE
   MOTION_ALIGN_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
   MOTION_ALIGN_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus")
-target_include_directories(motion_align_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+target_include_directories(motion_align_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz
+                                                    ${PROJECT_SOURCE_DIR}/native/src)
 include(GoogleTest)
 gtest_discover_tests(motion_align_tests)

@@ -67,17 +67,50 @@ TEST(Align, UnnamedMotionsOfDifferentJointCountsAreRefused) {
     return m;
   };
   const ma::Motion five = walk(50, 5), six = walk(60, 6);
-  for (const char* method : {"srvt_r3", "gram", "keyframes"}) {
+  for (ma::Method method : {ma::Method::SrvtR3, ma::Method::Gram, ma::Method::Keyframes}) {
     ma::AlignOptions o;
     o.method = method;
     try {
       ma::align(five, six, o);
-      ADD_FAILURE() << method << " aligned unnamed motions of 5 and 6 joints";
+      ADD_FAILURE() << ma::method_name(method) << " aligned unnamed motions of 5 and 6 joints";
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find("joint counts differ"), std::string::npos) << e.what();
     }
   }
   EXPECT_NO_THROW(ma::align(five, walk(60, 5)));
+}
+
+TEST(Align, OptionsAreValidatedInOnePlace) {
+  ma::AlignOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.dp.tolerance = 2.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("tolerance must be in [0, 1]"), std::string::npos) << error;
+  o = {};
+  o.anchor_spacing = -1;
+  EXPECT_FALSE(o.IsValid(nullptr));
+  o = {};
+  o.band = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("band"), std::string::npos);
+  // align() says the same, as std::invalid_argument.
+  const ma::Motion m = downsampled(sample("karate_right_arm_1.bvh"), 20);
+  try {
+    ma::align(m, m, o);
+    ADD_FAILURE() << "band 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), error);
+  }
+  for (const std::string& name : ma::method_names()) {
+    EXPECT_EQ(ma::method_name(ma::parse_method(name)), name);
+  }
+  try {
+    ma::parse_match("bones");
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("valid: 'auto', 'names', 'canonical'"), std::string::npos);
+  }
 }
 
 TEST(Align, RejectsBadInput) {
@@ -96,9 +129,7 @@ TEST(Align, RejectsBadInput) {
   ma::AlignOptions o;
   o.joints = {"NoSuchJoint"};
   EXPECT_THROW(ma::align(m, m, o), std::invalid_argument);
-  o = {};
-  o.method = "nope";
-  EXPECT_THROW(ma::align(m, m, o), std::invalid_argument);
+  EXPECT_THROW(ma::parse_method("nope"), std::invalid_argument);
   o = {};
   o.dp.neighbourhood = 0;
   EXPECT_THROW(ma::align(m, m, o), std::invalid_argument);

@@ -4,6 +4,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "internal/euler.hpp"
 #include "motion_align/bvh.hpp"
 
 namespace ma = motion_align;
@@ -166,7 +167,8 @@ TEST(Bvh, EulerRoundTripInEveryOrder) {
     for (int f = 0; f < 3; ++f) {
       const std::vector<double> a0{b.channels(f, 0), b.channels(f, 1), b.channels(f, 2)};
       const std::vector<double> a1{r.channels(f, 0), r.channels(f, 1), r.channels(f, 2)};
-      EXPECT_TRUE(ma::euler_to_matrix(order, a0).isApprox(ma::euler_to_matrix(order, a1), 1e-9));
+      EXPECT_TRUE(ma::internal::euler_to_matrix(order, a0).isApprox(
+          ma::internal::euler_to_matrix(order, a1), 1e-9));
       for (int i = 0; i < 3; ++i) EXPECT_NEAR(a0[i], a1[i], 1e-6);  // nearest solution
     }
     // Half-way retiming gives the slerp midpoint.
@@ -176,13 +178,13 @@ TEST(Bvh, EulerRoundTripInEveryOrder) {
     half << 0.0, 0.5, 2.0;
     const ma::BvhData mid = ma::retime_bvh(b, ma::Warp(half, 3), 0.05);
     EXPECT_DOUBLE_EQ(mid.frame_time, 0.05);
-    const Eigen::Quaterniond q0(
-        ma::euler_to_matrix(order, {b.channels(0, 0), b.channels(0, 1), b.channels(0, 2)}));
-    const Eigen::Quaterniond q1(
-        ma::euler_to_matrix(order, {b.channels(1, 0), b.channels(1, 1), b.channels(1, 2)}));
+    const Eigen::Quaterniond q0(ma::internal::euler_to_matrix(
+        order, {b.channels(0, 0), b.channels(0, 1), b.channels(0, 2)}));
+    const Eigen::Quaterniond q1(ma::internal::euler_to_matrix(
+        order, {b.channels(1, 0), b.channels(1, 1), b.channels(1, 2)}));
     const Eigen::Matrix3d expected = q0.slerp(0.5, q1).toRotationMatrix();
-    const Eigen::Matrix3d got =
-        ma::euler_to_matrix(order, {mid.channels(1, 0), mid.channels(1, 1), mid.channels(1, 2)});
+    const Eigen::Matrix3d got = ma::internal::euler_to_matrix(
+        order, {mid.channels(1, 0), mid.channels(1, 1), mid.channels(1, 2)});
     EXPECT_TRUE(got.isApprox(expected, 1e-9));
   }
 }

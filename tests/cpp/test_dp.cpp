@@ -4,6 +4,8 @@
 #include <functional>
 #include <random>
 
+#include "internal/banded.hpp"
+#include "internal/stencil.hpp"
 #include "motion_align/dp.hpp"
 
 namespace ma = motion_align;
@@ -145,7 +147,7 @@ TEST(Dp, StencilWeightsSumToSegmentLengthTimesRootSlope) {
   for (const auto& s : ma::slope_neighbourhood(7)) {
     double total = 0.0;
     const double h1 = 1.0 / (n - 1), h2 = 1.0 / (m - 1);
-    for (const auto& t : ma::slope_stencil(s, h1, h2)) total += t.weight;
+    for (const auto& t : ma::internal::slope_stencil(s, h1, h2)) total += t.weight;
     EXPECT_NEAR(total, s.a * h1 * std::sqrt((s.b * h2) / (s.a * h1)), 1e-12);
   }
 }
@@ -248,6 +250,6 @@ TEST(Dp, BandedScoresGiveTheSameResultAsTheFullMatrix) {
       ma::elastic_dp_gram(gram, q1.rowwise().squaredNorm(), q2.rowwise().squaredNorm(), options);
   EXPECT_EQ(banded.path, full.path);
   EXPECT_NEAR(banded.energy, full.energy, 1e-12);
-  const ma::BandedMatrix layout = ma::banded_layout(options.window, 7, n, m);
+  const ma::internal::BandedMatrix layout = ma::internal::banded_layout(options.window, 7, n, m);
   EXPECT_LT(layout.size(), static_cast<std::size_t>((n - 1) * (m - 1)) / 2);
 }

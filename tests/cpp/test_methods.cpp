@@ -4,6 +4,9 @@
 #include <cmath>
 #include <random>
 
+#include "internal/names.hpp"
+#include "internal/smoothing.hpp"
+#include "internal/windows.hpp"
 #include "motion_align/align.hpp"
 #include "motion_align/dp.hpp"
 #include "motion_align/features.hpp"
@@ -37,14 +40,14 @@ TEST(Features, SavitzkyGolayDifferentiatesPolynomialsExactly) {
     const double t = static_cast<double>(i) / (k - 1);
     x(i, 0) = 1 + 2 * t - 3 * t * t + 0.5 * t * t * t;
   }
-  const ma::RowMatrix d1 = ma::savitzky_golay(x, 3, 3, 1);
-  const ma::RowMatrix d2 = ma::savitzky_golay(x, 3, 3, 2);
+  const ma::RowMatrix d1 = ma::internal::savitzky_golay(x, 3, 3, 1);
+  const ma::RowMatrix d2 = ma::internal::savitzky_golay(x, 3, 3, 2);
   for (int i = 0; i < k; ++i) {
     const double t = static_cast<double>(i) / (k - 1);
     EXPECT_NEAR(d1(i, 0), 2 - 6 * t + 1.5 * t * t, kFilterTolerance);
     EXPECT_NEAR(d2(i, 0), -6 + 3 * t, kFilterTolerance);
   }
-  EXPECT_THROW(ma::savitzky_golay(x, 2, 2, 3), std::invalid_argument);
+  EXPECT_THROW(ma::internal::savitzky_golay(x, 2, 2, 3), std::invalid_argument);
 }
 
 TEST(Features, MovingFramesOfAHelixAreConstant) {
@@ -102,7 +105,7 @@ TEST(Dp, FrameCostDpIsReflexiveAndPassesAnchorsExactlyAtToleranceZero) {
 
 TEST(Dp, AnchoredCorridorContainsTheAnchorsAndIsMonotone) {
   const std::vector<std::pair<double, double>> anchors{{10.0, 30.0}, {40.0, 45.0}};
-  const ma::Window w = ma::anchored_window(anchors, 0.05, 1.0, 60, 70);
+  const ma::Window w = ma::internal::anchored_window(anchors, 0.05, 1.0, 60, 70);
   ma::validate_window(w, 60, 70);
   EXPECT_LE(w.lo[10], 30);
   EXPECT_GE(w.hi[10], 30);
@@ -200,19 +203,19 @@ TEST(Keyframes, WarpThroughCorrespondences) {
 }
 
 TEST(Skeleton, SidesAndBodyParts) {
-  using S = ma::Side;
-  EXPECT_EQ(ma::joint_side("LeftForeArm"), S::Left);
-  EXPECT_EQ(ma::joint_side("mixamorig:RightHand"), S::Right);
-  EXPECT_EQ(ma::joint_side("forearm.L"), S::Left);
-  EXPECT_EQ(ma::joint_side("DEF-upper_arm.R"), S::Right);
-  EXPECT_EQ(ma::joint_side("LowerArm_L"), S::Left);
-  EXPECT_EQ(ma::joint_side("l_elbow"), S::Left);
-  EXPECT_EQ(ma::joint_side("LHipJoint"), S::Left);
-  EXPECT_EQ(ma::joint_side("rhand"), S::Right);
-  EXPECT_EQ(ma::joint_side("lowerback"), S::None);
-  EXPECT_EQ(ma::joint_side("Hips"), S::None);
-  EXPECT_EQ(ma::body_part("mixamorig:LeftForeArm"), "forearm");
-  EXPECT_EQ(ma::body_part("DEF-upper_arm.L"), "upperarm");
-  EXPECT_EQ(ma::body_part("lhand"), "hand");
-  EXPECT_EQ(ma::body_part("RightHand_end"), "handend");
+  using S = ma::internal::Side;
+  EXPECT_EQ(ma::internal::joint_side("LeftForeArm"), S::Left);
+  EXPECT_EQ(ma::internal::joint_side("mixamorig:RightHand"), S::Right);
+  EXPECT_EQ(ma::internal::joint_side("forearm.L"), S::Left);
+  EXPECT_EQ(ma::internal::joint_side("DEF-upper_arm.R"), S::Right);
+  EXPECT_EQ(ma::internal::joint_side("LowerArm_L"), S::Left);
+  EXPECT_EQ(ma::internal::joint_side("l_elbow"), S::Left);
+  EXPECT_EQ(ma::internal::joint_side("LHipJoint"), S::Left);
+  EXPECT_EQ(ma::internal::joint_side("rhand"), S::Right);
+  EXPECT_EQ(ma::internal::joint_side("lowerback"), S::None);
+  EXPECT_EQ(ma::internal::joint_side("Hips"), S::None);
+  EXPECT_EQ(ma::internal::body_part("mixamorig:LeftForeArm"), "forearm");
+  EXPECT_EQ(ma::internal::body_part("DEF-upper_arm.L"), "upperarm");
+  EXPECT_EQ(ma::internal::body_part("lhand"), "hand");
+  EXPECT_EQ(ma::internal::body_part("RightHand_end"), "handend");
 }

@@ -145,16 +145,14 @@ TEST(Align, AcrossRigsRecoversAKnownWarp) {
       ma::reparameterize(sample("cmu_131_02_start_walk_stop.bvh"), ma::Warp::linear(150, 1247));
   const ma::Warp psi = ma::random_warp(150, 150, {0.5, 3, 5});
   const ma::Motion t = other_rig(ma::reparameterize(m, psi), -2.0);
-  for (const char* method : {"srvt_r3", "gram"}) {
+  for (ma::Method method : {ma::Method::SrvtR3, ma::Method::Gram}) {
     ma::AlignOptions o;
     o.method = method;
     const ma::AlignResult r = ma::align(m, t, o);
-    EXPECT_EQ(r.match, "canonical");
+    EXPECT_EQ(r.match, ma::Match::Canonical);
     EXPECT_EQ(r.target_map.method, "topology");
     EXPECT_EQ(r.reference_joints.size(), r.joints_used.size());
-    EXPECT_LE(ma::l1_distance_percent(r.warp, ma::inverse(psi)), kCrossRigPercent) << method;
+    EXPECT_LE(ma::l1_distance_percent(r.warp, ma::inverse(psi)), kCrossRigPercent)
+        << ma::method_name(method);
   }
-  ma::AlignOptions bad;
-  bad.match = "bones";
-  EXPECT_THROW(ma::align(m, t, bad), std::invalid_argument);
 }

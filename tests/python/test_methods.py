@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import motion_align as ma
-from motion_align.core.report import PAPER
+from motion_align.experiments.report import PAPER
 
 from conftest import PAIRS, SAMPLES
 from test_align import REFLEXIVITY_PERCENT, assert_valid_warp

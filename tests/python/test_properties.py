@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import motion_align as ma
+from motion_align import testing
 
 PROPERTY = settings(
     max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
@@ -92,7 +93,7 @@ SKELETONS = ("cmu_07_01_walk.bvh", "cmu_131_01_start_walk_stop.bvh", "karate_rig
 @PROPERTY
 @given(
     sample=st.sampled_from(SKELETONS),
-    family=st.sampled_from(sorted(ma.core.rig.NAMING_FAMILIES)),
+    family=st.sampled_from(sorted(testing.NAMING_FAMILIES)),
     seed=seeds,
     degrees=st.floats(min_value=-180.0, max_value=180.0),
     anonymous=st.booleans(),
@@ -102,11 +103,10 @@ def test_mapping_survives_other_names_proportions_and_facing(
 ):
     """A skeleton renamed into any family (or into meaningless names), its bones changed by up
     to +-20 %, turned and moved, maps its limbs to the same joints."""
-    from motion_align.core import rig
 
     motion = samples[sample]
     original = ma.map_joints(motion)
-    other = rig.other_rig(motion, family, seed=seed, degrees=degrees)
+    other = testing.other_rig(motion, family, seed=seed, degrees=degrees)
     if anonymous:
         other = ma.Motion(
             other.positions, [f"n{j}" for j in range(other.joints)], parents=other.parents

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pathlib
 
 import motion_align as ma
-from motion_align.core.report import write_report
+from motion_align.experiments.report import write_report
 
 from conftest import DATA
 from test_cli import run

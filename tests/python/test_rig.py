@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import motion_align as ma
+from motion_align import testing
 from motion_align.core import rig
 
 from conftest import PAIRS, SAMPLES
@@ -17,7 +18,7 @@ CROSS_RIG_PERCENT = 1.0  # issue 7: L1 error after rename, +-20 % bones, turn, m
 #: 1.44 % for gram, <= 0.3 % for srvt_r3).
 CROSS_RIG_NO_CLAVICLE_PERCENT = 2.0
 CROSS_RIG_SEED = 20261213
-FAMILIES = tuple(rig.NAMING_FAMILIES)
+FAMILIES = tuple(testing.NAMING_FAMILIES)
 HEADING_TOLERANCE_DEG = 1.0
 POSE_TOLERANCE = 1e-9
 
@@ -57,12 +58,12 @@ def test_mapping_by_name_reads_each_convention(samples, name):
 def test_every_family_maps_back_to_the_same_joints(samples, name, family):
     motion = samples[name]
     original = ma.map_joints(motion)
-    renamed = rig.rename_to_family(motion, family, original)
+    renamed = testing.rename_to_family(motion, family, original)
     mapping = ma.map_joints(renamed)
     expected = {
         c: renamed.joint_names[motion.index(j)]
         for c, j in original.joints.items()
-        if rig.NAMING_FAMILIES[family][c] is not None
+        if testing.NAMING_FAMILIES[family][c] is not None
     }
     found = {c: j for c, j in mapping.joints.items() if c in expected}
     assert found == expected
@@ -117,7 +118,7 @@ def test_canonical_motion_has_the_canonical_hierarchy(samples):
 
 def test_normalize_undoes_a_turn_a_move_and_other_proportions(samples):
     reference = ma.canonical_motion(samples["karate_right_arm_1.bvh"])
-    other = rig.other_rig(reference, "rmocap", seed=CROSS_RIG_SEED, degrees=70.0)
+    other = testing.other_rig(reference, "rmocap", seed=CROSS_RIG_SEED, degrees=70.0)
     other = ma.canonical_motion(other)
     back, applied = ma.normalize(other, reference)
     assert applied["heading_known"]
@@ -133,7 +134,7 @@ def test_cross_rig_alignment_recovers_the_warp(samples, name, method):
     """Issue 7: every family, bones +-20 %, a seeded turn and move, a seeded warp: L1 <= 1 %."""
     motion = samples[name]
     for family in FAMILIES:
-        result = rig.cross_rig_check(motion, family, method=method, seed=CROSS_RIG_SEED)
+        result = testing.cross_rig_check(motion, family, method=method, seed=CROSS_RIG_SEED)
         limit = CROSS_RIG_NO_CLAVICLE_PERCENT if family == "kinect" else CROSS_RIG_PERCENT
         assert max(result.errors) <= limit, (family, result.errors)
         info = result.runs[0].warp.info
@@ -146,14 +147,14 @@ def test_without_heading_normalisation_srvt_fails_across_a_turn(samples):
     motion = samples["cmu_131_01_start_walk_stop.bvh"]
     result = ma.consistency_check(
         motion, runs=1, frames=(120, 120), seed=CROSS_RIG_SEED, normalize=False,
-        transform=lambda t: rig.other_rig(t, "bandai", seed=1, degrees=120.0),
+        transform=lambda t: testing.other_rig(t, "bandai", seed=1, degrees=120.0),
     )  # fmt: skip
     assert result.mean_error > 5 * CROSS_RIG_PERCENT
 
 
 def test_align_reports_the_joints_of_both_rigs(samples):
     reference = samples["karate_right_arm_1.bvh"]
-    target = rig.other_rig(samples["karate_right_arm_2.bvh"], "rigify", seed=3, scale=1.3)
+    target = testing.other_rig(samples["karate_right_arm_2.bvh"], "rigify", seed=3, scale=1.3)
     warp = ma.align(reference, target)
     info = warp.info
     assert info["match"] == "canonical"
@@ -205,7 +206,7 @@ def test_karate_against_a_renamed_rescaled_take(samples):
     and moved: aligned as well as the two takes on one rig."""
     reference = samples["karate_right_arm_1.bvh"]
     same_rig = samples["karate_right_arm_2.bvh"]
-    other = rig.other_rig(same_rig, "mixamo", seed=7, scale=1.3)
+    other = testing.other_rig(same_rig, "mixamo", seed=7, scale=1.3)
     warp = ma.align(reference, other)
     assert warp.info["match"] == "canonical"
     assert ma.l1_error(warp, ma.align(reference, same_rig)) < 1.0
@@ -222,7 +223,7 @@ def test_karate_against_a_renamed_rescaled_take(samples):
 def test_align_many_across_rigs(samples):
     template = samples["karate_right_arm_1.bvh"]
     clips = [
-        rig.other_rig(samples["karate_right_arm_2.bvh"], family, seed=n)
+        testing.other_rig(samples["karate_right_arm_2.bvh"], family, seed=n)
         for n, family in enumerate(("mixamo", "bandai", "rigify"))
     ]
     warps = ma.align_many(template, clips, workers=2)

@@ -1,11 +1,17 @@
-"""Sampling armatures: world-space joint positions over a frame range."""
+"""Sampling armatures: world-space joint positions over a frame range, with the checks of the
+set-up that come first."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import bpy
 import numpy as np
 
+from .. import core
 from ..core import Motion
+from . import compat
+from .actions import Playing, action_range, original_action
 
 
 def joint_names(obj: bpy.types.Object) -> list[str]:
@@ -51,3 +57,55 @@ def sample_armature(
         scene.frame_set(current, subframe=subframe)
     fps = scene.render.fps / scene.render.fps_base
     return Motion(out, joint_names(obj), fps, parents=joint_parents(obj))
+
+
+def check_armature(obj: bpy.types.Object | None, role: str) -> None:
+    """ValueError unless `obj` is an editable armature with an action."""
+    if obj is None:
+        raise ValueError(f"choose a {role} armature")
+    if obj.type != "ARMATURE":
+        raise ValueError(f"{role} '{obj.name}' is a {obj.type.lower()}, not an armature")
+    if obj.library is not None or getattr(obj, "override_library", None) is not None:
+        raise ValueError(
+            f"{role} '{obj.name}' is linked from a library and cannot be changed; "
+            "make it local first"
+        )
+    if obj.animation_data is None or obj.animation_data.action is None:
+        raise ValueError(f"{role} '{obj.name}' has no action to align")
+
+
+def check_range(frame_range: tuple[int, int], role: str) -> tuple[int, int]:
+    """The range as whole frames; ValueError when it has fewer than 3."""
+    start, end = (int(v) for v in frame_range)
+    if end - start + 1 < 3:
+        raise ValueError(
+            f"the {role} frame range {start}-{end} has {max(end - start + 1, 0)} "
+            "frames; at least 3 are needed"
+        )
+    return start, end
+
+
+@dataclass
+class SampledPair:
+    """Both armatures sampled over their ranges (the target playing its original action)."""
+
+    reference: core.Motion
+    target: core.Motion
+    reference_range: tuple[int, int]
+    target_range: tuple[int, int]
+    target_action: bpy.types.Action
+    target_slot: object | None
+
+
+def sample_pair(scene, reference, target, reference_range=None, target_range=None) -> SampledPair:
+    """Checks both armatures and their ranges (ValueError), then samples them."""
+    check_armature(reference, "reference")
+    check_armature(target, "target")
+    ref_action, _ = compat.object_action(reference)
+    tgt_action, tgt_slot = original_action(target)
+    r0, r1 = check_range(reference_range or action_range(ref_action), "reference")
+    t0, t1 = check_range(target_range or action_range(tgt_action), "target")
+    ref_motion = sample_armature(reference, r0, r1, scene)
+    with Playing(target, tgt_action, tgt_slot):
+        tgt_motion = sample_armature(target, t0, t1, scene)
+    return SampledPair(ref_motion, tgt_motion, (r0, r1), (t0, t1), tgt_action, tgt_slot)

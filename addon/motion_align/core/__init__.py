@@ -1,11 +1,18 @@
 """bpy-free core of motion_align: motions, warps, alignment, consistency checks, BVH I/O."""
 
-from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align, anchors_text
+from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align, anchors_text, resolved_match
 from .batch import align_many
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
-from .motion import Motion, pose_distance
-from .rig import CANONICAL_JOINTS, JointMap, canonical_motion, map_joints, normalize
+from .motion import Motion
+from .rig import (
+    CANONICAL_JOINTS,
+    JointMap,
+    canonical_motion,
+    map_joints,
+    normalize,
+    pose_distance,
+)
 from .warp import Warp, l1_error, random_warp, reparameterize
 
 __all__ = [
@@ -30,5 +37,6 @@ __all__ = [
     "pose_distance",
     "random_warp",
     "reparameterize",
+    "resolved_match",
     "save_retimed_bvh",
 ]

@@ -10,47 +10,70 @@ import numpy as np
 
 from .motion import Motion
 from .native import _native
-from .rig import JointMap, joint_map_overrides, normalize_steps
+from .rig import JointMap, joint_map_overrides, normalization_dict, normalize_steps
 from .warp import Warp
 
 #: Alignment procedures implemented by the core.
 METHODS: tuple[str, ...] = tuple(_native.method_names())
 #: Ways to combine per-joint warps (paper section 3.2).
-COMBINES: tuple[str, ...] = ("stacked", "median", "mean")
-
+COMBINES: tuple[str, ...] = tuple(
+    _native.combine_name(v) for v in _native.Combine.__members__.values()
+)
 #: How joints correspond (align's ``match``).
-MATCHES: tuple[str, ...] = ("auto", "names", "canonical")
+MATCHES: tuple[str, ...] = tuple(_native.match_name(v) for v in _native.Match.__members__.values())
 
-_INT_OPTIONS = (
-    "neighbourhood",
-    "smoothing",
-    "frame_smoothing",
-    "keyframe_smoothing",
-    "threads",
-    "coarse_to_fine_cells",
-    "band",
-)
-_FLOAT_OPTIONS = (
-    "speed_guard",
-    "torsion_guard",
-    "tolerance",
-    "spread",
-    "anchor_confidence",
-    "anchor_energy_rise",
-    "anchor_spacing",
-    "keyframe_swing",
-    "max_memory_mb",
-)
-_STRING_OPTIONS = ("match", "combine", "keyframe_events", "coarse_to_fine")
-_BOOL_OPTIONS = ("anchored", "anchor_checks", "keep_energy_field")
+#: align()'s options that are fields of the C++ AlignOptions: where each lives (a dotted path;
+#: several for one Python option that sets them alike) and its kind: a Python type, or the
+#: name of the C++ enum, whose values are spelled as here ("srvt_r3").
+_FIELDS: dict[str, tuple[tuple[str, ...], Any]] = {
+    "match": (("match",), "match"),
+    "combine": (("combine",), "combine"),
+    "keyframe_events": (("keyframe_events",), "keyframe_events"),
+    "coarse_to_fine": (("coarse_to_fine",), "coarse_to_fine"),
+    "anchored": (("anchored",), bool),
+    "anchor_checks": (("anchor_checks",), bool),
+    "keep_energy_field": (("dp.keep_energy_field",), bool),
+    "neighbourhood": (("dp.neighbourhood",), int),
+    "smoothing": (("srvt.smoothing",), int),
+    "frame_smoothing": (("moving.smoothing",), int),
+    "keyframe_smoothing": (("keyframe_smoothing",), int),
+    "threads": (("dp.threads",), int),
+    "coarse_to_fine_cells": (("coarse_to_fine_cells",), int),
+    "band": (("band",), int),
+    "speed_guard": (("srvt.speed_guard", "moving.speed_guard"), float),
+    "torsion_guard": (("moving.torsion_guard",), float),
+    "tolerance": (("dp.tolerance",), float),
+    "spread": (("dp.spread",), float),
+    "anchor_confidence": (("anchor_confidence",), float),
+    "anchor_energy_rise": (("anchor_energy_rise",), float),
+    "anchor_spacing": (("anchor_spacing",), float),
+    "keyframe_swing": (("keyframe_swing",), float),
+    "max_memory_mb": (("max_memory_mb",), float),
+}
+
+
+def _get(o: Any, path: str) -> Any:
+    for part in path.split("."):
+        o = getattr(o, part)
+    return o
+
+
+def _set(o: Any, path: str, value: Any) -> None:
+    *parents, last = path.split(".")
+    for part in parents:
+        o = getattr(o, part)
+    setattr(o, last, value)
 
 
 def _native_defaults() -> dict[str, Any]:
-    """The defaults of the options that pass through to the C++ AlignOptions, read from it."""
+    """The defaults of the options that are AlignOptions fields, read from the C++ struct (one
+    source of truth; enums by name)."""
     o = _native.AlignOptions()
-    return {
-        n: getattr(o, n) for n in (*_STRING_OPTIONS, *_BOOL_OPTIONS, *_INT_OPTIONS, *_FLOAT_OPTIONS)
-    }
+    out = {}
+    for name, (paths, kind) in _FIELDS.items():
+        value = _get(o, paths[0])
+        out[name] = getattr(_native, f"{kind}_name")(value) if isinstance(kind, str) else value
+    return out
 
 
 #: Options of align() with their defaults (see README, "Options"): the C++ AlignOptions' own,
@@ -76,17 +99,13 @@ def _resolve_options(method: str, options: dict[str, Any]) -> dict[str, Any]:
             f"{', '.join(sorted(DEFAULT_OPTIONS))}"
         )
     resolved = {**DEFAULT_OPTIONS, **options}
-    if resolved["match"] not in MATCHES:
-        raise ValueError(f"unknown match {resolved['match']!r}; valid: {', '.join(MATCHES)}")
-    if resolved["combine"] not in COMBINES:
-        raise ValueError(f"unknown combine {resolved['combine']!r}; valid: {', '.join(COMBINES)}")
-    for name in _INT_OPTIONS:
+    for name, (_, kind) in _FIELDS.items():
         value = resolved[name]
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        if kind is int and (isinstance(value, bool) or not isinstance(value, (int, np.integer))):
             raise ValueError(f"{name} must be an integer, got {value!r}")
-    for name in _FLOAT_OPTIONS:
-        value = resolved[name]
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+        if kind is float and (
+            isinstance(value, bool) or not isinstance(value, (int, float, np.number))
+        ):
             raise ValueError(f"{name} must be a number, got {value!r}")
     return resolved
 
@@ -120,34 +139,33 @@ def native_options(method: str, joints: Sequence[str] | None, **options: Any) ->
     """The C++ AlignOptions for align()'s arguments (validated; ValueError otherwise)."""
     opts = _resolve_options(method, options)
     o = _native.AlignOptions()
-    o.method = method
+    o.method = _native.parse_method(method)
     o.joints = _names(joints, "joints")
-    # Options that pass through unchanged but for their type.
-    for name, value in opts.items():
-        if name in _INT_OPTIONS:
-            setattr(o, name, int(value))
-        elif name in _FLOAT_OPTIONS:
-            setattr(o, name, float(value))
-        elif name in _STRING_OPTIONS:
-            setattr(o, name, str(value))
-        elif name in _BOOL_OPTIONS:
-            setattr(o, name, bool(value))
+    for name, (paths, kind) in _FIELDS.items():
+        value = opts[name]
+        if isinstance(kind, str):
+            value = getattr(_native, f"parse_{kind}")(str(value))
+        else:
+            value = kind(value)
+        for path in paths:
+            _set(o, path, value)
     o.reference_map = joint_map_overrides(opts["reference_map"], "reference_map")
     o.target_map = joint_map_overrides(opts["target_map"], "target_map")
-    (
-        o.normalize_scale,
-        o.normalize_proportions,
-        o.normalize_translation,
-        o.normalize_heading,
-    ) = normalize_steps(opts["normalize"])
-    o.anchors = _anchors(opts["anchors"])
+    n = o.normalize
+    (n.scale, n.proportions, n.translation, n.heading) = normalize_steps(opts["normalize"])
+    o.dp.anchors = _anchors(opts["anchors"])
     o.keyframe_joints = _names(opts["keyframe_joints"], "keyframe_joints")
     if opts["window"] is not None:
         try:
             lo, hi = opts["window"]
-            o.window = ([int(v) for v in lo], [int(v) for v in hi])
+            window = _native.Window()
+            window.lo, window.hi = [int(v) for v in lo], [int(v) for v in hi]
         except (TypeError, ValueError):
             raise ValueError("window must be (lo, hi): two lists of column bounds") from None
+        o.dp.window = window
+    valid, error = o.is_valid()
+    if not valid:
+        raise ValueError(error)
     return o
 
 
@@ -194,7 +212,7 @@ def align(
     if not isinstance(reference, Motion) or not isinstance(target, Motion):
         raise ValueError("reference and target must be motion_align.Motion objects")
     o = native_options(method, joints, **options)
-    ref_names, tgt_names = reference.native_names, target.native_names
+    ref_core, tgt_core = reference.core(), target.core()
     if (o.joints or o.keyframe_joints) and not (reference.named and target.named):
         # Joints chosen by the generated names of unnamed motions: the same index on both sides.
         if reference.joints != target.joints:
@@ -203,49 +221,53 @@ def align(
                 "counts differ and the motions do not both name their joints, so `joints` cannot "
                 "say which joints correspond; give both motions joint names"
             )
-        ref_names, tgt_names = reference.joint_names, target.joint_names
+        ref_core, tgt_core = reference.core(names=True), target.core(names=True)
     start = time.perf_counter()
-    out = _native.align(
-        reference.positions,
-        ref_names,
-        reference.fps,
-        reference.parents or [],
-        target.positions,
-        tgt_names,
-        target.fps,
-        target.parents or [],
-        o,
-    )
+    out = _native.align(ref_core, tgt_core, o)
     seconds = time.perf_counter() - start
+    match = _native.match_name(out.match)
     info = {
         "method": method,
-        "combine": o.combine,
-        "anchored": bool(o.anchored or o.anchors),
-        "tolerance": o.tolerance,
-        "joints": _labels(out["joints_used"], reference),
-        "match": out["match"],
-        "reference_joints": _labels(out["reference_joints"], reference),
-        "target_joints": _labels(out["target_joints"], target),
-        "keyframes": [list(k) for k in out["keyframes"]],
-        "keyframe_confidence": list(out["keyframe_confidence"]),
-        "dropped_anchors": list(out["dropped_anchors"]),
-        "energy_scale": float(out["energy_scale"]),
-        "keyframe_joints": list(out["keyframe_joints"]),
-        "cells": int(out["cells"]),
-        "coarse_levels": int(out["coarse_levels"]),
+        "combine": _native.combine_name(o.combine),
+        "anchored": bool(o.anchored or o.dp.anchors),
+        "tolerance": o.dp.tolerance,
+        "joints": _labels(out.joints_used, reference),
+        "match": match,
+        "reference_joints": _labels(out.reference_joints, reference),
+        "target_joints": _labels(out.target_joints, target),
+        "keyframes": [list(k) for k in out.keyframes],
+        "keyframe_confidence": list(out.keyframe_confidence),
+        "dropped_anchors": [_dropped(d) for d in out.dropped_anchors],
+        "energy_scale": float(out.energy_scale),
+        "keyframe_joints": list(out.keyframe_joints),
+        "cells": int(out.cells),
+        "coarse_levels": int(out.coarse_levels),
         "seconds": seconds,
         "reference_frames": reference.frames,
         "target_frames": target.frames,
     }
-    if out["match"] == "canonical":
-        info["reference_map"] = JointMap._from_native(out["reference_map"], reference.joint_names)
-        info["target_map"] = JointMap._from_native(out["target_map"], target.joint_names)
-        info["normalization"] = dict(out["normalization"])
-    warp = Warp(out["warp"], energy=out["energy"], info=info)
-    warp.joint_warps = [Warp(w) for w in out["joint_warps"]]
-    field = out["energy_field"]
+    if match == "canonical":
+        info["reference_map"] = JointMap._from_native(out.reference_map, reference.joint_names)
+        info["target_map"] = JointMap._from_native(out.target_map, target.joint_names)
+        info["normalization"] = normalization_dict(out.normalization)
+    warp = Warp(out.warp, energy=out.energy, info=info)
+    warp.joint_warps = [Warp(w) for w in out.joint_warps]
+    field = out.energy_field
     warp.energy_field = field if field.size else None
     return warp
+
+
+def _dropped(d: Any) -> dict[str, Any]:
+    """A dropped anchor as plain values (energy_rise only for reason "energy")."""
+    out = {
+        "reference_frame": float(d.reference),
+        "target_frame": float(d.target),
+        "confidence": float(d.confidence),
+        "reason": d.reason,
+    }
+    if d.reason == "energy":
+        out["energy_rise"] = float(d.energy_rise)
+    return out
 
 
 def anchors_text(info: dict[str, Any]) -> str:
@@ -261,3 +283,15 @@ def anchors_text(info: dict[str, Any]) -> str:
     return f"{count} anchor{'s' if count != 1 else ''}" + (
         f" ({left_out} left out)" if left_out else ""
     )
+
+
+def resolved_match(
+    reference: Motion, target: Motion, joints: Sequence[str] | None = None, match: str = "auto"
+) -> str:
+    """How align() pairs the joints of these motions, "names" or "canonical": `match` with
+    "auto" resolved by the core's rule (every wanted reference joint found in the target: by
+    name; else through the canonical body joints). Every surface asks this one rule."""
+    o = _native.AlignOptions()
+    o.match = _native.parse_match(str(match))
+    o.joints = _names(joints, "joints")
+    return _native.match_name(_native.resolved_match(reference.core(), target.core(), o))

@@ -20,8 +20,8 @@ def load_bvh(path: str | os.PathLike) -> Motion:
     """
     path = os.fspath(path)
     bvh = _native.read_bvh(path)
-    positions, names, fps, parents = _native.bvh_to_motion(bvh)
-    return Motion(positions, names, fps, parents=parents, _bvh=bvh)
+    core = _native.bvh_to_motion(bvh)
+    return Motion(core.positions, core.joint_names, core.fps, parents=core.parents, _bvh=bvh)
 
 
 def save_retimed_bvh(

@@ -1,4 +1,7 @@
-"""Motions: joint positions over time, Z up, frame k at t = k / (K - 1)."""
+"""Motions: joint positions over time, Z up, frame k at t = k / (K - 1).
+
+The leaf of the core: it imports nothing of the package but the compiled module.
+"""
 
 from __future__ import annotations
 
@@ -55,13 +58,33 @@ class Motion:
                 parents = [int(p) for p in parents]
             except (TypeError, ValueError):
                 raise ValueError("parents must be a sequence of joint indices") from None
-        _native.validate_motion(array, names, fps, "motion", 0, parents or [])
         self.positions: np.ndarray = array
         self.joint_names: list[str] = names
         self.fps: float = fps
         self.parents: list[int] | None = parents
         self.named: bool = joint_names is not None if _named is None else bool(_named)
         self._bvh = _bvh
+        _native.validate_motion(self.core(), "motion", 0)
+
+    @classmethod
+    def from_core(cls, core: object, *, named: bool = True, parents: bool = True) -> Motion:
+        """A Motion from the compiled core's (``_native.Motion``); `parents` False drops a
+        hierarchy the caller did not have."""
+        return cls(
+            core.positions,
+            core.joint_names or None,
+            core.fps,
+            parents=core.parents if parents and core.parents else None,
+            _named=named,
+        )
+
+    def core(self, names: bool | None = None) -> object:
+        """The motion as the compiled core takes it (``_native.Motion``), built from the current
+        attributes; with the joint names only when the motion names its joints (or `names`)."""
+        use_names = self.named if names is None else names
+        return _native.Motion(
+            self.positions, self.joint_names if use_names else [], self.fps, self.parents or []
+        )
 
     @property
     def native_names(self) -> list[str]:
@@ -100,12 +123,8 @@ class Motion:
         """The motion restricted to the named joints, in that order (each joint's parent becomes
         its nearest selected ancestor)."""
         index = [self.index(name) for name in names]
-        positions, names, parents = _native.select_joints(
-            self.positions, self.joint_names, self.parents or [], index
-        )
-        return Motion(
-            positions, names, self.fps, parents=parents if self.parents else None, _named=self.named
-        )
+        selected = _native.select_joints(self.core(names=True), index)
+        return Motion.from_core(selected, named=self.named, parents=self.parents is not None)
 
     def with_positions(self, positions: np.ndarray) -> Motion:
         """A motion with the same joints, names, hierarchy and fps but other positions (any
@@ -116,50 +135,8 @@ class Motion:
 
     def resampled(self, frames: int) -> Motion:
         """The same motion over the same time span on `frames` frames (linear interpolation)."""
-        from .warp import Warp
-
-        return Warp.linear(frames, self.frames).apply(self)
+        linear = _native.Warp.linear(int(frames), self.frames)
+        return self.with_positions(_native.reparameterize(self.core(), linear).positions)
 
     def __repr__(self) -> str:
         return f"Motion(frames={self.frames}, joints={self.joints}, fps={self.fps:g})"
-
-
-def pose_distance(
-    a: Motion, b: Motion, joints: Sequence[str] | None = None, match: str = "auto"
-) -> float:
-    """Mean distance between the joints of two motions played frame by frame, after centring each
-    frame on its joints' mean (so that where the performers stand does not count). Both must have
-    as many frames.
-
-    With ``match="names"`` (or "auto" when they share joint names) `joints` (default: the names
-    both have) are matched by name. With "canonical" (or "auto" when they share none) both are
-    mapped onto the canonical joints they both have and `b` is normalised onto `a` (proportions,
-    place, heading) first, in `a`'s units; `joints` are then canonical names.
-    """
-    if a.frames != b.frames:
-        raise ValueError(f"pose_distance needs as many frames, got {a.frames} and {b.frames}")
-    if match not in ("auto", "names", "canonical"):
-        raise ValueError(f"unknown match {match!r}; valid: auto, names, canonical")
-    if (not a.named or not b.named) and joints is None and a.joints != b.joints:
-        raise ValueError(
-            f"pose_distance: the motions have {a.joints} and {b.joints} joints and do not both "
-            "name them, so which joints correspond is unknown; give joint_names"
-        )
-    shared = [n for n in a.joint_names if n in b.joint_names]
-    if match == "canonical" or (match == "auto" and not shared and joints is None):
-        from .rig import canonical_motion, normalize
-
-        a, b = canonical_motion(a), canonical_motion(b)
-        shared = [n for n in a.joint_names if n in b.joint_names]
-        if not shared:
-            raise ValueError("pose_distance: the motions share no canonical joint")
-        a, b = a.select(shared), b.select(shared)
-        b, _ = normalize(b, a)
-    names = list(joints) if joints is not None else shared
-    if not names:
-        raise ValueError("pose_distance: the motions share no joint names")
-    pa = a.select(names).positions
-    pb = b.select(names).positions
-    pa = pa - pa.mean(axis=1, keepdims=True)
-    pb = pb - pb.mean(axis=1, keepdims=True)
-    return float(np.linalg.norm(pa - pb, axis=2).mean())

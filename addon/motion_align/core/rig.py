@@ -3,7 +3,7 @@ motion onto another's size, place and heading."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,13 +38,14 @@ class JointMap:
     sides_guessed: bool = False
 
     @classmethod
-    def _from_native(cls, raw: dict, motion_names: list[str]) -> JointMap:
+    def _from_native(cls, raw: Any, motion_names: list[str]) -> JointMap:
+        """From the compiled core's JointMap, labelled with the motion's joint names."""
         joints, sources = {}, {}
-        for canon, j, source in zip(CANONICAL_JOINTS, raw["joint"], raw["source"], strict=True):
+        for canon, j, source in zip(CANONICAL_JOINTS, raw.joint, raw.source, strict=True):
             if j >= 0:
                 joints[canon] = motion_names[j] if motion_names else f"#{j}"
-                sources[canon] = source
-        return cls(joints, sources, raw["method"], bool(raw["sides_guessed"]))
+                sources[canon] = _native.map_source_name(source)
+        return cls(joints, sources, raw.method, bool(raw.sides_guessed))
 
     @property
     def missing(self) -> list[str]:
@@ -105,8 +106,7 @@ def map_joints(motion: Motion, overrides: Mapping[str, Any] | JointMap | None = 
     if not isinstance(motion, Motion):
         raise ValueError("map_joints needs a motion_align.Motion")
     pairs = joint_map_overrides(overrides, "overrides")
-    raw = _native.map_joints(motion.positions, motion.joint_names, motion.parents or [], pairs)
-    return JointMap._from_native(raw, motion.joint_names)
+    return JointMap._from_native(_native.map_joints(motion.core(), pairs), motion.joint_names)
 
 
 def canonical_motion(motion: Motion, mapping: JointMap | None = None) -> Motion:
@@ -115,11 +115,12 @@ def canonical_motion(motion: Motion, mapping: JointMap | None = None) -> Motion:
     mapping = map_joints(motion) if mapping is None else mapping
     if not mapping.joints:
         raise ValueError("canonical_motion: no canonical joint is mapped")
-    joint = [motion.index(mapping.joints[c]) if c in mapping else -1 for c in CANONICAL_JOINTS]
-    positions, names, parents = _native.canonical_motion(
-        motion.positions, motion.joint_names, motion.parents or [], joint
-    )
-    return Motion(positions, names, motion.fps, parents=parents)
+    native_map = _native.JointMap()
+    native_map.joint = [
+        motion.index(mapping.joints[c]) if c in mapping else -1 for c in CANONICAL_JOINTS
+    ]
+    native_map.source = [_native.MapSource.name] * len(CANONICAL_JOINTS)
+    return Motion.from_core(_native.canonical_motion(motion.core(names=True), native_map))
 
 
 def normalize_steps(value: bool | Iterable[str]) -> tuple[bool, ...]:
@@ -152,190 +153,74 @@ def normalize(
     to face the same way ("heading"). `steps`: True, False or a collection of step names.
     Returns the moved motion and what was applied: bone_scale, scale, heading (radians),
     heading_known, pivot_from, pivot_to."""
-    positions, applied = _native.normalize(
-        reference.positions,
-        reference.joint_names,
-        reference.parents or [],
-        target.positions,
-        target.joint_names,
-        target.parents or [],
-        *normalize_steps(steps),
+    options = _native.NormalizeOptions()
+    (options.scale, options.proportions, options.translation, options.heading) = normalize_steps(
+        steps
     )
-    return target.with_positions(positions), applied
+    ref, tgt = reference.core(), target.core()
+    _native.validate_motion(ref, "reference", 1)
+    _native.validate_motion(tgt, "target", 1)
+    applied = _native.normalization(
+        ref, _native.map_joints(ref), tgt, _native.map_joints(tgt), options
+    )
+    moved = _native.apply_normalization(tgt, applied)
+    return target.with_positions(moved.positions), normalization_dict(applied)
+
+
+def normalization_dict(applied: object) -> dict[str, Any]:
+    """What a normalisation did, as plain values: bone_scale, scale, heading (radians),
+    heading_known, pivot_from, pivot_to."""
+    return {
+        "scale": float(applied.scale),
+        "bone_scale": [float(v) for v in applied.bone_scale],
+        "heading": float(applied.heading),
+        "heading_known": bool(applied.heading_known),
+        "pivot_from": [float(v) for v in applied.pivot_from],
+        "pivot_to": [float(v) for v in applied.pivot_to],
+    }
 
 
 def skeleton_size(motion: Motion) -> float:
     """Sum of the median bone lengths (with parents), else the median RMS spread of the joints."""
-    return float(_native.skeleton_size(motion.positions, motion.parents or []))
+    core = motion.core()
+    _native.validate_motion(core, "motion", 1)
+    return float(_native.skeleton_size(core))
 
 
-_TRUNK = ("hips", "spine", "chest", "neck", "head")
-_LIMBS = ("shoulder", "upper_arm", "forearm", "hand", "thigh", "shin", "foot", "toe")
+def pose_distance(
+    a: Motion, b: Motion, joints: Sequence[str] | None = None, match: str = "auto"
+) -> float:
+    """Mean distance between the joints of two motions played frame by frame, after centring each
+    frame on its joints' mean (so that where the performers stand does not count). Both must have
+    as many frames.
 
-
-def _family(trunk: str, limbs: str, left: str, right: str) -> dict[str, str | None]:
-    """A naming family from its 5 trunk names and 8 limb patterns ("-" for a missing bone;
-    "{s}" stands for the side word)."""
-    out: dict[str, str | None] = dict(zip(_TRUNK, trunk.split(), strict=True))
-    for side, word in ((".L", left), (".R", right)):
-        for part, pattern in zip(_LIMBS, limbs.split(), strict=True):
-            out[part + side] = None if pattern == "-" else pattern.format(s=word)
-    return out
-
-
-#: How each naming family that map_joints reads calls the canonical joints (None: the family has
-#: no such bone). Used to rename motions into a family (rename_to_family) for tests and tools.
-NAMING_FAMILIES: dict[str, dict[str, str | None]] = {
-    "cmu": _family(
-        "Hips Spine Spine1 Neck Head",
-        "{s}Shoulder {s}Arm {s}ForeArm {s}Hand {s}UpLeg {s}Leg {s}Foot {s}ToeBase",
-        "Left",
-        "Right",
-    ),
-    "cmu_asf": _family(  # the CMU database's own ASF bone names
-        "root upperback thorax lowerneck head",
-        "{s}clavicle {s}humerus {s}radius {s}wrist {s}femur {s}tibia {s}foot {s}toes",
-        "l",
-        "r",
-    ),
-    "mixamo": _family(
-        "mixamorig:Hips mixamorig:Spine mixamorig:Spine2 mixamorig:Neck mixamorig:Head",
-        "mixamorig:{s}Shoulder mixamorig:{s}Arm mixamorig:{s}ForeArm mixamorig:{s}Hand "
-        "mixamorig:{s}UpLeg mixamorig:{s}Leg mixamorig:{s}Foot mixamorig:{s}ToeBase",
-        "Left",
-        "Right",
-    ),
-    "rigify": _family(
-        "DEF-spine DEF-spine.001 DEF-spine.003 DEF-spine.004 DEF-spine.006",
-        "DEF-shoulder.{s} DEF-upper_arm.{s} DEF-forearm.{s} DEF-hand.{s} DEF-thigh.{s} "
-        "DEF-shin.{s} DEF-foot.{s} DEF-toe.{s}",
-        "L",
-        "R",
-    ),
-    "bandai": _family(
-        "Hips Spine Chest Neck Head",
-        "Shoulder_{s} UpperArm_{s} LowerArm_{s} Hand_{s} UpperLeg_{s} LowerLeg_{s} Foot_{s} "
-        "Toes_{s}",
-        "L",
-        "R",
-    ),
-    "rmocap": _family(
-        "Hips SpineMid Chest Neck Head",
-        "{s}Shoulder {s}Arm {s}Forearm {s}Hand {s}Thigh {s}Leg {s}Foot {s}Toe",
-        "Left",
-        "Right",
-    ),
-    "kinect": _family(
-        "SpineBase SpineMid SpineShoulder Neck Head",
-        "- Shoulder{s} Elbow{s} Wrist{s} Hip{s} Knee{s} Ankle{s} Foot{s}",
-        "Left",
-        "Right",
-    ),
-}
-_EXTRA = {"rigify": "ORG-extra.{:03d}", "mixamo": "mixamorig:Extra{}"}
-
-
-def rename_to_family(motion: Motion, family: str, mapping: JointMap | None = None) -> Motion:
-    """The motion with its bones renamed into a naming family (NAMING_FAMILIES): each mapped
-    canonical joint takes the family's name; every other joint a neutral "Extra<n>" name the
-    mapping ignores. Positions and hierarchy are unchanged. `mapping` defaults to
-    map_joints(motion)."""
-    if family not in NAMING_FAMILIES:
-        raise ValueError(f"unknown naming family {family!r}; valid: {', '.join(NAMING_FAMILIES)}")
-    mapping = map_joints(motion) if mapping is None else mapping
-    names = {motion.joint_names.index(j): c for c, j in mapping.joints.items()}
-    table = NAMING_FAMILIES[family]
-    extra = _EXTRA.get(family, "Extra{}")
-    renamed = [
-        (table.get(names[j]) if j in names else None) or extra.format(j)
-        for j in range(motion.joints)
-    ]
-    return Motion(motion.positions, renamed, motion.fps, parents=motion.parents)
-
-
-def change_proportions(motion: Motion, factors: Iterable[float]) -> Motion:
-    """Every bone of the motion (joint j to its parent) scaled by factors[j], its pose kept:
-    p'_j = p'_parent + factors[j] (p_j - p_parent). Roots keep their trajectory. Needs parents."""
-    if motion.parents is None:
-        raise ValueError("change_proportions needs a motion with parents")
-    f = [float(v) for v in factors]
-    if len(f) != motion.joints or not all(v > 0 for v in f):
-        raise ValueError(f"change_proportions needs {motion.joints} positive factors")
-    src = motion.positions
-    out = src.copy()
-    done: list[bool] = [False] * motion.joints
-
-    def place(j: int) -> None:
-        if done[j]:
-            return
-        p = motion.parents[j]
-        if p >= 0:
-            place(p)
-            out[:, j] = out[:, p] + f[j] * (src[:, j] - src[:, p])
-        done[j] = True
-
-    for j in range(motion.joints):
-        place(j)
-    return motion.with_positions(out)
-
-
-def turn_and_move(motion: Motion, degrees: float, offset: Iterable[float] = (0, 0, 0)) -> Motion:
-    """The motion turned about the vertical axis through the origin by `degrees`
-    (counter-clockwise seen from above), then moved by `offset`."""
-    a = np.radians(float(degrees))
-    rz = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
-    return motion.with_positions(motion.positions @ rz.T + np.asarray(list(offset), float))
-
-
-def other_rig(
-    motion: Motion,
-    family: str,
-    seed: int = 0,
-    bone_change: float = 0.2,
-    scale: float = 1.0,
-    degrees: float | None = None,
-    offset: Iterable[float] | None = None,
-) -> Motion:
-    """The motion as another rig would play it (the cross-rig tests): renamed into `family`,
-    every bone's length changed by a seeded factor within +-`bone_change`, scaled by `scale`,
-    turned about the vertical (default: a seeded angle) and moved (default: a seeded offset of
-    up to one skeleton size)."""
-    rng = np.random.default_rng(seed)
-    size = skeleton_size(motion)
-    factors = scale * rng.uniform(1 - bone_change, 1 + bone_change, motion.joints)
-    changed = change_proportions(rename_to_family(motion, family), factors)
-    if degrees is None:
-        degrees = float(rng.uniform(-180, 180))
-    if offset is None:
-        offset = (*rng.uniform(-size, size, 2), 0.0)
-    return turn_and_move(changed, degrees, offset)
-
-
-def cross_rig_check(
-    motion: Motion,
-    family: str,
-    method: str = "srvt_r3",
-    runs: int = 2,
-    frames: tuple[int, int] = (70, 150),
-    seed: int = 0,
-    bone_change: float = 0.2,
-    **options: Any,
-):
-    """The consistency check (paper 3.3) across rigs: each run aligns the motion with a seeded
-    reparameterised copy of itself played by another rig (other_rig: renamed into `family`,
-    bones within +-`bone_change`, turned and moved). Seeds derive from `seed` and the family's
-    name, so each family gets its own rig and warps. Returns the ConsistencyResult."""
-    import zlib
-
-    from .consistency import consistency_check
-
-    family_seed = seed + zlib.crc32(family.encode()) % 10_000
-    return consistency_check(
-        motion,
-        method=method,
-        runs=runs,
-        frames=frames,
-        seed=family_seed,
-        transform=lambda t: other_rig(t, family, seed=family_seed, bone_change=bone_change),
-        **options,
-    )
+    With ``match="names"`` (or "auto" when they share joint names) `joints` (default: the names
+    both have) are matched by name. With "canonical" (or "auto" when they share none) both are
+    mapped onto the canonical joints they both have and `b` is normalised onto `a` (proportions,
+    place, heading) first, in `a`'s units; `joints` are then canonical names.
+    """
+    if a.frames != b.frames:
+        raise ValueError(f"pose_distance needs as many frames, got {a.frames} and {b.frames}")
+    if match not in ("auto", "names", "canonical"):
+        raise ValueError(f"unknown match {match!r}; valid: auto, names, canonical")
+    if (not a.named or not b.named) and joints is None and a.joints != b.joints:
+        raise ValueError(
+            f"pose_distance: the motions have {a.joints} and {b.joints} joints and do not both "
+            "name them, so which joints correspond is unknown; give joint_names"
+        )
+    shared = [n for n in a.joint_names if n in b.joint_names]
+    if match == "canonical" or (match == "auto" and not shared and joints is None):
+        a, b = canonical_motion(a), canonical_motion(b)
+        shared = [n for n in a.joint_names if n in b.joint_names]
+        if not shared:
+            raise ValueError("pose_distance: the motions share no canonical joint")
+        a, b = a.select(shared), b.select(shared)
+        b, _ = normalize(b, a)
+    names = list(joints) if joints is not None else shared
+    if not names:
+        raise ValueError("pose_distance: the motions share no joint names")
+    pa = a.select(names).positions
+    pb = b.select(names).positions
+    pa = pa - pa.mean(axis=1, keepdims=True)
+    pb = pb - pb.mean(axis=1, keepdims=True)
+    return float(np.linalg.norm(pa - pb, axis=2).mean())

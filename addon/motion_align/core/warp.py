@@ -1,4 +1,5 @@
-"""Warps: time reparameterisations, sampled on the reference frames (DESIGN section 2)."""
+"""Warps: time reparameterisations, sampled on the reference frames (docs/architecture.md,
+"Conventions")."""
 
 from __future__ import annotations
 
@@ -197,5 +198,6 @@ def reparameterize(motion: Motion, warp: Warp) -> Motion:
     Requires ``warp.target_frames == motion.frames``; the result has ``warp.reference_frames``
     frames, the same joints and fps.
     """
-    positions = _native.reparameterize(motion.positions, warp._native)
-    return motion.with_positions(positions)
+    if not isinstance(motion, Motion):
+        raise ValueError("reparameterize needs a motion_align.Motion")
+    return motion.with_positions(_native.reparameterize(motion.core(), warp._native).positions)

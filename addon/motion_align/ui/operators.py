@@ -7,9 +7,8 @@ from __future__ import annotations
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..blender import jobs
+from ..blender import actions, jobs, mapping
 from ..blender.plot import warp_image
-from ..core import CANONICAL_JOINTS
 from .properties import COMBINE_ITEMS, JOINT_ITEMS, MATCH_ITEMS, METHOD_ITEMS, RETIME_ITEMS
 
 _SHARED = (
@@ -66,7 +65,7 @@ def _pair_key(reference, target) -> str:
 
 
 def show_mapping(settings, rows, reference, target) -> None:
-    """Fills the panel's mapping list with `rows` (jobs.JointPair) for this pair."""
+    """Fills the panel's mapping list with `rows` (mapping.JointPair) for this pair."""
     settings.joint_map.clear()
     for row in rows:
         item = settings.joint_map.add()
@@ -89,7 +88,7 @@ def mapping_overrides(settings, reference, target) -> dict:
     return {
         f"{side}_map": {
             c: (getattr(rows[c], f"{side}_bone") or None) if c in rows else None
-            for c in CANONICAL_JOINTS
+            for c in mapping.CANONICAL_JOINTS
         }
         for side in ("reference", "target")
     }
@@ -183,7 +182,7 @@ class MOTIONALIGN_OT_map_joints(_FromSettings, bpy.types.Operator):
         try:
             reference = _object(context, self.reference, s.reference)
             target = _object(context, self.target, s.target)
-            rows = jobs.detect_mapping(context.scene, reference, target)
+            rows = mapping.detect_mapping(context.scene, reference, target)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -252,11 +251,9 @@ class MOTIONALIGN_OT_reparameterize(bpy.types.Operator):
     retime_mode: EnumProperty(name="Retime", items=RETIME_ITEMS, default="RESAMPLE")
 
     def execute(self, context):
-        from ..core import Warp
-
         try:
             obj = _object(context, self.object, context.active_object)
-            warp = Warp.load(bpy.path.abspath(self.warp_file)) if self.warp_file else None
+            warp = jobs.load_warp(bpy.path.abspath(self.warp_file)) if self.warp_file else None
             name, _ = jobs.reparameterize(
                 obj, seed=self.seed, strength=self.strength, warp=warp, retime_mode=self.retime_mode
             )
@@ -279,7 +276,7 @@ class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
     def execute(self, context):
         s = context.scene.motion_align
         try:
-            name = jobs.revert(_object(context, self.target, s.target))
+            name = actions.revert(_object(context, self.target, s.target))
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

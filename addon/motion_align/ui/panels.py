@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..blender.jobs import action_range, original_action
+from ..blender.actions import action_range, original_action
 from ..blender.plot import IMAGE_NAME
 
 PER_JOINT_METHODS = {"srvt_r3", "srvt_s2", "moving_frames"}

@@ -16,30 +16,75 @@
 
 namespace motion_align {
 
-/// How per-joint features or warps become one warp (paper section 3.2).
-enum class Combine {
-  Stacked,  ///< one DP over all joints' features stacked (G summed over joints).
-  Median,   ///< one DP per joint, pointwise median of the warps.
-  Mean,     ///< one DP per joint, pointwise mean weighted by each joint's feature norm.
+/// The alignment procedures (paper section 3.1; README, "Methods").
+enum class Method {
+  Keyframes,     ///< "keyframes": elevation events matched between the motions, no DP.
+  SrvtR3,        ///< "srvt_r3": SRVT of every joint trajectory in R^3, elastic DP.
+  Gram,          ///< "gram": Procrustes distance of Gram matrices, frame-cost DP.
+  MovingFrames,  ///< "moving_frames": SRVT of the Frenet frames' angular velocity, elastic DP.
+  SrvtS2,        ///< "srvt_s2": SRVT of each joint's direction on the sphere, elastic DP.
 };
 
-/// Parses "stacked", "median" or "mean"; throws std::invalid_argument listing them otherwise.
-Combine parse_combine(const std::string& name);
-const char* combine_name(Combine combine);
+/// How the joints of the two motions correspond.
+enum class Match {
+  /// "auto": Names when `joints` (or, without it, every reference joint) is found in both
+  /// motions, or both are unnamed with as many joints (or unnamed without a hierarchy);
+  /// Canonical otherwise.
+  Auto,
+  /// "names": by name (or by position for unnamed motions of as many joints).
+  Names,
+  /// "canonical": both skeletons mapped onto canonical_joints() by map_joints() (with the
+  /// overrides), aligned on the canonical joints both have, after normalisation.
+  Canonical,
+};
 
-/// The alignment procedures: "keyframes", "srvt_r3", "gram", "moving_frames", "srvt_s2".
+/// How per-joint features or warps become one warp (paper section 3.2).
+enum class Combine {
+  Stacked,  ///< "stacked": one DP over all joints' features stacked (G summed over joints).
+  Median,   ///< "median": one DP per joint, pointwise median of the warps.
+  Mean,     ///< "mean": one DP per joint, pointwise mean weighted by each joint's feature norm.
+};
+
+/// When the coarse-to-fine DP runs.
+enum class CoarseToFine {
+  Auto,  ///< "auto": above coarse_to_fine_cells grid cells or max_memory_mb, without a window.
+  On,    ///< "on": always (from 8 frames on each side).
+  Off,   ///< "off": never (a full DP that would not fit is refused).
+};
+
+/// Which elevation events make keyframes.
+enum class KeyframeEvents {
+  /// "extrema": every prominent extremum of each keyframe joint's elevation, matched
+  /// elastically between the motions joint by joint and kept where the joints agree
+  /// (match_elevations), falling back to Three when nothing matches.
+  Extrema,
+  /// "three": the paper's three events per joint (highest, lowest after it, highest after
+  /// that), median over joints, paired in order; on repeating motions this pairs the wrong
+  /// cycles (README).
+  Three,
+};
+
+/// The names of the enums' values, as the Python API and the command line spell them, and back:
+/// parse_* throws std::invalid_argument naming the valid values.
+const char* method_name(Method method);
+Method parse_method(const std::string& name);
+const char* match_name(Match match);
+Match parse_match(const std::string& name);
+const char* combine_name(Combine combine);
+Combine parse_combine(const std::string& name);
+const char* coarse_to_fine_name(CoarseToFine mode);
+CoarseToFine parse_coarse_to_fine(const std::string& name);
+const char* keyframe_events_name(KeyframeEvents events);
+KeyframeEvents parse_keyframe_events(const std::string& name);
+
+/// The alignment procedures' names: "keyframes", "srvt_r3", "gram", "moving_frames", "srvt_s2".
 std::vector<std::string> method_names();
 
 /// Options of align(). Defaults are the measured best on the project's samples (README).
 struct AlignOptions {
-  std::string method = "srvt_r3";
-  /// How the joints of the two motions correspond:
-  /// "names": by name (or by position for unnamed motions of as many joints);
-  /// "canonical": both skeletons mapped onto canonical_joints() by map_joints() (with the
-  /// overrides below), aligned on the canonical joints both have, after normalisation;
-  /// "auto" (default): "names" when `joints` (or, without it, every reference joint) is found in
-  /// both motions, or both are unnamed with as many joints; "canonical" otherwise.
-  std::string match = "auto";
+  Method method = Method::SrvtR3;
+  /// How the joints of the two motions correspond (see Match).
+  Match match = Match::Auto;
   JointMapOverrides reference_map;  ///< overrides of map_joints(reference) ("canonical").
   JointMapOverrides target_map;     ///< overrides of map_joints(target) ("canonical").
   /// Brings the target onto the reference's size, place and heading before features are computed
@@ -55,8 +100,8 @@ struct AlignOptions {
   Combine combine = Combine::Stacked;
   SrvtOptions srvt;           ///< srvt_r3 and srvt_s2 features.
   MovingFrameOptions moving;  ///< moving_frames features.
-  /// Slope neighbourhood, window, anchors, tolerance (DpOptions). Explicit anchors are used as
-  /// given (and imply anchoring).
+  /// Slope neighbourhood, window, anchors, tolerance, threads (DpOptions; its threads also run
+  /// the per-joint DPs). Explicit anchors are used as given (and imply anchoring).
   DpOptions dp;
   /// Anchor the DP at the keyframe correspondences of the keyframe procedure (paper 3.4), within
   /// dp.tolerance. Only checked anchors are kept (AlignResult::dropped_anchors says why the
@@ -73,8 +118,8 @@ struct AlignOptions {
   bool anchor_checks = true;
   /// Smallest confidence (KeyframePair::confidence) of a keyframe used as an anchor, in [0, 1].
   double anchor_confidence = 0.3;
-  /// Smallest distance between two anchors, as a fraction of the reference frames, in [0, 1]:
-  /// every anchor forces a node on its row, so many anchors bend the path (README).
+  /// Smallest distance between two anchors, and between an anchor and an end, as a fraction of
+  /// either motion's frames, in [0, 1].
   double anchor_spacing = 0.1;
   /// Largest rise of the coarse energy an anchor may cause, as a fraction of the energy of
   /// matching nothing (AlignResult::energy_scale), >= 0; infinity skips the check. Measured on
@@ -87,27 +132,24 @@ struct AlignOptions {
   std::vector<std::string> keyframe_joints;
   /// Savitzky-Golay half-window of the elevations (-1: automatic).
   int keyframe_smoothing = -1;
-  /// Which elevation events make keyframes: "extrema" (default), every prominent extremum of each
-  /// keyframe joint's elevation (swings of at least keyframe_swing of its range), matched
-  /// elastically between the motions joint by joint and kept where the joints agree
-  /// (match_elevations), falling back to "three" when nothing matches; "three", the paper's
-  /// three events per joint (highest, lowest after it, highest after that), median over joints,
-  /// paired in order, which on repeating motions pairs the wrong cycles (README).
-  std::string keyframe_events = "extrema";
+  /// Which elevation events make keyframes (see KeyframeEvents).
+  KeyframeEvents keyframe_events = KeyframeEvents::Extrema;
   /// Smallest swing of a prominent extremum, as a fraction of the joint's vertical range (0, 1].
   double keyframe_swing = 0.07;
-  /// Worker threads for per-joint DPs and anchored segments: 0 = hardware concurrency.
-  int threads = 0;
-  /// Coarse-to-fine DP for long clips: "auto" (above coarse_to_fine_cells grid cells or
-  /// max_memory_mb, and without an explicit window), "on" or "off". It aligns both motions at half
+  /// Coarse-to-fine DP for long clips (see CoarseToFine). It aligns both motions at half
   /// resolution (recursively), then runs the exact DP in a band of +-`band` frames around that
   /// path, in memory linear in the frame count.
-  std::string coarse_to_fine = "auto";
+  CoarseToFine coarse_to_fine = CoarseToFine::Auto;
   std::int64_t coarse_to_fine_cells = 4'000'000;
   int band = 16;
   /// Memory guard: a full DP that would allocate more than this (MB) is refused with an error
   /// that points to coarse_to_fine or a window, instead of running out of memory.
   double max_memory_mb = 4096;
+
+  /// Whether every option is in range (those that do not depend on the motions: windows,
+  /// anchors and joint names are checked by align() against them). On false, `error` (if not
+  /// null) says which option and why; align() throws std::invalid_argument with that text.
+  bool IsValid(std::string* error) const;
 };
 
 /// A keyframe correspondence the anchored DP did not use.
@@ -116,7 +158,7 @@ struct DroppedAnchor {
   double target = 0.0;     ///< target frame
   double confidence = 0.0;
   /// "weak" (confidence below anchor_confidence), "crowded" (within anchor_spacing of a more
-  /// confident anchor), "unreachable" (no path through the slope
+  /// confident anchor or of an end), "unreachable" (no path through the slope
   /// neighbourhood joins it to its neighbours), "energy" (the best path through it costs more
   /// than anchor_energy_rise above the optimum) or "corridor" (the anchored DP's path ran along
   /// the corridor's edge near it: the corridor, not the motion, decided the path there).
@@ -148,8 +190,8 @@ struct AlignResult {
   RowMatrix energy_field;
   /// Coarse-to-fine levels above the final one (0: a single DP on the full grid or window).
   int coarse_levels = 0;
-  /// "names" or "canonical": how the joints corresponded (AlignOptions::match resolved).
-  std::string match = "names";
+  /// Names or Canonical: how the joints corresponded (AlignOptions::match resolved).
+  Match match = Match::Names;
   /// The joints used on each side, in the order of joints_used (joints_used holds the canonical
   /// names with "canonical", the reference names otherwise).
   std::vector<std::string> reference_joints;
@@ -164,18 +206,16 @@ struct AlignResult {
 /// refused, having no timing to align); the result is strictly increasing with exact endpoints.
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options = {});
 
+/// How align() pairs the joints of these two motions: options.match, with Auto resolved (see
+/// Match). The Blender add-on asks it too, so that every surface has one rule.
+Match resolved_match(const Motion& reference, const Motion& target, const AlignOptions& options);
+
 /// Keyframe correspondences of the keyframe procedure between two motions, with the keyframe
 /// options of `options` (keyframe_joints, keyframe_smoothing, keyframe_events, keyframe_swing).
 /// `used` receives the joint names.
 std::vector<KeyframePair> keyframe_correspondences(const Motion& reference, const Motion& target,
                                                    const AlignOptions& options,
                                                    std::vector<std::string>* used = nullptr);
-
-/// The band of the coarse-to-fine DP: aligns both motions at half resolution (recursively) with
-/// `options` and returns the window of +-options.band target frames around the projected path.
-/// Adds the coarse levels' cells and count to `result`.
-Window coarse_window(const Motion& reference, const Motion& target, const AlignOptions& options,
-                     AlignResult* result);
 
 /// Pointwise median or weighted mean of warps with the same frame counts (weights >= 0, not all
 /// zero, for the mean). Both keep strict monotonicity.

@@ -71,9 +71,4 @@ std::string format_bvh(const BvhData& bvh);
 /// Writes format_bvh(bvh) to `path`; throws std::invalid_argument if it cannot be written.
 void write_bvh(const std::string& path, const BvhData& bvh);
 
-/// Rotation of Euler angles (degrees) composed in the given order of rotation channels
-/// (intrinsic: R = R_axis0(a0) R_axis1(a1) R_axis2(a2)). Exposed for tests.
-Eigen::Matrix3d euler_to_matrix(const std::vector<Channel>& rotation_order,
-                                const std::vector<double>& degrees);
-
 }  // namespace motion_align

@@ -1,12 +1,12 @@
-// The elastic dynamic program of DESIGN section 4.
+// The elastic dynamic program (docs/architecture.md, "The dynamic program").
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
-#include "motion_align/features.hpp"
 #include "motion_align/matrix.hpp"
 #include "motion_align/warp.hpp"
 
@@ -37,19 +37,6 @@ void validate_window(const Window& window, int reference_frames, int target_fram
 /// Number of cells of the window (sum of its row widths).
 std::int64_t window_cells(const Window& window);
 
-/// What a DP path's edges score.
-enum class DpCost {
-  /// Elastic (SRVT-type features): maximise sum sqrt(m) int q1 . q2 o gamma; the matrix is
-  /// G = q1 q2^T over frame intervals.
-  Elastic,
-  /// Frame cost: minimise int C(t, gamma(t)) (dt + dgamma) / 2; the matrix is C over frame
-  /// intervals (cost between reference interval k and target interval l).
-  Frame,
-  /// Elastic with features sampled at the frames and linear in between (fdasrsf's
-  /// discretisation); the matrix is G = Q1 Q2^T over frames, N x M.
-  ElasticFrames,
-};
-
 /// Options of the dynamic program.
 struct DpOptions {
   /// Slope neighbourhood size K (steps (a, b) coprime, 1 <= a, b <= K). Default 7: 35 slopes.
@@ -74,12 +61,18 @@ struct DpOptions {
   bool anchor_nodes = true;
   /// Keep the accumulated energy of every cell in DpResult::energy_field (N x M).
   bool keep_energy_field = false;
-  /// Threads for the independent sub-grids of tolerance-0 anchors (0 = hardware concurrency).
-  int threads = 1;
+  /// Threads for the independent sub-grids of tolerance-0 anchors, and in align() for the
+  /// per-joint DPs (0 = hardware concurrency).
+  int threads = 0;
   /// elastic_dp only: the features are sampled at the frames (N x d and M x d, linear in
   /// between) instead of constant on frame intervals ((N-1) x d); the energy is exact for that
   /// model too.
   bool features_on_frames = false;
+
+  /// Whether the options that do not depend on the grid are in range (neighbourhood in 1..16,
+  /// tolerance in [0, 1], spread finite and >= 0, threads >= 0); the window and the anchors are
+  /// checked against the grid by the DP. On false, `error` (if not null) says why.
+  bool IsValid(std::string* error) const;
 };
 
 /// Result of a dynamic program.
@@ -119,44 +112,11 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
 DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
                          const Eigen::VectorXd& q2_norm2, const DpOptions& options = {});
 
-/// The layout (no data) of the scores a DP with `window` and `neighbourhood` reads on an N x M
-/// grid: (N-1) x (M-1) over frame intervals, or N x M over frames with `on_frames`. Throws
-/// std::invalid_argument for an invalid window.
-BandedMatrix banded_layout(const Window& window, int neighbourhood, int reference_frames,
-                           int target_frames, bool on_frames = false);
-
 /// Frame-cost DP: `cost` is (N-1) x (M-1), finite and >= 0, the cost between reference interval
 /// k and target interval l; the path minimises int C(t, gamma(t)) (dt + dgamma) / 2 with the same
 /// slope neighbourhood (so the warp stays strictly increasing).
 DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options = {});
-/// The same on costs stored in a band (banded_layout of options.window, which must be set).
-DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options);
-
-/// The corridor of an anchored DP: around the piecewise-linear warp g through (0, 0), the
-/// anchors and (N-1, M-1), row i keeps the target frames within
-/// max(1, (tolerance + spread * d(i)) * (M - 1)) of g(i), where d(i) is the normalised time to
-/// the nearest knot: pinched to the tolerance at each anchor, wider between anchors. Made
-/// monotone and intersected with `base` (empty = full grid). Throws std::invalid_argument if an
-/// anchor conflicts with `base`.
-Window anchored_window(const std::vector<std::pair<double, double>>& anchors, double tolerance,
-                       double spread, int reference_frames, int target_frames,
-                       const Window& base = {});
-
 /// The warp through increasing path nodes, linear in between.
 Warp warp_from_path(const std::vector<std::pair<int, int>>& path);
-
-/// Stencil of one slope: the overlaps of reference cell u (0..a-1) and target cell v (0..b-1)
-/// along the straight segment, with weights for grid spacings h1 = 1/(N-1), h2 = 1/(M-1):
-/// Elastic, h1 * overlap * sqrt(m); Frame, h1 * overlap * (1 + m) / 2, with m = b h2 / (a h1)
-/// and overlap in reference-cell units. ElasticFrames: reference frame u (0..a) and target frame
-/// v (0..b), weight h1 sqrt(m) times the integral of the product of their hat functions along
-/// the segment. Exposed for tests.
-struct StencilTerm {
-  int u;
-  int v;
-  double weight;
-};
-std::vector<StencilTerm> slope_stencil(const Slope& slope, double h1, double h2,
-                                       DpCost cost = DpCost::Elastic);
 
 }  // namespace motion_align

@@ -1,5 +1,5 @@
-// Features of joint trajectories: smoothed derivatives, SRVTs in R^3, on SO(3) and on S^2, and
-// the Gram-matrix frame cost.
+// Features of joint trajectories: SRVTs in R^3, on SO(3) and on S^2, and the Gram-matrix frame
+// cost.
 #pragma once
 
 #include <Eigen/Core>
@@ -8,20 +8,6 @@
 #include "motion_align/motion.hpp"
 
 namespace motion_align {
-
-/// Savitzky-Golay filter along time: each column of `signal` (K x d, frames at t = k / (K - 1))
-/// is replaced at each frame by the `derivative`-th time derivative (in units of t, so scaled by
-/// (K - 1)^derivative) of the least-squares polynomial of degree `degree` fitted on the 2h+1
-/// frames around it. Windows are shifted inwards at the ends, so the output has K rows and the
-/// ends are not biased. The window is widened to at least degree + 1 frames and clipped to K
-/// (the degree drops if K is smaller). h = 0 with derivative 0 returns the input. Requires
-/// h >= 0, 0 <= derivative <= degree <= 6, K >= 2.
-RowMatrix savitzky_golay(const RowMatrix& signal, int half_window, int degree = 2,
-                         int derivative = 0);
-
-/// Velocity on each frame interval of a K x d signal sampled at t = k / (K - 1):
-/// row k (k = 0 .. K-2) is (x[k+1] - x[k]) * (K - 1). Result (K - 1) x d.
-RowMatrix cell_velocities(const RowMatrix& signal);
 
 /// Options of the SRVT features.
 struct SrvtOptions {
@@ -35,10 +21,6 @@ struct SrvtOptions {
   /// joint stops. Must be >= 0.
   double speed_guard = 1e-3;
 };
-
-/// The half-window `smoothing` resolves to for a K-frame motion (-1: round(K / divisor), at
-/// least `minimum`).
-int resolved_smoothing(int smoothing, int frames, double divisor = 100.0, int minimum = 1);
 
 /// SRVT q = c' / sqrt(|c'|) of a K x d trajectory (d = 3 for a joint in R^3), on frame
 /// intervals: result (K - 1) x d, row k constant on [t_k, t_{k+1}]. With d a multiple of 3 the
@@ -61,7 +43,7 @@ struct MovingFrameOptions {
   double speed_guard = 1e-3;
 };
 
-/// Moving frames in SO(3) (paper 3.1, DESIGN 3): for each joint trajectory c, the Frenet frame
+/// Moving frames in SO(3) (paper section 3.1): for each joint trajectory c, the Frenet frame
 /// F = [T N B] has body angular velocity w = |c'| (tau, 0, kappa); the feature is the SRVT on the
 /// Lie group q = w / sqrt(|w|), on frame intervals (mean of the two frames' w). Result
 /// (K - 1) x 3N, columns 3j..3j+2 = joint j.
@@ -78,7 +60,4 @@ RowMatrix srvt_s2(const Motion& motion, const SrvtOptions& options = {});
 /// matrices X X^T: |X1|^2 + |X2|^2 - 2 ||X1^T X2||_* (nuclear norm), >= 0. Result
 /// (K1 - 1) x (K2 - 1).
 RowMatrix gram_frame_costs(const Motion& reference, const Motion& target);
-/// The same costs, only over the band of `costs` (a banded_layout), whose data it fills.
-void gram_frame_costs(const Motion& reference, const Motion& target, BandedMatrix& costs);
-
 }  // namespace motion_align

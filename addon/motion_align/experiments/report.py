@@ -9,10 +9,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .align import align
-from .consistency import ConsistencyResult, consistency_check
-from .motion import Motion
-from .warp import Warp, l1_error, random_warp, reparameterize
+from ..core.align import align
+from ..core.consistency import ConsistencyResult, consistency_check
+from ..core.motion import Motion
+from ..core.warp import Warp, l1_error, random_warp, reparameterize
 
 #: DP methods in the paper's Table 1 order; the keyframe baseline comes last.
 TABLE_METHODS = ("srvt_r3", "gram", "moving_frames", "srvt_s2")

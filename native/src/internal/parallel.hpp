@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-namespace motion_align {
+namespace motion_align::internal {
 
 /// Runs body(i) for i in [0, count) on up to `threads` threads (0 = hardware concurrency).
 /// If any call throws, the remaining indices are skipped and the first exception is rethrown.
@@ -44,4 +44,4 @@ void parallel_for(int count, int threads, Body&& body) {
   if (error) std::rethrow_exception(error);
 }
 
-}  // namespace motion_align
+}  // namespace motion_align::internal

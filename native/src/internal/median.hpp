@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <vector>
 
-namespace motion_align {
+namespace motion_align::internal {
 
 /// Median of `values` (mean of the two middle ones for an even count; 0 when empty). Reorders
 /// `values` in place, so that a caller in a loop can reuse one buffer.
@@ -17,4 +17,4 @@ inline double median_in_place(std::vector<double>& values) {
   return 0.5 * (*std::max_element(values.begin(), values.begin() + half) + upper);
 }
 
-}  // namespace motion_align
+}  // namespace motion_align::internal

@@ -1,0 +1,185 @@
+"""Test fixtures and protocols of the package, for its tests, benchmarks and tools: the motion as
+another rig would play it (other naming families, proportions, size, facing and place), and the
+consistency check across rigs.
+
+Not part of the alignment API: the core does not import it.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from .core.consistency import ConsistencyResult, consistency_check
+from .core.motion import Motion
+from .core.rig import JointMap, map_joints, skeleton_size
+
+_TRUNK = ("hips", "spine", "chest", "neck", "head")
+_LIMBS = ("shoulder", "upper_arm", "forearm", "hand", "thigh", "shin", "foot", "toe")
+
+
+def _family(trunk: str, limbs: str, left: str, right: str) -> dict[str, str | None]:
+    """A naming family from its 5 trunk names and 8 limb patterns ("-" for a missing bone;
+    "{s}" stands for the side word)."""
+    out: dict[str, str | None] = dict(zip(_TRUNK, trunk.split(), strict=True))
+    for side, word in ((".L", left), (".R", right)):
+        for part, pattern in zip(_LIMBS, limbs.split(), strict=True):
+            out[part + side] = None if pattern == "-" else pattern.format(s=word)
+    return out
+
+
+#: How each naming family that map_joints reads calls the canonical joints (None: the family has
+#: no such bone). Used to rename motions into a family (rename_to_family) for tests and tools.
+NAMING_FAMILIES: dict[str, dict[str, str | None]] = {
+    "cmu": _family(
+        "Hips Spine Spine1 Neck Head",
+        "{s}Shoulder {s}Arm {s}ForeArm {s}Hand {s}UpLeg {s}Leg {s}Foot {s}ToeBase",
+        "Left",
+        "Right",
+    ),
+    "cmu_asf": _family(  # the CMU database's own ASF bone names
+        "root upperback thorax lowerneck head",
+        "{s}clavicle {s}humerus {s}radius {s}wrist {s}femur {s}tibia {s}foot {s}toes",
+        "l",
+        "r",
+    ),
+    "mixamo": _family(
+        "mixamorig:Hips mixamorig:Spine mixamorig:Spine2 mixamorig:Neck mixamorig:Head",
+        "mixamorig:{s}Shoulder mixamorig:{s}Arm mixamorig:{s}ForeArm mixamorig:{s}Hand "
+        "mixamorig:{s}UpLeg mixamorig:{s}Leg mixamorig:{s}Foot mixamorig:{s}ToeBase",
+        "Left",
+        "Right",
+    ),
+    "rigify": _family(
+        "DEF-spine DEF-spine.001 DEF-spine.003 DEF-spine.004 DEF-spine.006",
+        "DEF-shoulder.{s} DEF-upper_arm.{s} DEF-forearm.{s} DEF-hand.{s} DEF-thigh.{s} "
+        "DEF-shin.{s} DEF-foot.{s} DEF-toe.{s}",
+        "L",
+        "R",
+    ),
+    "bandai": _family(
+        "Hips Spine Chest Neck Head",
+        "Shoulder_{s} UpperArm_{s} LowerArm_{s} Hand_{s} UpperLeg_{s} LowerLeg_{s} Foot_{s} "
+        "Toes_{s}",
+        "L",
+        "R",
+    ),
+    "rmocap": _family(
+        "Hips SpineMid Chest Neck Head",
+        "{s}Shoulder {s}Arm {s}Forearm {s}Hand {s}Thigh {s}Leg {s}Foot {s}Toe",
+        "Left",
+        "Right",
+    ),
+    "kinect": _family(
+        "SpineBase SpineMid SpineShoulder Neck Head",
+        "- Shoulder{s} Elbow{s} Wrist{s} Hip{s} Knee{s} Ankle{s} Foot{s}",
+        "Left",
+        "Right",
+    ),
+}
+_EXTRA = {"rigify": "ORG-extra.{:03d}", "mixamo": "mixamorig:Extra{}"}
+
+
+def rename_to_family(motion: Motion, family: str, mapping: JointMap | None = None) -> Motion:
+    """The motion with its bones renamed into a naming family (NAMING_FAMILIES): each mapped
+    canonical joint takes the family's name; every other joint a neutral "Extra<n>" name the
+    mapping ignores. Positions and hierarchy are unchanged. `mapping` defaults to
+    map_joints(motion)."""
+    if family not in NAMING_FAMILIES:
+        raise ValueError(f"unknown naming family {family!r}; valid: {', '.join(NAMING_FAMILIES)}")
+    mapping = map_joints(motion) if mapping is None else mapping
+    names = {motion.joint_names.index(j): c for c, j in mapping.joints.items()}
+    table = NAMING_FAMILIES[family]
+    extra = _EXTRA.get(family, "Extra{}")
+    renamed = [
+        (table.get(names[j]) if j in names else None) or extra.format(j)
+        for j in range(motion.joints)
+    ]
+    return Motion(motion.positions, renamed, motion.fps, parents=motion.parents)
+
+
+def change_proportions(motion: Motion, factors: Iterable[float]) -> Motion:
+    """Every bone of the motion (joint j to its parent) scaled by factors[j], its pose kept:
+    p'_j = p'_parent + factors[j] (p_j - p_parent). Roots keep their trajectory. Needs parents."""
+    if motion.parents is None:
+        raise ValueError("change_proportions needs a motion with parents")
+    f = [float(v) for v in factors]
+    if len(f) != motion.joints or not all(v > 0 for v in f):
+        raise ValueError(f"change_proportions needs {motion.joints} positive factors")
+    src = motion.positions
+    out = src.copy()
+    done: list[bool] = [False] * motion.joints
+
+    def place(j: int) -> None:
+        if done[j]:
+            return
+        p = motion.parents[j]
+        if p >= 0:
+            place(p)
+            out[:, j] = out[:, p] + f[j] * (src[:, j] - src[:, p])
+        done[j] = True
+
+    for j in range(motion.joints):
+        place(j)
+    return motion.with_positions(out)
+
+
+def turn_and_move(motion: Motion, degrees: float, offset: Iterable[float] = (0, 0, 0)) -> Motion:
+    """The motion turned about the vertical axis through the origin by `degrees`
+    (counter-clockwise seen from above), then moved by `offset`."""
+    a = np.radians(float(degrees))
+    rz = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
+    return motion.with_positions(motion.positions @ rz.T + np.asarray(list(offset), float))
+
+
+def other_rig(
+    motion: Motion,
+    family: str,
+    seed: int = 0,
+    bone_change: float = 0.2,
+    scale: float = 1.0,
+    degrees: float | None = None,
+    offset: Iterable[float] | None = None,
+) -> Motion:
+    """The motion as another rig would play it (the cross-rig tests): renamed into `family`,
+    every bone's length changed by a seeded factor within +-`bone_change`, scaled by `scale`,
+    turned about the vertical (default: a seeded angle) and moved (default: a seeded offset of
+    up to one skeleton size)."""
+    rng = np.random.default_rng(seed)
+    size = skeleton_size(motion)
+    factors = scale * rng.uniform(1 - bone_change, 1 + bone_change, motion.joints)
+    changed = change_proportions(rename_to_family(motion, family), factors)
+    if degrees is None:
+        degrees = float(rng.uniform(-180, 180))
+    if offset is None:
+        offset = (*rng.uniform(-size, size, 2), 0.0)
+    return turn_and_move(changed, degrees, offset)
+
+
+def cross_rig_check(
+    motion: Motion,
+    family: str,
+    method: str = "srvt_r3",
+    runs: int = 2,
+    frames: tuple[int, int] = (70, 150),
+    seed: int = 0,
+    bone_change: float = 0.2,
+    **options: Any,
+) -> ConsistencyResult:
+    """The consistency check (paper section 3.3) across rigs: each run aligns the motion with a
+    seeded reparameterised copy of itself played by another rig (other_rig: renamed into `family`,
+    bones within +-`bone_change`, turned and moved). Seeds derive from `seed` and the family's
+    name, so each family gets its own rig and warps. Returns the ConsistencyResult."""
+    family_seed = seed + zlib.crc32(family.encode()) % 10_000
+    return consistency_check(
+        motion,
+        method=method,
+        runs=runs,
+        frames=frames,
+        seed=family_seed,
+        transform=lambda t: other_rig(t, family, seed=family_seed, bone_change=bone_change),
+        **options,
+    )

@@ -1,0 +1,107 @@
+// align.hpp: the options' enums, AlignOptions, AlignResult and align().
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include "convert.hpp"
+#include "motion_align/align.hpp"
+
+namespace motion_align::bindings {
+namespace {
+
+// An enum bound with its values spelled as the Python API spells them ("srvt_r3"), plus
+// parse_<name>() and <name>_name() for the conversions.
+template <typename Enum>
+void bind_enum(py::module_& m, const char* type, const char* short_name,
+               std::initializer_list<Enum> values, const char* (*name_of)(Enum),
+               Enum (*parse)(const std::string&)) {
+  py::enum_<Enum> e(m, type);
+  for (Enum v : values) e.value(name_of(v), v);
+  m.def((std::string("parse_") + short_name).c_str(), parse, py::arg("name"));
+  m.def((std::string(short_name) + "_name").c_str(), name_of, py::arg("value"));
+}
+
+}  // namespace
+
+void bind_align(py::module_& m) {
+  bind_enum<Method>(
+      m, "Method", "method",
+      {Method::Keyframes, Method::SrvtR3, Method::Gram, Method::MovingFrames, Method::SrvtS2},
+      &method_name, &parse_method);
+  bind_enum<Match>(m, "Match", "match", {Match::Auto, Match::Names, Match::Canonical}, &match_name,
+                   &parse_match);
+  bind_enum<Combine>(m, "Combine", "combine", {Combine::Stacked, Combine::Median, Combine::Mean},
+                     &combine_name, &parse_combine);
+  bind_enum<CoarseToFine>(m, "CoarseToFine", "coarse_to_fine",
+                          {CoarseToFine::Auto, CoarseToFine::On, CoarseToFine::Off},
+                          &coarse_to_fine_name, &parse_coarse_to_fine);
+  bind_enum<KeyframeEvents>(m, "KeyframeEvents", "keyframe_events",
+                            {KeyframeEvents::Extrema, KeyframeEvents::Three}, &keyframe_events_name,
+                            &parse_keyframe_events);
+  m.def("method_names", &method_names);
+
+  py::class_<AlignOptions>(m, "AlignOptions")
+      .def(py::init<>())
+      .def_readwrite("method", &AlignOptions::method)
+      .def_readwrite("match", &AlignOptions::match)
+      .def_readwrite("reference_map", &AlignOptions::reference_map)
+      .def_readwrite("target_map", &AlignOptions::target_map)
+      .def_readwrite("normalize", &AlignOptions::normalize)
+      .def_readwrite("joints", &AlignOptions::joints)
+      .def_readwrite("combine", &AlignOptions::combine)
+      .def_readwrite("srvt", &AlignOptions::srvt)
+      .def_readwrite("moving", &AlignOptions::moving)
+      .def_readwrite("dp", &AlignOptions::dp)
+      .def_readwrite("anchored", &AlignOptions::anchored)
+      .def_readwrite("anchor_checks", &AlignOptions::anchor_checks)
+      .def_readwrite("anchor_confidence", &AlignOptions::anchor_confidence)
+      .def_readwrite("anchor_spacing", &AlignOptions::anchor_spacing)
+      .def_readwrite("anchor_energy_rise", &AlignOptions::anchor_energy_rise)
+      .def_readwrite("keyframe_joints", &AlignOptions::keyframe_joints)
+      .def_readwrite("keyframe_smoothing", &AlignOptions::keyframe_smoothing)
+      .def_readwrite("keyframe_events", &AlignOptions::keyframe_events)
+      .def_readwrite("keyframe_swing", &AlignOptions::keyframe_swing)
+      .def_readwrite("coarse_to_fine", &AlignOptions::coarse_to_fine)
+      .def_readwrite("coarse_to_fine_cells", &AlignOptions::coarse_to_fine_cells)
+      .def_readwrite("band", &AlignOptions::band)
+      .def_readwrite("max_memory_mb", &AlignOptions::max_memory_mb)
+      .def("is_valid", [](const AlignOptions& o) {
+        std::string error;
+        const bool ok = o.IsValid(&error);
+        return py::make_tuple(ok, error);
+      });
+
+  py::class_<DroppedAnchor>(m, "DroppedAnchor")
+      .def_readonly("reference", &DroppedAnchor::reference)
+      .def_readonly("target", &DroppedAnchor::target)
+      .def_readonly("confidence", &DroppedAnchor::confidence)
+      .def_readonly("reason", &DroppedAnchor::reason)
+      .def_readonly("energy_rise", &DroppedAnchor::energy_rise);
+  py::class_<AlignResult>(m, "AlignResult")
+      .def_readonly("warp", &AlignResult::warp)
+      .def_readonly("energy", &AlignResult::energy)
+      .def_readonly("energy_scale", &AlignResult::energy_scale)
+      .def_readonly("cells", &AlignResult::cells)
+      .def_readonly("joints_used", &AlignResult::joints_used)
+      .def_readonly("joint_warps", &AlignResult::joint_warps)
+      .def_readonly("keyframes", &AlignResult::keyframes)
+      .def_readonly("keyframe_confidence", &AlignResult::keyframe_confidence)
+      .def_readonly("dropped_anchors", &AlignResult::dropped_anchors)
+      .def_readonly("keyframe_joints", &AlignResult::keyframe_joints)
+      .def_readonly("energy_field", &AlignResult::energy_field)
+      .def_readonly("coarse_levels", &AlignResult::coarse_levels)
+      .def_readonly("match", &AlignResult::match)
+      .def_readonly("reference_joints", &AlignResult::reference_joints)
+      .def_readonly("target_joints", &AlignResult::target_joints)
+      .def_readonly("reference_map", &AlignResult::reference_map)
+      .def_readonly("target_map", &AlignResult::target_map)
+      .def_readonly("normalization", &AlignResult::normalization);
+
+  m.def("align", &align, py::arg("reference"), py::arg("target"),
+        py::arg("options") = AlignOptions{}, py::call_guard<py::gil_scoped_release>());
+  m.def("resolved_match", &resolved_match, py::arg("reference"), py::arg("target"),
+        py::arg("options") = AlignOptions{});
+}
+
+}  // namespace motion_align::bindings

@@ -1,0 +1,53 @@
+// dp.hpp: the dynamic program's options and result, and the elastic DP on given features.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "convert.hpp"
+#include "motion_align/dp.hpp"
+
+namespace motion_align::bindings {
+
+void bind_dp(py::module_& m) {
+  py::class_<Window>(m, "Window")
+      .def(py::init<>())
+      .def_readwrite("lo", &Window::lo)
+      .def_readwrite("hi", &Window::hi);
+  py::class_<DpOptions>(m, "DpOptions")
+      .def(py::init<>())
+      .def_readwrite("neighbourhood", &DpOptions::neighbourhood)
+      .def_readwrite("window", &DpOptions::window)
+      .def_readwrite("anchors", &DpOptions::anchors)
+      .def_readwrite("tolerance", &DpOptions::tolerance)
+      .def_readwrite("spread", &DpOptions::spread)
+      .def_readwrite("anchor_nodes", &DpOptions::anchor_nodes)
+      .def_readwrite("keep_energy_field", &DpOptions::keep_energy_field)
+      .def_readwrite("threads", &DpOptions::threads)
+      .def_readwrite("features_on_frames", &DpOptions::features_on_frames)
+      .def("is_valid", [](const DpOptions& o) {
+        std::string error;
+        const bool ok = o.IsValid(&error);
+        return py::make_tuple(ok, error);
+      });
+  py::class_<DpResult>(m, "DpResult")
+      .def_readonly("path", &DpResult::path)
+      .def_readonly("warp", &DpResult::warp)
+      .def_readonly("energy", &DpResult::energy)
+      .def_readonly("energy_scale", &DpResult::energy_scale)
+      .def_readonly("cells", &DpResult::cells)
+      .def_readonly("energy_field", &DpResult::energy_field)
+      .def_readonly("window", &DpResult::window);
+  m.def(
+      "elastic_dp",
+      [](const py::object& q1, const py::object& q2, const DpOptions& options) {
+        const RowMatrix a = to_matrix(q1, "q1");
+        const RowMatrix b = to_matrix(q2, "q2");
+        py::gil_scoped_release release;
+        return elastic_dp(a, b, options);
+      },
+      py::arg("q1"), py::arg("q2"), py::arg("options") = DpOptions{});
+}
+
+}  // namespace motion_align::bindings
