@@ -3,6 +3,8 @@ add_library(motion_align_core STATIC
   src/warp.cpp
   src/features.cpp
   src/dp.cpp
+  src/dp_kernel.cpp
+  src/dp_windows.cpp
   src/options.cpp
   src/joint_pairs.cpp
   src/anchors.cpp

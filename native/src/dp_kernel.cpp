@@ -1,0 +1,202 @@
+// The DP kernel and its stencils: one pass per slope over a window, sums in Eigen packets.
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "internal/kernel.hpp"
+
+namespace motion_align::internal {
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::uint8_t kNoPredecessor = 255;
+
+}  // namespace
+
+int score_rows(int n, bool on_frames) {
+  return on_frames ? n : n - 1;
+}
+
+GridView full_view(const double* data, Eigen::Index stride, int n, int m, int i0, int j0,
+                   bool on_frames) {
+  const int rows = score_rows(n, on_frames);
+  GridView v{std::vector<const double*>(rows), std::vector<int>(rows, 0), n, m};
+  for (int r = 0; r < rows; ++r) v.rows[r] = data + (i0 + r) * stride + j0;
+  return v;
+}
+
+GridView band_view(const BandedMatrix& band, bool on_frames, int i0, int j0, int n, int m) {
+  const int shift = on_frames ? 0 : 1;
+  if (n < 0) n = band.rows + shift;
+  if (m < 0) m = band.cols + shift;
+  const int rows = score_rows(n, on_frames);
+  GridView v{std::vector<const double*>(rows), std::vector<int>(rows), n, m};
+  for (int r = 0; r < rows; ++r) {
+    v.rows[r] = band.data.data() + band.offset[i0 + r];
+    v.col0[r] = band.col_begin[i0 + r] - j0;
+  }
+  return v;
+}
+
+GridView full_gram_view(const RowMatrix& g, int i0, int j0, int sn, int sm) {
+  return full_view(g.data(), g.cols(), sn, sm, i0, j0);
+}
+
+// Maximises the sum over path edges of sum_t weight_t * score[k + u_t][l + v_t] from (0, 0) to
+// (n-1, m-1) inside `window`, with a node on every row of `must_rows` (no step jumps over one).
+// Writes each window cell's best score to `field` (row stride `field_stride`) when not null.
+Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
+                    const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
+                    double* field, Eigen::Index field_stride, const std::vector<int>& must_rows) {
+  const int n = score.n;
+  const int m = score.m;
+  // barrier[i]: the last row a step into row i may start from no earlier than.
+  std::vector<int> barrier(n, 0);
+  for (int r : must_rows) {
+    for (int i = r + 1; i < n; ++i) barrier[i] = std::max(barrier[i], r);
+  }
+  int max_a = 1;
+  for (const Slope& s : slopes) max_a = std::max(max_a, s.a);
+  // Rolling buffer of the last max_a + 1 rows of scores (full width, -inf outside windows).
+  const int rows = max_a + 1;
+  std::vector<double> best(static_cast<std::size_t>(rows) * m, kNegInf);
+  auto row_of = [&](int i) { return best.data() + static_cast<std::size_t>(i % rows) * m; };
+  // One byte of back-pointer per window cell.
+  std::vector<std::int64_t> offset(n + 1, 0);
+  for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + (window.hi[i] - window.lo[i] + 1);
+  std::vector<std::uint8_t> back(static_cast<std::size_t>(offset[n]), kNoPredecessor);
+  std::size_t max_terms = 0;
+  for (const auto& st : stencils) max_terms = std::max(max_terms, st.size());
+  std::vector<const double*> term_rows(max_terms);
+  std::vector<int> term_offsets(max_terms);
+  std::vector<double> term_weights(max_terms);
+
+  row_of(0)[0] = 0.0;
+  if (field) {
+    for (int j = window.lo[0]; j <= window.hi[0]; ++j) field[j] = j == 0 ? 0.0 : kNaN;
+  }
+  for (int i = 1; i < n; ++i) {
+    double* cur = row_of(i);
+    std::fill(cur, cur + m, kNegInf);
+    const int lo = window.lo[i];
+    const int hi = window.hi[i];
+    std::uint8_t* bp = back.data() + offset[i] - lo;
+    for (std::size_t s = 0; s < slopes.size(); ++s) {
+      const int a = slopes[s].a;
+      const int b = slopes[s].b;
+      if (i - a < barrier[i]) continue;
+      const int k = i - a;
+      const int j_begin = std::max(lo, window.lo[k] + b);
+      const int j_end = std::min(hi, window.hi[k] + b);  // inclusive
+      if (j_begin > j_end) continue;
+      const double* prev = row_of(k);
+      // The slope's stencil terms as (score row, column offset, weight); then one pass over the
+      // columns in blocks of kBlock with the terms inner, so that the sums stay in registers.
+      const auto& stencil = stencils[s];
+      const std::size_t nt = stencil.size();
+      for (std::size_t t = 0; t < nt; ++t) {
+        term_rows[t] = score.rows[k + stencil[t].u];
+        term_offsets[t] = stencil[t].v - b - score.col0[k + stencil[t].u];
+        term_weights[t] = stencil[t].weight;
+      }
+      const std::uint8_t tag = static_cast<std::uint8_t>(s);
+      constexpr int kBlock = 8;
+      using Block = Eigen::Array<double, kBlock, 1>;
+      for (int j0 = j_begin; j0 <= j_end; j0 += kBlock) {
+        const int width = std::min(kBlock, j_end - j0 + 1);
+        double acc[kBlock];
+        if (width == kBlock) {  // Eigen's packets: explicit SIMD with the sums in registers
+          Block sum = Eigen::Map<const Block>(prev + j0 - b);
+          for (std::size_t t = 0; t < nt; ++t) {
+            sum += term_weights[t] * Eigen::Map<const Block>(term_rows[t] + (j0 + term_offsets[t]));
+          }
+          Eigen::Map<Block> out(acc);
+          out = sum;
+        } else {
+          for (int q = 0; q < width; ++q) acc[q] = prev[j0 + q - b];
+          for (std::size_t t = 0; t < nt; ++t) {
+            const double* g = term_rows[t] + (j0 + term_offsets[t]);
+            const double w = term_weights[t];
+            for (int q = 0; q < width; ++q) acc[q] += w * g[q];
+          }
+        }
+        for (int q = 0; q < width; ++q) {
+          if (acc[q] > cur[j0 + q]) {
+            cur[j0 + q] = acc[q];
+            bp[j0 + q] = tag;
+          }
+        }
+      }
+    }
+    if (field) {
+      double* f = field + i * field_stride;
+      for (int j = lo; j <= hi; ++j) f[j] = cur[j] == kNegInf ? kNaN : cur[j];
+    }
+  }
+
+  Solution out;
+  out.best = row_of(n - 1)[m - 1];
+  out.cells = offset[n] - offset[1];
+  if (out.best == kNegInf) return out;
+  int i = n - 1;
+  int j = m - 1;
+  out.path.emplace_back(i, j);
+  while (i > 0 || j > 0) {
+    const std::uint8_t s = back[offset[i] + j - window.lo[i]];
+    if (s == kNoPredecessor) throw std::logic_error("dp: broken back-pointer chain");
+    i -= slopes[s].a;
+    j -= slopes[s].b;
+    out.path.emplace_back(i, j);
+  }
+  std::reverse(out.path.begin(), out.path.end());
+  return out;
+}
+
+std::vector<StencilTerm> slope_stencil(const Slope& slope, double h1, double h2, DpCost cost) {
+  const double m = (slope.b * h2) / (slope.a * h1);
+  const double factor = cost == DpCost::Frame ? 0.5 * (1.0 + m) : std::sqrt(m);
+  std::vector<StencilTerm> terms;
+  if (cost == DpCost::ElasticFrames) {
+    // Hat functions of reference frame p (in reference-cell units x in [0, a]) and of target
+    // frame r (at y = x b / a); their product is quadratic between breakpoints: Simpson is exact.
+    std::vector<double> cuts;
+    for (int p = 0; p <= slope.a; ++p) cuts.push_back(p);
+    for (int r = 0; r <= slope.b; ++r) cuts.push_back(static_cast<double>(r) * slope.a / slope.b);
+    std::sort(cuts.begin(), cuts.end());
+    cuts.erase(std::unique(cuts.begin(), cuts.end(),
+                           [](double x, double y) { return std::abs(x - y) < 1e-12; }),
+               cuts.end());
+    auto hat = [](double x, double centre) { return std::max(0.0, 1.0 - std::abs(x - centre)); };
+    for (int p = 0; p <= slope.a; ++p) {
+      for (int r = 0; r <= slope.b; ++r) {
+        auto f = [&](double x) {
+          return hat(x, p) * hat(x * slope.b / static_cast<double>(slope.a), r);
+        };
+        double integral = 0.0;
+        for (std::size_t c = 1; c < cuts.size(); ++c) {
+          const double x0 = cuts[c - 1], x1 = cuts[c];
+          integral += (x1 - x0) / 6.0 * (f(x0) + 4.0 * f(0.5 * (x0 + x1)) + f(x1));
+        }
+        if (integral > 1e-15) terms.push_back({p, r, h1 * factor * integral});
+      }
+    }
+    return terms;
+  }
+  // In units of 1/b of a reference cell: reference cell u covers [u b, (u+1) b], target cell v
+  // (pulled back along the segment) covers [v a, (v+1) a].
+  for (int u = 0; u < slope.a; ++u) {
+    for (int v = 0; v < slope.b; ++v) {
+      const int overlap =
+          std::min((u + 1) * slope.b, (v + 1) * slope.a) - std::max(u * slope.b, v * slope.a);
+      if (overlap > 0) {
+        terms.push_back({u, v, h1 * factor * overlap / static_cast<double>(slope.b)});
+      }
+    }
+  }
+  return terms;
+}
+
+}  // namespace motion_align::internal

@@ -1,0 +1,54 @@
+// The DP kernel: views of score matrices (full, sub-blocks, bands) and the pass over a window.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "internal/banded.hpp"
+#include "internal/stencil.hpp"
+#include "motion_align/dp.hpp"
+
+namespace motion_align::internal {
+
+/// The scores of an n x m node grid: score row r (the cells between frames r and r+1), column c
+/// is rows[r][c - col0[r]]. Full matrices, sub-blocks and bands are all views of this kind.
+struct GridView {
+  std::vector<const double*> rows;
+  std::vector<int> col0;
+  int n;
+  int m;
+};
+
+/// Score rows of an n-node grid: n - 1 over frame intervals, n over frames.
+int score_rows(int n, bool on_frames);
+/// A view of a dense row-major score matrix (`stride` per row), from node (i0, j0).
+GridView full_view(const double* data, Eigen::Index stride, int n, int m, int i0 = 0, int j0 = 0,
+                   bool on_frames = false);
+/// A view of a banded score matrix, from node (i0, j0) over an n x m sub-grid (-1: all of it).
+GridView band_view(const BandedMatrix& band, bool on_frames, int i0 = 0, int j0 = 0, int n = -1,
+                   int m = -1);
+/// A view of the sub-grid of a dense (N-1) x (M-1) matrix from node (i0, j0).
+GridView full_gram_view(const RowMatrix& g, int i0, int j0, int sn, int sm);
+
+/// What a DP solved, before its energy is made: the best score, the path, the cells computed,
+/// and (the whole DP only) the per-cell scores kept and the window it ran on.
+struct Solution {
+  double best = -std::numeric_limits<double>::infinity();
+  std::vector<std::pair<int, int>> path;  ///< empty: no path through the window
+  std::int64_t cells = 0;
+  RowMatrix field;  ///< best score per cell (NaN outside), if kept
+  Window window;
+};
+
+/// Maximises the sum over path edges of sum_t weight_t * score[k + u_t][l + v_t] from (0, 0) to
+/// (n-1, m-1) inside `window`, with a node on every row of `must_rows` (no step jumps over one).
+/// Writes each window cell's best score to `field` (row stride `field_stride`) when not null.
+Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
+                    const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
+                    double* field, Eigen::Index field_stride,
+                    const std::vector<int>& must_rows = {});
+
+}  // namespace motion_align::internal
