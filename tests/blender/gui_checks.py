@@ -5,8 +5,9 @@
 
 - Undo after `motion_align.align` restores the previous state (the operator pushes an undo step
   like any Blender operator; ed.undo needs a window, which `blender -b` does not have).
-- The sidebar panel draws without errors after a run across two rigs (its joint mapping list
-  filled); with --screenshot, a picture of it.
+- The sidebar panel draws after a run across two rigs (its joint mapping list filled): a
+  screenshot of the 3D view (kept with --screenshot) shows the panel's correspondence plot, its
+  white square and its blue warp curve, in the sidebar.
 
 Prints "N passed, N failed" and exits with 1 if any check failed.
 """
@@ -94,7 +95,7 @@ def open_tab(win, ui):
     import shutil
     import subprocess
 
-    if SCREENSHOT and not hasattr(ui, "active_panel_category") and shutil.which("xdotool"):
+    if not hasattr(ui, "active_panel_category") and shutil.which("xdotool"):
         scale = bpy.context.preferences.system.ui_scale
         x = ui.x + ui.width - int(10 * scale)
         top = win.height - (ui.y + ui.height)
@@ -107,12 +108,48 @@ def open_tab(win, ui):
 
 
 def finish_screenshot():
+    """The README picture (with --screenshot), then the panel scrolled to its end for checking."""
+    win, area, _ = window_context()
     if SCREENSHOT:
-        win, area, _ = window_context()
         os.makedirs(os.path.dirname(os.path.abspath(SCREENSHOT)), exist_ok=True)
         with bpy.context.temp_override(window=win, area=area):
             bpy.ops.screen.screenshot_area(filepath=os.path.abspath(SCREENSHOT))
-        check("screenshot written", lambda: os.path.getsize(SCREENSHOT) > 10_000 or 1 / 0)
+    ui = next(r for r in area.regions if r.type == "UI")
+    with bpy.context.temp_override(window=win, area=area, region=ui):
+        for _ in range(40):
+            bpy.ops.view2d.scroll_down(deltay=50)
+    area.tag_redraw()
+    bpy.app.timers.register(check_the_drawn_plot, first_interval=1.0)
+    return None
+
+
+def check_the_drawn_plot():
+    import tempfile
+
+    import numpy as np
+
+    from motion_align.core.plot import BACKGROUND, CURVE
+
+    path = os.path.join(tempfile.mkdtemp(), "panel.png")
+    win, area, _ = window_context()
+    with bpy.context.temp_override(window=win, area=area):
+        bpy.ops.screen.screenshot_area(filepath=path)
+
+    def the_panel_shows_its_plot():
+        image = bpy.data.images.load(path)
+        w, h = image.size
+        pixels = np.empty(w * h * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        rgb = pixels.reshape(h, w, 4)[:, :, :3] * 255
+        bpy.data.images.remove(image)
+        # The plot sits in the sidebar, the right part of the view.
+        sidebar = rgb[:, int(0.6 * w) :]
+        white = np.all(np.abs(sidebar - np.array(BACKGROUND[:3])) < 8, axis=2)
+        curve = np.all(np.abs(sidebar - np.array(CURVE[:3])) < 24, axis=2)
+        assert white.sum() > 2000, f"no plot background in the sidebar ({white.sum()} pixels)"
+        assert curve.sum() > 40, f"no warp curve in the sidebar ({curve.sum()} pixels)"
+
+    check("the drawn panel shows its plot", the_panel_shows_its_plot)
     finish()
 
 

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import motion_align as ma
 
-from conftest import DATA, SAMPLES
+from conftest import DATA, ROOT, SAMPLES
 
 GOOD = """HIERARCHY
 ROOT Hips
@@ -157,11 +161,32 @@ def test_deep_hierarchies(tmp_path):
         ma.load_bvh(path)
 
 
+PEAK_MEMORY_SLACK_MB = 20  # a file that declares 10^12 frames against one that declares 3
+
+
+def _peak_memory_mb(path) -> tuple[float, list[str]]:
+    """Peak resident memory of a fresh Python that loads `path` (ValueError caught)."""
+    code = (
+        "import resource, sys\n"
+        "import motion_align as ma\n"
+        "try:\n    ma.load_bvh(sys.argv[1])\nexcept ValueError as e:\n    print(e)\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "addon")}
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True, env=env
+    ).stdout.splitlines()
+    return float(out[-1]), out[:-1]
+
+
 def test_huge_declared_frame_count_allocates_nothing(tmp_path):
-    path = tmp_path / "huge.bvh"
-    path.write_text(GOOD.replace("Frames: 3", "Frames: 999999999999"))
-    with pytest.raises(ValueError, match="truncated: 999999999999 frames declared, 3 found"):
-        ma.load_bvh(path)
+    small, huge = tmp_path / "small.bvh", tmp_path / "huge.bvh"
+    small.write_text(GOOD)
+    huge.write_text(GOOD.replace("Frames: 3", "Frames: 999999999999"))
+    base, _ = _peak_memory_mb(small)
+    peak, messages = _peak_memory_mb(huge)
+    assert messages and "truncated: 999999999999 frames declared, 3 found" in messages[0]
+    assert peak - base < PEAK_MEMORY_SLACK_MB, (base, peak)
 
 
 def test_crlf_tabs_and_non_ascii_names(tmp_path):

@@ -13,16 +13,32 @@ from test_align import REFLEXIVITY_PERCENT, assert_valid_warp
 
 DP_METHODS = ("srvt_r3", "gram", "moving_frames", "srvt_s2")
 VARIANTS = [("keyframes", False)] + [(m, a) for m in DP_METHODS for a in (False, True)]
-SYMMETRY_GAP_PERCENT = 2.0  # issue 3: align(T, R) vs align(R, T)^-1 on real pairs
+#: align(T, R) against align(R, T)^-1 on the real take pairs: 0.002 % measured (keyframes on the
+#: two walkers), 0.000 for every DP method, anchored or not.
+SYMMETRY_GAP_PERCENT = 0.01
+#: The consistency protocol's mean L1 error % over the six samples, measured (DP; anchored the
+#: same or lower), with a fifth more as the margin; the paper's figures are 4 to 80 times higher.
+CONSISTENCY_MEASURED = {
+    "keyframes": 0.450,
+    "srvt_r3": 0.141,
+    "gram": 0.196,
+    "moving_frames": 0.722,
+    "srvt_s2": 0.145,
+}
+CONSISTENCY_MARGIN = 1.2
 ANCHOR_SLACK_POINTS = 0.05  # anchored DP never worse than DP by more than this (L1 points)
 ANCHORED_CELLS_FRACTION = 0.5  # anchored DP's cells over the plain DP's, protocol total: 0.37
 
 
 @pytest.mark.parametrize("name", SAMPLES)
-@pytest.mark.parametrize(("method", "anchored"), VARIANTS)
-def test_reflexivity(samples, name, method, anchored):
+@pytest.mark.parametrize(
+    ("method", "anchored", "combine"),
+    [*((m, a, "stacked") for m, a in VARIANTS), ("srvt_r3", False, "median"),
+     ("srvt_r3", False, "mean")],
+)  # fmt: skip
+def test_reflexivity(samples, name, method, anchored, combine):
     m = samples[name]
-    w = ma.align(m, m, method=method, anchored=anchored)
+    w = ma.align(m, m, method=method, anchored=anchored, combine=combine)
     assert_valid_warp(w, m.frames, m.frames)
     assert ma.l1_error(w, ma.Warp.identity(m.frames)) <= REFLEXIVITY_PERCENT
 
@@ -53,11 +69,13 @@ def consistency(samples):
 
 
 @pytest.mark.parametrize(("method", "anchored"), VARIANTS)
-def test_consistency_beats_the_paper(consistency, method, anchored):
+def test_consistency_holds_what_was_measured(consistency, method, anchored):
     results = consistency[method, anchored]
+    assert all([r.frames for r in res.runs] == [50, 72, 95, 118, 140, 162, 185] for res in results)
     mean = float(np.mean([e for r in results for e in r.errors]))
+    assert mean <= CONSISTENCY_MARGIN * CONSISTENCY_MEASURED[method]
     paper_dp, _, paper_anchored, _ = PAPER[method]
-    assert mean <= (paper_anchored if anchored else paper_dp)
+    assert mean < paper_anchored if anchored else mean < paper_dp
 
 
 @pytest.mark.parametrize("method", DP_METHODS)

@@ -62,13 +62,6 @@ def test_align_gives_valid_warps_on_random_motions(k1, k2, joints, seed):
 
 
 @PROPERTY
-@given(frames, st.integers(1, 4), seeds)
-def test_reflexivity(k, joints, seed):
-    m = smooth_motion(k, joints, seed)
-    assert ma.l1_error(ma.align(m, m), ma.Warp.identity(k)) <= 0.01
-
-
-@PROPERTY
 @given(st.integers(40, 120), seeds, st.floats(0.0, 0.6))
 def test_inverse_consistency(k, seed, strength):
     m = smooth_motion(k, 3, seed)
