@@ -13,7 +13,7 @@ from motion_align.blender.sampling import action_range, sample_armature
 from conftest import DATA, ROOT
 from helpers import action_snapshot, duplicate
 
-MEAN_HEIGHTS = 0.01  # issue 4: retimed target within 1 % of the skeleton height on average
+MEAN_HEIGHTS = 0.01  # retimed target within 1 % of the skeleton height on average
 WORST_HEIGHTS = 0.03  # ... and 3 % at worst
 WARP_PERCENT = 0.5  # ... and the warp's L1 error
 POSE_DROP = 0.25  # real pairs: pose distance drops by at least 25 %
@@ -251,7 +251,7 @@ def _rig_pair_target_motion():
 
 
 def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sample):
-    """Issue 7: the target has Rigify names, other proportions, size and facing."""
+    """The target has Rigify names, other proportions, size and facing."""
     scene, ref, target = open_sample("karate_rigify_pair.blend")
     assert "DEF-forearm.R" in target.pose.bones and "DEF-forearm.R" not in ref.pose.bones
     original = target.animation_data.action

@@ -15,7 +15,7 @@ namespace ma = motion_align;
 
 namespace {
 
-constexpr double kCrossRigPercent = 1.0;  // issue 7
+constexpr double kCrossRigPercent = 1.0;  // L1 % after rename, bone scaling, turn and warp
 constexpr double kHeadingRadians = 0.02;
 
 ma::Motion sample(const char* name) {

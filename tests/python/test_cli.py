@@ -112,7 +112,7 @@ def test_demo(tmp_path):
 
 
 def test_map_and_align_across_rigs(tmp_path):
-    """Issue 7: `map` shows and writes the mapping; align takes it back with --map."""
+    """`map` shows and writes the mapping; align takes it back with --map."""
     out = tmp_path / "map.json"
     ref, tgt = DATA / "karate_right_arm_1.bvh", DATA / "cmu_07_01_walk.bvh"
     r = run("map", str(ref), str(tgt), "--out", str(out))

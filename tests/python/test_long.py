@@ -10,7 +10,7 @@ import motion_align as ma
 from conftest import DATA
 from test_cli import run
 
-COARSE_GAP_POINTS = 0.1  # issue 5: coarse-to-fine within 0.1 points of the full DP
+COARSE_GAP_POINTS = 0.1  # coarse-to-fine within 0.1 points of the full DP
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Across rigs (issue 7): joint mapping by name and by topology, normalisation, and alignment
+"""Across rigs: joint mapping by name and by topology, normalisation, and alignment
 of a motion with itself on another rig (renamed, re-proportioned, turned, moved, retimed)."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from motion_align.core import rig
 
 from conftest import PAIRS, SAMPLES
 
-CROSS_RIG_PERCENT = 1.0  # issue 7: L1 error after rename, +-20 % bones, turn, move and a warp
+CROSS_RIG_PERCENT = 1.0  # L1 error after rename, +-20 % bones, turn, move and a warp
 #: Kinect v2 names have no clavicle: the source's clavicle becomes an unnamed bone whose changed
 #: length bends the chest-to-shoulder segment, which no normalisation can undo (measured: up to
 #: 1.44 % for gram, <= 0.3 % for srvt_r3).
@@ -131,7 +131,7 @@ def test_normalize_undoes_a_turn_a_move_and_other_proportions(samples):
 @pytest.mark.parametrize("method", ["srvt_r3", "gram"])
 @pytest.mark.parametrize("name", SAMPLES)
 def test_cross_rig_alignment_recovers_the_warp(samples, name, method):
-    """Issue 7: every family, bones +-20 %, a seeded turn and move, a seeded warp: L1 <= 1 %."""
+    """Every family, bones +-20 %, a seeded turn and move, a seeded warp: L1 <= 1 %."""
     motion = samples[name]
     for family in FAMILIES:
         result = testing.cross_rig_check(motion, family, method=method, seed=CROSS_RIG_SEED)
@@ -202,7 +202,7 @@ def test_real_pairs_align_through_the_canonical_joints(samples, ref_name, tgt_na
 
 
 def test_karate_against_a_renamed_rescaled_take(samples):
-    """Issue 7: the karate take against the other take as a Mixamo rig 1.3 times larger, turned
+    """The karate take against the other take as a Mixamo rig 1.3 times larger, turned
     and moved: aligned as well as the two takes on one rig."""
     reference = samples["karate_right_arm_1.bvh"]
     same_rig = samples["karate_right_arm_2.bvh"]
