@@ -1,16 +1,20 @@
 """Headless alignment inside Blender:
 
     blender -b FILE.blend --python-exit-code 1 --python tools/blender_align.py -- \\
-        --reference A --target B [--method srvt_r3] [--anchored] [--tolerance 0.1] \\
-        [--retime REMAP|RESAMPLE] [--save OUT.blend] [--plot OUT.png]
+        --reference A --target B [--reference-action X] [--target-action Y] \\
+        [--targets B,C,D | --target-actions Y1,Y2] [--apply-to PROP,CAMERA] \\
+        [--method srvt_r3] [--anchored] [--tolerance 0.1] [--retime REMAP|RESAMPLE|TIME_CURVE] \\
+        [--save OUT.blend] [--plot OUT.png]
 
 or with the bpy module from PyPI (which has no command line of its own to open a file):
 
     python tools/blender_align.py --file FILE.blend [the same options]
 
 Registers the add-on from this checkout (or uses the installed one), runs the
-``motion_align.align`` operator exactly as the Align button does, prints its summary, and saves
-the file and the warp plot if asked. Exits non-zero with the operator's message on failure.
+``motion_align.align`` operator exactly as the Align button does (``align_selected`` for
+--targets / --target-actions: one line per take), retimes the --apply-to objects through the
+target's warp, prints the summary, and saves the file and the warp plot if asked. Exits
+non-zero with the operator's message on failure.
 Without --reference / --target it uses the armatures chosen in the file's Motion Align panel.
 """
 
@@ -36,10 +40,19 @@ def parse(argv: list[str]) -> argparse.Namespace:
     )
     p.add_argument("--reference", default="", help="reference armature (object name)")
     p.add_argument("--target", default="", help="target armature (object name)")
+    p.add_argument("--reference-action", default="", help="reference take (default: its action)")
+    p.add_argument("--target-action", default="", help="target take (default: its action)")
+    p.add_argument("--targets", default="", help="comma-separated armatures, one after another")
+    p.add_argument(
+        "--target-actions", default="", help="comma-separated actions of --target, one by one"
+    )
+    p.add_argument(
+        "--apply-to", default="", help="comma-separated objects retimed through the target's warp"
+    )
     p.add_argument("--method", default="srvt_r3", choices=motion_align.METHODS)
     p.add_argument("--anchored", action="store_true", help="anchor at elevation keyframes")
     p.add_argument("--tolerance", type=float, default=0.1)
-    p.add_argument("--retime", default="REMAP", choices=("REMAP", "RESAMPLE"))
+    p.add_argument("--retime", default="REMAP", choices=("REMAP", "RESAMPLE", "TIME_CURVE"))
     p.add_argument(
         "--match",
         default="AUTO",
@@ -79,40 +92,63 @@ def main() -> int:
 def run(args: argparse.Namespace) -> int:
     """Aligns as the Align button does, prints the summary, saves what was asked for."""
     print(f"motion_align in Blender {bpy.app.version_string} (Python {sys.version.split()[0]})")
+    common = dict(
+        reference=args.reference,
+        reference_action=args.reference_action,
+        method=args.method,
+        anchored=args.anchored,
+        tolerance=args.tolerance,
+        retime_mode=args.retime,
+        match=args.match,
+    )
+    settings = bpy.context.scene.motion_align
     try:
-        result = bpy.ops.motion_align.align(
-            reference=args.reference,
-            target=args.target,
-            method=args.method,
-            anchored=args.anchored,
-            tolerance=args.tolerance,
-            retime_mode=args.retime,
-            match=args.match,
-        )
+        if args.targets or args.target_actions:
+            result = bpy.ops.motion_align.align_selected(
+                targets=args.targets,
+                target=args.target,
+                target_actions=args.target_actions,
+                **common,
+            )
+        else:
+            result = bpy.ops.motion_align.align(
+                target=args.target, target_action=args.target_action, **common
+            )
+        if result == {"FINISHED"} and args.apply_to:
+            result = bpy.ops.motion_align.apply_warp(
+                target=_last_target(args), objects=args.apply_to, retime_mode=args.retime
+            )
     except RuntimeError as exc:  # the operator's error report
         print(f"motion_align: {str(exc).strip()}", file=sys.stderr)
         return 1
     if result != {"FINISHED"}:
         return 1
-    settings = bpy.context.scene.motion_align
-    target = bpy.data.objects.get(args.target) if args.target else settings.target
-    result = actions.stored_result(target)  # what the operator wrote on the retimed action
+    target = bpy.data.objects.get(_last_target(args)) if _last_target(args) else settings.target
+    result = actions.aligned_result(target)  # what the operator kept on what it wrote
     print(result["summary"])
     if result["match"] == "canonical":
         print("  joint mapping used (canonical: reference bone / target bone, found by):")
         for canonical, reference_bone, target_bone, source in result["mapping"]:
             print(f"    {canonical:<12} {reference_bone} / {target_bone} ({source})")
+    for follower in actions.followers(target):
+        print(f"  '{follower.name}' follows the warp of '{target.name}'")
     if args.plot:
-        from motion_align.blender.plot import IMAGE_NAME, save_png
+        from motion_align.blender.plot import image_name, save_png
 
         os.makedirs(os.path.dirname(os.path.abspath(args.plot)), exist_ok=True)
-        save_png(bpy.data.images[IMAGE_NAME], args.plot)
+        save_png(bpy.data.images[image_name(target.name)], args.plot)
         print(f"  warp plot: {args.plot}")
     if args.save:
         os.makedirs(os.path.dirname(os.path.abspath(args.save)), exist_ok=True)
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save), compress=True)
         print(f"  saved: {args.save}")
     return 0
+
+
+def _last_target(args: argparse.Namespace) -> str:
+    """The armature whose result is printed: the last of --targets, else --target."""
+    names = [n.strip() for n in args.targets.split(",") if n.strip()]
+    return names[-1] if names else args.target
 
 
 if __name__ == "__main__":

@@ -31,19 +31,21 @@ def register() -> None:
     """Registers the add-on's settings, operators and panel (Blender calls this)."""
     import bpy
 
-    from .ui import properties
+    from .ui import operators, properties
 
     for cls in _classes():
         bpy.utils.register_class(cls)
     properties.register_properties()
+    operators.register_menu()
 
 
 def unregister() -> None:
     """Unregisters everything register() added."""
     import bpy
 
-    from .ui import properties
+    from .ui import operators, properties
 
+    operators.unregister_menu()
     properties.unregister_properties()
     for cls in reversed(_classes()):
         bpy.utils.unregister_class(cls)

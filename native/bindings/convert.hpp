@@ -31,5 +31,6 @@ void bind_features(py::module_& m);
 void bind_skeleton(py::module_& m);
 void bind_align(py::module_& m);
 void bind_bvh(py::module_& m);
+void bind_animation(py::module_& m);
 
 }  // namespace motion_align::bindings

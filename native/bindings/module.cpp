@@ -12,4 +12,5 @@ PYBIND11_MODULE(_native, m) {
   bind_skeleton(m);
   bind_align(m);
   bind_bvh(m);
+  bind_animation(m);
 }

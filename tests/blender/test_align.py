@@ -47,10 +47,10 @@ def test_consistency_through_the_add_on(open_sample, mode):
 def test_the_result_is_kept_on_the_action_it_wrote(open_sample):
     """The operator's own warp, summary and ranges live on the retimed action (not only in the
     panel's text): saved with the file, read by Revert, the headless tool and these tests."""
-    scene, ref, target = open_sample("karate_pair.blend")
+    _scene, ref, target = open_sample("karate_pair.blend")
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     result = actions.stored_result(target)
-    assert result["summary"] == scene.motion_align.result_text
+    assert result["summary"].startswith(f"aligned {target.name} ")
     assert result["reference_range"] == list(action_range(compat.object_action(ref)[0]))
     assert (
         result["warp"].reference_frames
@@ -126,8 +126,8 @@ def _state():
 @pytest.mark.parametrize(
     ("setup", "message"),
     [
-        ("same", "same armature"),
-        ("no_action", "has no action"),
+        ("same", "same take"),
+        ("no_action", "plays no action"),
         ("mesh", "not an armature"),
         ("no_shared", "share no bone names"),
         ("short_range", "at least 3 are needed"),
@@ -186,12 +186,12 @@ def test_consistency_check_operator(open_sample):
 
 
 def test_panel_results_and_plot(open_sample):
-    scene, ref, target = open_sample("karate_pair.blend")
+    _scene, ref, target = open_sample("karate_pair.blend")
     bpy.ops.motion_align.align(reference=ref.name, target=target.name, anchored=True)
-    s = scene.motion_align
-    assert s.has_result and s.result_method == "srvt_r3 anchored"
-    assert s.result_joints > 10 and s.result_seconds > 0
-    image = bpy.data.images["Motion Align warp"]
+    result = actions.aligned_result(target)
+    assert result["method"] == "srvt_r3" and result["anchored"]
+    assert result["joints"] > 10 and result["seconds"] > 0
+    image = bpy.data.images[f"Motion Align warp {target.name}"]
     pixels = np.empty(len(image.pixels), dtype=np.float32)
     image.pixels.foreach_get(pixels)
     rgba = pixels.reshape(image.size[1], image.size[0], 4)
@@ -263,9 +263,9 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     assert detected["hips"] == ("Hips", "DEF-spine")
 
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
-    assert s.result_match == "canonical"
+    assert actions.aligned_result(target)["match"] == "canonical"
     used = {r.canonical: (r.reference_bone, r.target_bone, r.source) for r in s.joint_map}
-    assert len(used) == s.result_joints == 19  # karate has no toes
+    assert len(used) == actions.aligned_result(target)["joints"] == 19  # karate has no toes
     assert used["upper_arm.L"] == ("LeftArm", "DEF-upper_arm.L", "name")
     assert used["hips"][2] == "name"  # Rigify numbering: "spine" is the hips
     assert used["neck"][2] == "hierarchy"
@@ -295,7 +295,7 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     s.joint_map.remove(next(i for i, r in enumerate(s.joint_map) if r.canonical == "neck"))
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     rows = {r.canonical: r for r in s.joint_map}
-    assert "neck" not in rows and s.result_joints == 18
+    assert "neck" not in rows and actions.aligned_result(target)["joints"] == 18
 
 
 def test_selected_bones_across_rigs_pick_their_body_joints(open_sample):
@@ -307,10 +307,15 @@ def test_selected_bones_across_rigs_pick_their_body_joints(open_sample):
         reference=ref.name, target=target.name, joints_mode="SELECTED"
     ) == {"FINISHED"}
     s = scene.motion_align
-    assert s.result_match == "canonical" and s.result_joints == len(chosen)
+    assert actions.aligned_result(target)["match"] == "canonical" and actions.aligned_result(
+        target
+    )["joints"] == len(chosen)
     assert {r.target_bone for r in s.joint_map} == chosen
     for bone in target.pose.bones:
         compat.select_pose_bone(bone, False)
+    with pytest.raises(RuntimeError, match="no bone of 'karate_2_rigify' is selected"):
+        bpy.ops.motion_align.align(reference=ref.name, target=target.name, joints_mode="SELECTED")
+    compat.select_pose_bone(target.pose.bones["ORG-extra.007"], True)  # selected, but no body joint
     with pytest.raises(RuntimeError, match="plays a body joint"):
         bpy.ops.motion_align.align(reference=ref.name, target=target.name, joints_mode="SELECTED")
 
@@ -318,12 +323,12 @@ def test_selected_bones_across_rigs_pick_their_body_joints(open_sample):
 def test_selected_bones_of_one_rig(open_sample):
     """Same rig: the target's selected bones that the reference shares (every Blender version:
     5.0 moved the selection onto pose bones)."""
-    scene, ref, target = open_sample("karate_pair.blend")
+    _scene, ref, target = open_sample("karate_pair.blend")
     chosen = {"RightArm", "RightForearm", "Chest"}
     for bone in target.pose.bones:
         compat.select_pose_bone(bone, bone.name in chosen)
     assert bpy.ops.motion_align.align(
         reference=ref.name, target=target.name, joints_mode="SELECTED"
     ) == {"FINISHED"}
-    assert scene.motion_align.result_match == "names"
-    assert scene.motion_align.result_joints == len(chosen)
+    assert actions.aligned_result(target)["match"] == "names"
+    assert actions.aligned_result(target)["joints"] == len(chosen)

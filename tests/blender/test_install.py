@@ -19,7 +19,7 @@ from helpers import run_in_new_blender
 EXTENSIONS = bpy.app.version >= (4, 2, 0)
 
 SCRIPT = """
-import bpy, sys
+import bpy, importlib, sys
 zip_path, sample = sys.argv[-2], sys.argv[-1]
 bpy.ops.wm.open_mainfile(filepath=sample)
 if {extension}:
@@ -35,7 +35,8 @@ print("native", module._native.__file__)
 s = bpy.context.scene.motion_align
 result = bpy.ops.motion_align.align(reference=s.reference.name, target=s.target.name)
 assert result == {{"FINISHED"}}
-print("ALIGNED", s.result_text)
+stored = importlib.import_module(module.__name__ + ".blender.actions").aligned_result(s.target)
+print("ALIGNED", stored["summary"])
 """
 
 

@@ -1,37 +1,102 @@
-"""Action bookkeeping: which action an object plays, what it played before this add-on retimed
-it, and the result of an align stored on the action it wrote (custom properties), so that
-Revert, the headless tool and the tests read the real result, not the panel's text."""
+"""Takes and action bookkeeping: a take is an action on an armature; which take an object or
+another animated ID (shape keys) plays, what it played before this add-on retimed it, and the
+result of an align stored where it was written (custom properties), so that Revert, the
+before/after toggle, the headless tool and the tests read the real result, not the panel's text.
+
+Custom properties written (none of them on an original action):
+- on an action this add-on wrote: RETIMED_FROM (its source take) and RESULT;
+- on a retimed ID (the target, a follower): ORIGINAL_ACTION / ORIGINAL_SLOT (what it played
+  before the first align; "" for no action), ALIGNED_ACTION (the result to show again after
+  the toggle), TIME_TRACK (the NLA track of the time-curve mode), RESULT in time-curve mode, and
+  on followers FOLLOWS (the target whose warp they follow).
+"""
 
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 
 import bpy
 
 from .. import core
 from . import compat
 
-#: Custom properties: on the target, the action (and slot) it played before align; on an
-#: action this add-on wrote, the action it was retimed from and the result of that align.
 ORIGINAL_ACTION = "motion_align_original_action"
 ORIGINAL_SLOT = "motion_align_original_slot"
 RETIMED_FROM = "motion_align_retimed_from"
 RESULT = "motion_align_result"
+ALIGNED_ACTION = "motion_align_aligned_action"
+TIME_TRACK = "motion_align_time_track"
+FOLLOWS = "motion_align_follows"
+
+
+@dataclass(frozen=True)
+class Take:
+    """An action played on an armature (the object, the action, its slot on 4.4+)."""
+
+    obj: bpy.types.Object
+    action: bpy.types.Action
+    slot: object | None = None
+
+    @property
+    def label(self) -> str:
+        """'armature' when the action is the one it plays, else 'armature / action'."""
+        playing = played_source(self.obj)[0]
+        return self.obj.name if playing is self.action else f"{self.obj.name} / {self.action.name}"
+
+
+def source_action(action: bpy.types.Action | None) -> bpy.types.Action | None:
+    """The take an action stands for: its source when this add-on wrote it, else itself."""
+    if action is None:
+        return None
+    name = action.get(RETIMED_FROM)
+    source = bpy.data.actions.get(name) if name else None
+    return source if source is not None else action
+
+
+def time_track(owner):
+    """This add-on's time-curve NLA track on `owner`, or None."""
+    name = owner.get(TIME_TRACK)
+    anim = owner.animation_data
+    if not name or anim is None:
+        return None
+    return anim.nla_tracks.get(name)
+
+
+def played_source(owner) -> tuple[bpy.types.Action | None, object | None]:
+    """The take `owner` plays, as recorded: the source of a retimed action, the action of this
+    add-on's time-curve strip, else the action it plays (and its slot)."""
+    track = time_track(owner)
+    if track is not None and len(track.strips):
+        strip = track.strips[0]
+        return strip.action, getattr(strip, "action_slot", None) if compat.SLOTTED else None
+    action, slot = compat.object_action(owner)
+    source = source_action(action)
+    if source is not action:
+        return source, compat.slot_for(source, owner, compat.id_type(owner))
+    return action, slot
 
 
 def original_action(obj: bpy.types.Object):
-    """The action (and slot) `obj` played before this add-on retimed it, else its current one."""
-    name = obj.get(ORIGINAL_ACTION)
-    action = bpy.data.actions.get(name) if name else None
+    """The take (action, slot) `obj` plays as recorded (see played_source)."""
+    return played_source(obj)
+
+
+def take_of(
+    obj: bpy.types.Object, action: bpy.types.Action | None, role: str, source: bool
+) -> Take:
+    """The take `action` on `obj` (default: the one it plays). With `source`, a result of this
+    add-on stands for the take it was made from (the target's original is what gets retimed).
+    ValueError when there is no action."""
     if action is None:
-        return compat.object_action(obj)
-    slot = None
-    if compat.SLOTTED:
-        ident = obj.get(ORIGINAL_SLOT)
-        slot = next((s for s in action.slots if s.identifier == ident), None)
-        if slot is None and len(action.slots):
-            slot = action.slots[0]
-    return action, slot
+        action, slot = played_source(obj) if source else compat.object_action(obj)
+    else:
+        if source:
+            action = source_action(action)
+        slot = compat.slot_for(action, obj)
+    if action is None:
+        raise ValueError(f"{role} '{obj.name}' has no action: choose one, or animate it first")
+    return Take(obj, action, slot)
 
 
 def action_range(action: bpy.types.Action) -> tuple[int, int]:
@@ -41,68 +106,187 @@ def action_range(action: bpy.types.Action) -> tuple[int, int]:
 
 
 class Playing:
-    """Context manager: `obj` plays `action`/`slot` inside, what it played before afterwards."""
+    """Context manager: `obj` plays `action`/`slot` alone inside (this add-on's time-curve track
+    muted), what it played before afterwards."""
 
     def __init__(self, obj, action, slot) -> None:
         self.obj, self.action, self.slot = obj, action, slot
 
     def __enter__(self):
         self.before = compat.object_action(self.obj)
-        if self.before[0] is not self.action:
+        self.track = time_track(self.obj)
+        self.muted = self.track.mute if self.track is not None else None
+        if self.track is not None:
+            self.track.mute = True
+        if self.before[0] is not self.action or self.before[1] is not self.slot:
             compat.assign_action(self.obj, self.action, self.slot)
         return self
 
     def __exit__(self, *exc) -> None:
-        if compat.object_action(self.obj)[0] is not self.before[0]:
+        if compat.object_action(self.obj) != self.before:
             compat.assign_action(self.obj, *self.before)
+        if self.track is not None:
+            self.track.mute = self.muted
+
+
+def remove_time_curve(owner) -> None:
+    """Removes this add-on's time-curve NLA track from `owner` (and its record), if any."""
+    track = time_track(owner)
+    if track is not None:
+        owner.animation_data.nla_tracks.remove(track)
+    for key in (TIME_TRACK,):
+        if key in owner:
+            del owner[key]
+
+
+def is_ours(action) -> bool:
+    """Whether this add-on wrote `action`."""
+    return action is not None and action.get(RETIMED_FROM) is not None
+
+
+def shown_results(owner) -> list[str]:
+    """Names of this add-on's results `owner` plays, or shows again after the toggle."""
+    names = [compat.object_action(owner)[0], owner.get(ALIGNED_ACTION)]
+    names = [a if isinstance(a, str) else a.name for a in names if a]
+    return [n for n in dict.fromkeys(names) if is_ours(bpy.data.actions.get(n))]
 
 
 def remove_if_ours_and_unused(action) -> None:
-    if action is not None and action.get(RETIMED_FROM) is not None and action.users == 0:
+    """Removes a result of this add-on that nothing plays any more (its fake user aside)."""
+    if is_ours(action) and action.users - int(action.use_fake_user) == 0:
         bpy.data.actions.remove(action)
 
 
-def store_result(action: bpy.types.Action, warp: core.Warp, summary: str, **fields) -> None:
-    """Keeps an align's result on the action it wrote: the warp (its samples, frame counts and
-    energy), the one-line summary and `fields` (method, ranges, match ...)."""
-    record = {
-        "samples": [float(v) for v in warp.samples],
-        "target_frames": warp.target_frames,
-        "energy": float(warp.energy),
-        "summary": summary,
-        **fields,
-    }
-    action[RESULT] = json.dumps(record)
+def remember_original(owner, playing=None) -> None:
+    """Records what `owner` plays now (or `playing`: an (action, slot) it played before) as
+    what Revert puts back, unless already recorded."""
+    if ORIGINAL_ACTION in owner:
+        return
+    action, slot = playing if playing is not None else compat.object_action(owner)
+    owner[ORIGINAL_ACTION] = action.name if action is not None else ""
+    if slot is not None:
+        owner[ORIGINAL_SLOT] = slot.identifier
+
+
+def result_record(warp: core.Warp, summary: str, **fields) -> str:
+    """An align's result as JSON: the warp (samples, frame counts, energy), the one-line summary
+    and `fields` (method, ranges, match ...)."""
+    return json.dumps(
+        {
+            "samples": [float(v) for v in warp.samples],
+            "target_frames": warp.target_frames,
+            "energy": float(warp.energy),
+            "energy_scale": float(warp.info.get("energy_scale", 0.0)),
+            "summary": summary,
+            **fields,
+        }
+    )
 
 
 def stored_result(obj_or_action) -> dict | None:
-    """The result store_result kept on the action `obj_or_action` is (or plays), with its warp
-    as core.Warp under "warp"; None when that action was not written by an align."""
-    action = obj_or_action
-    if isinstance(obj_or_action, bpy.types.Object):
-        action = compat.object_action(obj_or_action)[0]
-    if action is None or RESULT not in action:
-        return None
-    record = json.loads(action[RESULT])
-    record["warp"] = core.Warp(record["samples"], record["target_frames"], energy=record["energy"])
-    return record
+    """The result kept on the action `obj_or_action` is (or plays), or on the object in the
+    time-curve mode, with its warp as core.Warp under "warp"; None when there is none."""
+    holders = [obj_or_action]
+    if not isinstance(obj_or_action, bpy.types.Action):
+        holders = [compat.object_action(obj_or_action)[0]]
+        if time_track(obj_or_action) is not None:
+            holders.insert(0, obj_or_action)
+    for holder in holders:
+        if holder is not None and RESULT in holder:
+            record = json.loads(holder[RESULT])
+            record["warp"] = core.Warp(
+                record["samples"], record["target_frames"], energy=record["energy"]
+            )
+            return record
+    return None
+
+
+def aligned_result(owner) -> dict | None:
+    """The last result of `owner`, also while the toggle shows its original."""
+    result = stored_result(owner)
+    if result is None and owner.get(ALIGNED_ACTION):
+        action = bpy.data.actions.get(owner[ALIGNED_ACTION])
+        result = stored_result(action) if action is not None else None
+    return result
+
+
+def showing_original(owner) -> bool:
+    """Whether the before/after toggle shows `owner`'s original take instead of its result."""
+    track = time_track(owner)
+    if track is not None:
+        return track.mute
+    return bool(owner.get(ALIGNED_ACTION)) and not is_ours(compat.object_action(owner)[0])
+
+
+def toggle_original(owner) -> bool:
+    """Shows `owner`'s original take instead of its aligned one, or back; the result is kept.
+    Returns whether the original is shown now. ValueError when `owner` has no result."""
+    track = time_track(owner)
+    if track is not None:
+        track.mute = not track.mute
+        anim = owner.animation_data
+        if track.mute:  # play the source take directly
+            strip = track.strips[0]
+            compat.assign_action(owner, strip.action, getattr(strip, "action_slot", None))
+        else:
+            anim.action = None
+        return track.mute
+    current = compat.object_action(owner)[0]
+    if is_ours(current):
+        owner[ALIGNED_ACTION] = current.name
+        current.use_fake_user = True
+        source = source_action(current)
+        compat.assign_action(owner, source, compat.slot_for(source, owner, compat.id_type(owner)))
+        return True
+    name = owner.get(ALIGNED_ACTION)
+    aligned = bpy.data.actions.get(name) if name else None
+    if aligned is None:
+        raise ValueError(f"'{owner.name}' has no aligned take to compare with: align it first")
+    compat.assign_action(owner, aligned, compat.slot_for(aligned, owner, compat.id_type(owner)))
+    return False
+
+
+def _restore(owner) -> str:
+    """Puts back what `owner` played before its first align and forgets the result."""
+    aligned = shown_results(owner)
+    remove_time_curve(owner)
+    name = owner.get(ORIGINAL_ACTION, "")
+    action = bpy.data.actions.get(name) if name else None
+    if name and action is None:
+        raise ValueError(f"the original action '{name}' of '{owner.name}' no longer exists")
+    slot = None
+    if action is not None and compat.SLOTTED:
+        ident = owner.get(ORIGINAL_SLOT)
+        slot = next((s for s in action.slots if s.identifier == ident), None)
+        slot = slot or compat.slot_for(action, owner, compat.id_type(owner))
+    compat.assign_action(owner, action, slot)
+    for key in (ORIGINAL_ACTION, ORIGINAL_SLOT, ALIGNED_ACTION, RESULT, FOLLOWS):
+        if key in owner:
+            del owner[key]
+    for result in aligned:
+        candidate = bpy.data.actions.get(result)
+        if candidate is not None and candidate != action:
+            candidate.use_fake_user = False
+            remove_if_ours_and_unused(candidate)
+    return name
+
+
+def followers(target: bpy.types.Object) -> list:
+    """The IDs (objects, shape keys) retimed through `target`'s warp by Apply warp."""
+    ids = [*bpy.data.objects, *bpy.data.shape_keys]
+    return [i for i in ids if i.get(FOLLOWS) == target.name and i is not target]
 
 
 def revert(target: bpy.types.Object) -> str:
-    """Puts back the action `target` played before align; returns its name."""
+    """Puts back the action `target` played before align (and that of every follower), removes
+    the results; returns the target's action name ("" for none)."""
     if target is None:
         raise ValueError("choose a target armature")
-    name = target.get(ORIGINAL_ACTION)
-    if not name:
+    if ORIGINAL_ACTION not in target:
         raise ValueError(f"'{target.name}' was not retimed by Motion Align: nothing to revert")
-    action, slot = original_action(target)
-    if action is None or action.name != name:
+    name = target[ORIGINAL_ACTION]
+    if name and name not in bpy.data.actions:
         raise ValueError(f"the original action '{name}' of '{target.name}' no longer exists")
-    current = compat.object_action(target)[0]
-    compat.assign_action(target, action, slot)
-    del target[ORIGINAL_ACTION]
-    if ORIGINAL_SLOT in target:
-        del target[ORIGINAL_SLOT]
-    if current is not action:
-        remove_if_ours_and_unused(current)
-    return action.name
+    for follower in followers(target):
+        _restore(follower)
+    return _restore(target)

@@ -10,8 +10,9 @@ import bpy
 SLOTTED = bpy.app.version >= (4, 4, 0)
 
 
-def object_action(obj: bpy.types.Object) -> tuple[bpy.types.Action | None, object | None]:
-    """The action `obj` plays and its slot (``None`` before 4.4 or without a slot)."""
+def object_action(obj) -> tuple[bpy.types.Action | None, object | None]:
+    """The action `obj` (an object, or any animated ID: shape keys ...) plays and its slot
+    (``None`` before 4.4 or without a slot)."""
     anim = obj.animation_data
     if anim is None or anim.action is None:
         return None, None
@@ -19,6 +20,23 @@ def object_action(obj: bpy.types.Object) -> tuple[bpy.types.Action | None, objec
     if SLOTTED and slot is None and len(anim.action.slots):
         slot = anim.action.slots[0]
     return anim.action, slot
+
+
+def slot_for(action: bpy.types.Action, owner, id_type: str = "OBJECT") -> object | None:
+    """The slot of `action` that `owner` (an ID) plays it through: its assigned slot when it
+    plays `action`, else the slot named after it, the one it last used, or the first slot of
+    `id_type` (None before 4.4)."""
+    if not SLOTTED or not len(action.slots):
+        return None
+    anim = owner.animation_data
+    if anim is not None and anim.action is action and anim.action_slot is not None:
+        return anim.action_slot
+    suitable = [s for s in action.slots if getattr(s, "target_id_type", id_type) == id_type]
+    last = getattr(anim, "last_slot_identifier", "") if anim is not None else ""
+    for s in suitable:
+        if s.identifier == last or s.name_display == owner.name:
+            return s
+    return suitable[0] if suitable else action.slots[0]
 
 
 def action_fcurves(action: bpy.types.Action, slot: object | None = None) -> list:
@@ -46,12 +64,12 @@ def slot_name(slot: object | None, obj: bpy.types.Object) -> str:
 class ActionWriter:
     """A new action to write F-curves into, with a slot named like the target's on 4.4+."""
 
-    def __init__(self, name: str, slot_like: str) -> None:
+    def __init__(self, name: str, slot_like: str, id_type: str = "OBJECT") -> None:
         self.action = bpy.data.actions.new(name)
         self.slot = None
         self._bag = None
         if SLOTTED:
-            self.slot = self.action.slots.new(id_type="OBJECT", name=slot_like)
+            self.slot = self.action.slots.new(id_type=id_type, name=slot_like)
             layer = self.action.layers.new("Layer")
             strip = layer.strips.new(type="KEYFRAME")
             self._bag = strip.channelbag(self.slot, ensure=True)
@@ -71,12 +89,24 @@ class ActionWriter:
         bpy.data.actions.remove(self.action)
 
 
-def assign_action(obj: bpy.types.Object, action: bpy.types.Action, slot: object | None) -> None:
-    """Makes `obj` play `action` (through `slot` on 4.4+)."""
+def assign_action(obj, action: bpy.types.Action | None, slot: object | None) -> None:
+    """Makes `obj` (an object or another animated ID) play `action` (through `slot` on 4.4+),
+    or no action for None."""
     anim = obj.animation_data or obj.animation_data_create()
     anim.action = action
-    if SLOTTED and slot is not None:
+    if SLOTTED and action is not None and slot is not None:
         anim.action_slot = slot
+
+
+def id_type(owner) -> str:
+    """The ID type a slot for `owner` is made for: "OBJECT", "KEY" (shape keys) ..."""
+    return "KEY" if isinstance(owner, bpy.types.Key) else "OBJECT"
+
+
+def strip_slot(strip, slot) -> None:
+    """Makes an NLA strip play its action through `slot` (4.4+)."""
+    if SLOTTED and slot is not None and hasattr(strip, "action_slot"):
+        strip.action_slot = slot
 
 
 def fcurve_group_name(fc) -> str | None:

@@ -1,9 +1,14 @@
-"""The jobs the operators run, on bpy data: align an armature to another and write the retimed
-action; the consistency check on an armature; reparameterise an armature's action.
+"""The jobs the operators run, on bpy data: align takes (an action on an armature) and retime the
+target, one or many; apply the last warp to other objects; the consistency check; reparameterise.
+
+An align is three steps so that the window stays alive during long ones: `prepare_align` checks
+the set-up and samples both takes (bpy, main thread), `compute_warp` runs the core on the sampled
+arrays (no bpy: safe in a worker thread, the compiled core releases the GIL), `write_align`
+retimes the target (bpy). `align_armatures` runs the three in a row.
 
 Every function raises ValueError with a message for the user when the set-up is wrong, before
-changing anything. The original action is only read; the retimed action is built completely before
-it is assigned.
+changing anything. Original actions are only read; a new action is built completely before it is
+assigned.
 """
 
 from __future__ import annotations
@@ -18,23 +23,57 @@ from .. import core
 from ..core.retime import TimeMap
 from . import compat
 from .actions import (
-    ORIGINAL_ACTION,
-    ORIGINAL_SLOT,
+    ALIGNED_ACTION,
+    FOLLOWS,
+    RESULT,
     RETIMED_FROM,
+    Take,
+    action_range,
+    aligned_result,
+    is_ours,
+    played_source,
+    remember_original,
     remove_if_ours_and_unused,
-    store_result,
+    remove_time_curve,
+    result_record,
+    shown_results,
+    source_action,
+    take_of,
+    time_track,
 )
 from .mapping import JointPair, shared_joints, used_mapping
-from .retime import build_retimed_action
-from .sampling import action_range, check_armature, check_range, sample_armature, sample_pair
+from .nla import write_time_curve
+from .retime import MODES, build_retimed_action
+from .sampling import (
+    SampledPair,
+    check_armature,
+    check_range,
+    sample_pair,
+    sample_take,
+)
 
 #: Blender-side names of align's ``match`` values.
 MATCH_VALUES = {"AUTO": "auto", "NAMES": "names", "CANONICAL": "canonical"}
+#: Every retime mode: a new action (MODES of retime.py) or the NLA time curve.
+RETIME_MODES = (*MODES, "TIME_CURVE")
+#: What the result box calls each method.
+METHOD_LABELS = {
+    "srvt_r3": "SRVT in R³",
+    "srvt_s2": "SRVT on S²",
+    "gram": "Gram matrices",
+    "moving_frames": "Moving frames",
+    "keyframes": "Keyframes",
+}
+
+
+def _check_mode(mode: str) -> None:
+    if mode not in RETIME_MODES:
+        raise ValueError(f"unknown retime mode {mode!r}; valid: {', '.join(RETIME_MODES)}")
 
 
 @dataclass
 class AlignReport:
-    """What align_armatures did, for the panel and the headless summary."""
+    """What an align did, for the panel and the headless summary."""
 
     reference: str
     target: str
@@ -50,6 +89,8 @@ class AlignReport:
     keyframes: list = field(default_factory=list)
     match: str = "names"
     mapping: list[JointPair] = field(default_factory=list)
+    retime_mode: str = "REMAP"
+    sampling: str = ""
 
     @property
     def seconds_total(self) -> float:
@@ -63,14 +104,200 @@ class AlignReport:
         anchored = f" anchored at {core.anchors_text(info)}" if info.get("anchored") else ""
         if info.get("coarse_levels"):
             anchored += f", coarse-to-fine ({info['coarse_levels']} coarser levels)"
+        wrote = (
+            f"NLA time curve on track '{self.action}'"
+            if self.retime_mode == "TIME_CURVE"
+            else f"action '{self.action}'"
+        )
         return (
             f"aligned {self.target} (frames {t0}-{t1}) to {self.reference} (frames {r0}-{r1}): "
             f"{self.method}{anchored} over {len(self.joints)} joints"
             f"{' (canonical: different skeletons)' if self.match == 'canonical' else ''}, energy "
-            f"{self.warp.energy:.4g}, wrote action '{self.action}'; sampling "
-            f"{1e3 * self.seconds_sampling:.0f} ms, align {1e3 * self.seconds_align:.0f} ms, "
-            f"retime {1e3 * self.seconds_retime:.0f} ms"
+            f"{self.warp.energy:.4g}, wrote {wrote}; sampling "
+            f"{1e3 * self.seconds_sampling:.0f} ms ({self.sampling}), align "
+            f"{1e3 * self.seconds_align:.0f} ms, retime {1e3 * self.seconds_retime:.0f} ms"
         )
+
+
+@dataclass
+class PreparedAlign:
+    """An align checked and sampled, ready for compute_warp (no bpy inside) and write_align."""
+
+    scene: bpy.types.Scene
+    pair: SampledPair
+    method: str
+    joints: list[str] | None
+    match: str
+    retime_mode: str
+    options: dict
+    seconds_sampling: float
+
+    @property
+    def reference(self) -> Take:
+        return self.pair.reference_take
+
+    @property
+    def target(self) -> Take:
+        return self.pair.target_take
+
+
+def prepare_align(
+    scene: bpy.types.Scene,
+    reference: bpy.types.Object,
+    target: bpy.types.Object,
+    method: str = "srvt_r3",
+    joints: Sequence[str] | None = None,
+    selected_only: bool = False,
+    retime_mode: str = "REMAP",
+    reference_range: tuple[int, int] | None = None,
+    target_range: tuple[int, int] | None = None,
+    reference_action: bpy.types.Action | None = None,
+    target_action: bpy.types.Action | None = None,
+    **options,
+) -> PreparedAlign:
+    """Checks the set-up and samples both takes (see align_armatures for the arguments)."""
+    _check_mode(retime_mode)
+    start = time.perf_counter()
+    pair = sample_pair(
+        scene, reference, target, reference_range, target_range, reference_action, target_action
+    )
+    ref_motion, tgt_motion = pair.reference.motion, pair.target.motion
+    # One rule for every surface: the core's (every reference joint found in the target).
+    match = core.resolved_match(ref_motion, tgt_motion, joints, options.pop("match", "auto"))
+    if joints is None and match == "names":
+        joints = shared_joints(reference, target, selected_only)
+    elif joints is None and selected_only:
+        chosen = {b.name for b in target.pose.bones if compat.pose_bone_selected(b)}
+        if not chosen:
+            raise ValueError(f"no bone of '{target.name}' is selected: select bones in Pose Mode")
+        tgt_map = core.map_joints(tgt_motion, options.get("target_map"))
+        joints = [c for c, bone in tgt_map.joints.items() if bone in chosen]
+        if not joints:
+            raise ValueError(f"no selected bone of '{target.name}' plays a body joint")
+    return PreparedAlign(
+        scene,
+        pair,
+        method,
+        None if joints is None else list(joints),
+        match,
+        retime_mode,
+        options,
+        time.perf_counter() - start,
+    )
+
+
+def compute_warp(prepared: PreparedAlign) -> tuple[core.Warp, float]:
+    """The warp of a prepared align and the seconds it took. Touches no bpy data."""
+    start = time.perf_counter()
+    warp = core.align(
+        prepared.pair.reference.motion,
+        prepared.pair.target.motion,
+        method=prepared.method,
+        joints=prepared.joints,
+        match=prepared.match,
+        **prepared.options,
+    )
+    return warp, time.perf_counter() - start
+
+
+def _retime_owner(owner, take_action, take_slot, timemap: TimeMap, mode: str, record) -> str:
+    """Makes `owner` play `take_action` through `timemap` in `mode`, replacing its own earlier
+    result under one stable name; `record(name)` gives the result to keep. Returns the name of
+    what it wrote (the action, or the NLA track)."""
+    playing = compat.object_action(owner)
+    earlier = shown_results(owner)
+    new_action = None
+    if mode == "TIME_CURVE":
+        written = write_time_curve(owner, take_action, take_slot, timemap).name
+    else:
+        final = f"{take_action.name}_aligned"
+        writer = build_retimed_action(
+            take_action, take_slot, owner, timemap, mode, f"{final}.motion_align_new"
+        )
+        new_action = writer.action
+        new_action[RETIMED_FROM] = take_action.name
+        remove_time_curve(owner)
+        compat.assign_action(owner, new_action, writer.slot)
+    # Written: from here on nothing fails midway.
+    remember_original(owner, playing)
+    take_action.use_fake_user = True  # the original survives whatever plays
+    if ALIGNED_ACTION in owner:
+        del owner[ALIGNED_ACTION]
+    for name in earlier:
+        action = bpy.data.actions.get(name)
+        if action is None or action == new_action:
+            continue
+        if source_action(action) is take_action:  # the earlier result of this take: replaced
+            action.use_fake_user = False
+            remove_if_ours_and_unused(action)
+        else:  # the result of another take of this armature (a batch): kept
+            action.use_fake_user = True
+    if new_action is not None:
+        new_action.name = final  # free now that the earlier result is gone
+        written = new_action.name
+        new_action[RESULT] = record(written)
+        if RESULT in owner:
+            del owner[RESULT]
+    else:
+        owner[RESULT] = record(written)
+    return written
+
+
+def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) -> AlignReport:
+    """Retimes the prepared target through `warp` and keeps the result on what it wrote; sets the
+    scene's frame range to the reference range."""
+    start = time.perf_counter()
+    pair = prepared.pair
+    (r0, r1), (t0, t1) = pair.reference_range, pair.target_range
+    ref, tgt = prepared.reference, prepared.target
+    report = AlignReport(
+        reference=ref.label,
+        target=tgt.label,
+        method=prepared.method,
+        reference_range=(r0, r1),
+        target_range=(t0, t1),
+        joints=warp.info["joints"],
+        warp=warp,
+        action="",
+        seconds_sampling=prepared.seconds_sampling,
+        seconds_align=seconds_align,
+        seconds_retime=0.0,
+        keyframes=warp.info["keyframes"],
+        match=warp.info["match"],
+        mapping=used_mapping(warp.info),
+        retime_mode=prepared.retime_mode,
+        sampling=", ".join(sorted({pair.reference.path, pair.target.path})),
+    )
+
+    def record(name: str) -> str:
+        report.action = name
+        report.seconds_retime = time.perf_counter() - start
+        return result_record(
+            warp,
+            report.summary(),
+            method=prepared.method,
+            reference=ref.obj.name,
+            reference_action=ref.action.name,
+            target=tgt.obj.name,
+            target_action=tgt.action.name,
+            reference_range=[r0, r1],
+            target_range=[t0, t1],
+            match=report.match,
+            joints=len(report.joints),
+            seconds=report.seconds_total,
+            retime_mode=prepared.retime_mode,
+            sampling=report.sampling,
+            anchored=bool(warp.info.get("anchored")),
+            keyframes=[[float(a), float(b)] for a, b in report.keyframes],
+            mapping=[[r.canonical, r.reference, r.target, r.source] for r in report.mapping],
+        )
+
+    _retime_owner(
+        tgt.obj, tgt.action, tgt.slot, TimeMap(warp, r0, t0), prepared.retime_mode, record
+    )
+    scene = prepared.scene
+    scene.frame_start, scene.frame_end = r0, r1
+    return report
 
 
 def align_armatures(
@@ -83,96 +310,134 @@ def align_armatures(
     retime_mode: str = "REMAP",
     reference_range: tuple[int, int] | None = None,
     target_range: tuple[int, int] | None = None,
+    reference_action: bpy.types.Action | None = None,
+    target_action: bpy.types.Action | None = None,
     **options,
 ) -> AlignReport:
-    """Aligns `target` to `reference` and makes it play a new retimed action.
+    """Aligns the target take to the reference take and makes the target play it in sync.
 
-    Samples both armatures (the target's original action, also after an earlier align), computes
-    the warp with core.align(method, **options), writes `<original>_aligned` through every F-curve
-    and assigns it with the target's slot. With ``match="auto"`` two takes of one rig (the
-    target has the reference's body bones) match by name; other rigs through the canonical
-    joints (options reference_map / target_map override the mapping; the report's `mapping`
-    says what was used). The original action gets a fake user and is otherwise
-    untouched; `revert` puts it back.
+    A take is an armature and an action (default: the one it plays; for the target, its original
+    take also after an earlier align); one armature may be both when the actions differ. Samples
+    both, computes the warp with core.align(method, **options) and retimes the target: REMAP or
+    RESAMPLE write `<action>_aligned` (replacing this add-on's earlier one) and assign it with the
+    target's slot; TIME_CURVE plays the original action in an NLA strip whose strip time follows
+    the warp. With ``match="auto"`` two takes of one rig match by name, other rigs through the
+    canonical joints (options reference_map / target_map override the mapping). The original
+    action gets a fake user and is otherwise untouched; actions.revert puts it back.
     """
-    check_armature(reference, "reference")
-    check_armature(target, "target")
-    if reference == target:
-        raise ValueError("reference and target are the same armature; choose two")
-    start = time.perf_counter()
-    pair = sample_pair(scene, reference, target, reference_range, target_range)
-    ref_motion, tgt_motion = pair.reference, pair.target
-    (r0, r1), (t0, t1) = pair.reference_range, pair.target_range
-    tgt_action, tgt_slot = pair.target_action, pair.target_slot
-    sampled = time.perf_counter()
-    # One rule for every surface: the core's (every reference joint found in the target).
-    match = core.resolved_match(ref_motion, tgt_motion, joints, options.pop("match", "auto"))
-    if joints is None and match == "names":
-        joints = shared_joints(reference, target, selected_only)
-    elif joints is None and selected_only:
-        chosen = {b.name for b in target.pose.bones if compat.pose_bone_selected(b)}
-        tgt_map = core.map_joints(tgt_motion, options.get("target_map"))
-        joints = [c for c, bone in tgt_map.joints.items() if bone in chosen]
-        if not joints:
-            raise ValueError(f"no selected bone of '{target.name}' plays a body joint")
-    warp = core.align(
-        ref_motion,
-        tgt_motion,
-        method=method,
-        joints=None if joints is None else list(joints),
-        match=match,
+    prepared = prepare_align(
+        scene,
+        reference,
+        target,
+        method,
+        joints,
+        selected_only,
+        retime_mode,
+        reference_range,
+        target_range,
+        reference_action,
+        target_action,
         **options,
     )
-    aligned = time.perf_counter()
-    writer = build_retimed_action(
-        tgt_action,
-        tgt_slot,
-        target,
-        TimeMap(warp, r0, t0),
-        retime_mode,
-        f"{tgt_action.name}_aligned",
+    warp, seconds = compute_warp(prepared)
+    return write_align(prepared, warp, seconds)
+
+
+def batch_takes(
+    reference: bpy.types.Object,
+    targets: Sequence[bpy.types.Object] = (),
+    target: bpy.types.Object | None = None,
+    target_actions: Sequence[bpy.types.Action] = (),
+    reference_action: bpy.types.Action | None = None,
+) -> list[tuple[bpy.types.Object, bpy.types.Action | None]]:
+    """The (armature, action) targets of a batch: every armature of `targets` but the reference
+    (each with the action it plays), then every action of `target_actions` on `target`. The
+    reference take itself is left out. ValueError when nothing is left."""
+    ref_action = reference_action or (
+        compat.object_action(reference)[0] if reference is not None else None
     )
-    writer.action[RETIMED_FROM] = tgt_action.name
-    previous = compat.object_action(target)[0]
-    tgt_action.use_fake_user = True
-    target[ORIGINAL_ACTION] = tgt_action.name
-    if tgt_slot is not None:
-        target[ORIGINAL_SLOT] = tgt_slot.identifier
-    compat.assign_action(target, writer.action, writer.slot)
-    if previous is not tgt_action:
-        remove_if_ours_and_unused(previous)
-    done = time.perf_counter()
-    report = AlignReport(
-        reference=reference.name,
-        target=target.name,
-        method=method,
-        reference_range=(r0, r1),
-        target_range=(t0, t1),
-        joints=warp.info["joints"],
-        warp=warp,
-        action=writer.action.name,
-        seconds_sampling=sampled - start,
-        seconds_align=aligned - sampled,
-        seconds_retime=done - aligned,
-        keyframes=warp.info["keyframes"],
-        match=warp.info["match"],
-        mapping=used_mapping(warp.info),
-    )
-    store_result(
-        writer.action,
-        warp,
-        report.summary(),
-        method=method,
-        reference=reference.name,
-        target=target.name,
-        reference_range=[r0, r1],
-        target_range=[t0, t1],
-        match=report.match,
-        joints=len(report.joints),
-        seconds=report.seconds_total,
-        mapping=[[r.canonical, r.reference, r.target, r.source] for r in report.mapping],
-    )
-    return report
+    out: list[tuple[bpy.types.Object, bpy.types.Action | None]] = []
+    for obj in targets:
+        if obj.type == "ARMATURE" and obj != reference:
+            out.append((obj, None))
+    for action in target_actions:
+        if target is None:
+            raise ValueError("choose the target armature that plays the listed actions")
+        if target == reference and source_action(action) is ref_action:
+            continue
+        out.append((target, action))
+    if not out:
+        raise ValueError(
+            "nothing to align: select armatures besides the reference, or list actions"
+        )
+    return out
+
+
+def rig_actions(obj: bpy.types.Object, exclude: Sequence = ()) -> list[bpy.types.Action]:
+    """Actions that animate bones of `obj` (takes of this rig), without this add-on's results and
+    without `exclude`."""
+    bones = {b.name for b in obj.pose.bones}
+    out = []
+    for action in bpy.data.actions:
+        if is_ours(action) or action in exclude:
+            continue
+        slot = compat.slot_for(action, obj) if compat.SLOTTED else None
+        for fc in compat.action_fcurves(action, slot):
+            path = fc.data_path
+            if path.startswith('pose.bones["') and path[12:].split('"]', 1)[0] in bones:
+                out.append(action)
+                break
+    return out
+
+
+def _animated_ids(obj: bpy.types.Object) -> list:
+    """The object and its shape keys, those of them that play an action or our time curve."""
+    ids = [obj]
+    keys = getattr(obj.data, "shape_keys", None) if obj.data is not None else None
+    if keys is not None:
+        ids.append(keys)
+    return [i for i in ids if compat.object_action(i)[0] is not None or time_track(i)]
+
+
+def apply_warp(
+    target: bpy.types.Object, objects: Sequence[bpy.types.Object], retime_mode: str = "REMAP"
+) -> list[str]:
+    """Retimes the animation of `objects` (their object and shape-key actions: a prop, a camera)
+    through `target`'s last warp, in `retime_mode`; returns one line per retimed ID. They follow
+    `target`: its Revert reverts them too. ValueError when `target` has no result or no other
+    object is animated."""
+    _check_mode(retime_mode)
+    if target is None:
+        raise ValueError("choose the target whose warp the selected objects follow")
+    result = aligned_result(target)
+    if result is None:
+        raise ValueError(f"'{target.name}' has no aligned result: align it first")
+    timemap = TimeMap(result["warp"], result["reference_range"][0], result["target_range"][0])
+    others = [o for o in objects if o != target and o.name != result.get("reference")]
+    owners = [i for obj in others for i in _animated_ids(obj)]
+    if not owners:
+        raise ValueError(
+            "no other selected object is animated: select the props, cameras or meshes with "
+            "shape keys that should follow"
+        )
+
+    def record(_name: str) -> str:
+        return result_record(
+            result["warp"],
+            f"follows the warp of '{target.name}'",
+            follows=target.name,
+            retime_mode=retime_mode,
+            reference_range=result["reference_range"],
+            target_range=result["target_range"],
+        )
+
+    lines = []
+    for owner in owners:
+        action, slot = played_source(owner)
+        written = _retime_owner(owner, action, slot, timemap, retime_mode, record)
+        owner[FOLLOWS] = target.name
+        lines.append(f"'{owner.name}' now plays '{written}' through the warp of '{target.name}'")
+    return lines
 
 
 def consistency_check(
@@ -182,14 +447,16 @@ def consistency_check(
     strength: float = 0.5,
     method: str = "srvt_r3",
     frame_range=None,
+    reference_action=None,
     **options,
 ):
-    """Paper 3.3 on the reference's sampled motion: align it with a seeded reparameterised copy of
-    itself and return the core ConsistencyResult (one run at the motion's own frame count)."""
-    check_armature(reference, "reference")
-    action, _ = compat.object_action(reference)
-    r0, r1 = check_range(frame_range or action_range(action), "reference")
-    motion = sample_armature(reference, r0, r1, scene)
+    """Paper 3.3 on the reference take's sampled motion: align it with a seeded reparameterised
+    copy of itself and return the core ConsistencyResult (one run at the motion's own frame
+    count)."""
+    check_armature(reference, "reference", needs_action=reference_action is None)
+    take = take_of(reference, reference_action, "reference", source=False)
+    r = check_range(frame_range or action_range(take.action), "reference", take.action)
+    motion = sample_take(scene, take, r).motion
     k = motion.frames
     return core.consistency_check(
         motion, method=method, runs=1, frames=(k, k), seed=seed, strength=strength, **options
@@ -214,8 +481,10 @@ def reparameterize(
     `<action>_reparam` and assigns it; the original stays as it is. Returns the action name and
     psi."""
     check_armature(obj, "armature")
+    if retime_mode not in MODES:
+        raise ValueError(f"reparameterize writes an action: retime mode one of {', '.join(MODES)}")
     action, slot = compat.object_action(obj)
-    f0, f1 = check_range(frame_range or action_range(action), "armature")
+    f0, f1 = check_range(frame_range or action_range(action), "armature", action)
     frames = f1 - f0 + 1
     if warp is None:
         warp = core.random_warp(frames, frames, strength=strength, seed=seed)

@@ -9,7 +9,7 @@ import bpy
 
 from .. import core
 from . import compat
-from .sampling import joint_names, sample_pair
+from .sampling import joint_names, sample_for_mapping
 
 #: The canonical body joints, for the panel's list.
 CANONICAL_JOINTS = core.CANONICAL_JOINTS
@@ -36,6 +36,11 @@ def shared_joints(
         raise ValueError(f"'{reference.name}' and '{target.name}' share no bone names")
     if selected_only:
         chosen = {b.name for b in target.pose.bones if compat.pose_bone_selected(b)}
+        if not chosen:
+            raise ValueError(
+                f"no bone of '{target.name}' is selected: select bones in Pose Mode, or align "
+                "on the shared bones"
+            )
         shared = [n for n in shared if n in chosen or (n.endswith("_end") and n[:-4] in chosen)]
         if not shared:
             raise ValueError(
@@ -55,11 +60,19 @@ def mapping_rows(ref_map: core.JointMap, tgt_map: core.JointMap) -> list[JointPa
 
 
 def detect_mapping(
-    scene, reference, target, reference_range=None, target_range=None
+    scene,
+    reference,
+    target,
+    reference_range=None,
+    target_range=None,
+    reference_action=None,
+    target_action=None,
 ) -> list[JointPair]:
-    """How both armatures' bones map onto the canonical joints (by name, else hierarchy)."""
-    pair = sample_pair(scene, reference, target, reference_range, target_range)
-    return mapping_rows(core.map_joints(pair.reference), core.map_joints(pair.target))
+    """How both armatures' bones map onto the canonical joints (by name, else hierarchy); an
+    armature without animation is mapped in its current pose."""
+    ref = sample_for_mapping(scene, reference, "reference", reference_action, reference_range)
+    tgt = sample_for_mapping(scene, target, "target", target_action, target_range, source=True)
+    return mapping_rows(core.map_joints(ref), core.map_joints(tgt))
 
 
 def used_mapping(info: dict) -> list[JointPair]:

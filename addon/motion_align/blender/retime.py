@@ -8,7 +8,8 @@ import numpy as np
 from ..core.retime import TimeMap, remap_keys, resample_frames
 from . import compat
 
-#: Retime modes (see the README): keys moved through the warp, or one key per reference frame.
+#: Modes that write a new action (see the README): keys moved through the warp, or one key per
+#: reference frame. The third retime mode, TIME_CURVE, writes no action (nla.py).
 MODES = ("REMAP", "RESAMPLE")
 _FLOAT_PAIRS = ("co", "handle_left", "handle_right")
 _ENUMS = ("interpolation", "handle_left_type", "handle_right_type", "easing")
@@ -85,14 +86,15 @@ def _write_keys(fc, keys: dict[str, np.ndarray]) -> None:
 def build_retimed_action(
     source_action, source_slot, obj, timemap: TimeMap, mode: str, name: str
 ) -> compat.ActionWriter:
-    """A new action `name` with every F-curve of `source_action` (for `source_slot`) retimed.
+    """A new action `name` with every F-curve of `source_action` (for `source_slot`) retimed,
+    for `obj` (an object, or shape keys).
 
     The source is only read. The new action is complete when this returns; on any error it is
     removed again and the error propagates, so a failure leaves nothing behind.
     """
     if mode not in MODES:
         raise ValueError(f"unknown retime mode {mode!r}; valid: {', '.join(MODES)}")
-    writer = compat.ActionWriter(name, compat.slot_name(source_slot, obj))
+    writer = compat.ActionWriter(name, compat.slot_name(source_slot, obj), compat.id_type(obj))
     try:
         for fc in compat.action_fcurves(source_action, source_slot):
             new = writer.new_fcurve(fc.data_path, fc.array_index, compat.fcurve_group_name(fc))

@@ -1,5 +1,12 @@
-"""Sampling armatures: world-space joint positions over a frame range, with the checks of the
-set-up that come first."""
+"""Sampling takes: world-space joint positions of an action played on an armature over a frame
+range, with the checks of the set-up that come first.
+
+Two paths give the same positions (within 1e-6 of the rig's height, tests/blender): the action's
+F-curves evaluated and posed in the compiled core (evaluate.py), used when nothing but the
+action's own bone keys moves the bones, and ``frame_set`` per frame otherwise (constraints,
+drivers, NLA ...). Either way the scene shows what it showed before: the take is played inside
+`Playing`, and the current frame is restored.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +15,12 @@ from dataclasses import dataclass
 import bpy
 import numpy as np
 
-from .. import core
 from ..core import Motion
-from . import compat
-from .actions import Playing, action_range, original_action
+from . import compat, evaluate
+from .actions import TIME_TRACK, Playing, Take, action_range, take_of
+
+#: How `Sampled.path` names the fast path.
+FAST_PATH = "F-curves"
 
 
 def joint_names(obj: bpy.types.Object) -> list[str]:
@@ -30,24 +39,21 @@ def joint_parents(obj: bpy.types.Object) -> list[int]:
     return heads + [index[b.name] for b in bones if not b.children]
 
 
-def sample_armature(
-    obj: bpy.types.Object, frame_start: int, frame_end: int, scene: bpy.types.Scene
-) -> Motion:
-    """World-space bone heads (and leaf tails) of `obj` at every frame of [frame_start, frame_end].
+def _fps(scene: bpy.types.Scene) -> float:
+    return scene.render.fps / scene.render.fps_base
 
-    The scene's current frame is restored afterwards. fps is the scene's.
-    """
+
+def _frame_set_positions(obj, frames, scene) -> np.ndarray:
     bones = obj.pose.bones
     n = len(bones)
     leaves = np.array([i for i, b in enumerate(bones) if not b.children], dtype=np.int64)
-    frames = range(int(frame_start), int(frame_end) + 1)
     out = np.empty((len(frames), n + leaves.size, 3), dtype=np.float64)
     heads = np.empty(3 * n, dtype=np.float32)
     tails = np.empty(3 * n, dtype=np.float32)
     current, subframe = scene.frame_current, scene.frame_subframe
     try:
         for k, f in enumerate(frames):
-            scene.frame_set(f)
+            scene.frame_set(int(f))
             bones.foreach_get("head", heads)
             bones.foreach_get("tail", tails)
             m = np.array(obj.matrix_world, dtype=np.float64)
@@ -55,12 +61,62 @@ def sample_armature(
             out[k] = local @ m[:3, :3].T + m[:3, 3]
     finally:
         scene.frame_set(current, subframe=subframe)
-    fps = scene.render.fps / scene.render.fps_base
-    return Motion(out, joint_names(obj), fps, parents=joint_parents(obj))
+    return out
 
 
-def check_armature(obj: bpy.types.Object | None, role: str) -> None:
-    """ValueError unless `obj` is an editable armature with an action."""
+def sample_armature(
+    obj: bpy.types.Object, frame_start: int, frame_end: int, scene: bpy.types.Scene
+) -> Motion:
+    """World-space bone heads (and leaf tails) of `obj` at every frame of [frame_start,
+    frame_end] as the scene plays it now (its action, NLA, constraints: ``frame_set``). The
+    scene's current frame is restored afterwards. fps is the scene's."""
+    frames = range(int(frame_start), int(frame_end) + 1)
+    out = _frame_set_positions(obj, frames, scene)
+    return Motion(out, joint_names(obj), _fps(scene), parents=joint_parents(obj))
+
+
+@dataclass
+class Sampled:
+    """A take sampled over a range, and which path sampled it (FAST_PATH, or "frame_set: "
+    and why the fast path could not)."""
+
+    motion: Motion
+    frame_range: tuple[int, int]
+    path: str
+
+
+def sample_take(scene: bpy.types.Scene, take: Take, frame_range: tuple[int, int]) -> Sampled:
+    """`take` (its action on its armature) sampled at every frame of `frame_range`, whatever the
+    armature plays now; the scene shows the same afterwards."""
+    obj = take.obj
+    start, end = frame_range
+    frames = np.arange(int(start), int(end) + 1, dtype=np.float64)
+    reason = evaluate.obstacle(obj, take.action, take.slot, own_track=obj.get(TIME_TRACK))
+    if reason is None:
+        positions = evaluate.sample_action(obj, take.action, take.slot, frames)
+        path = FAST_PATH
+    else:
+        current, subframe = scene.frame_current, scene.frame_subframe
+        try:
+            with Playing(obj, take.action, take.slot):
+                positions = _frame_set_positions(obj, frames, scene)
+        finally:  # shown again as it was: its own action, at its frame
+            scene.frame_set(current, subframe=subframe)
+        path = f"frame_set: {reason}"
+    motion = Motion(positions, joint_names(obj), _fps(scene), parents=joint_parents(obj))
+    return Sampled(motion, (int(start), int(end)), path)
+
+
+def sample_pose(scene: bpy.types.Scene, obj: bpy.types.Object) -> Motion:
+    """The armature's current pose as a one-frame motion (for the joint mapping of a rig without
+    animation)."""
+    frame = scene.frame_current
+    positions = _frame_set_positions(obj, [frame], scene)
+    return Motion(positions, joint_names(obj), _fps(scene), parents=joint_parents(obj))
+
+
+def check_armature(obj: bpy.types.Object | None, role: str, needs_action: bool = True) -> None:
+    """ValueError unless `obj` is an editable armature (with an action, if `needs_action`)."""
     if obj is None:
         raise ValueError(f"choose a {role} armature")
     if obj.type != "ARMATURE":
@@ -70,42 +126,97 @@ def check_armature(obj: bpy.types.Object | None, role: str) -> None:
             f"{role} '{obj.name}' is linked from a library and cannot be changed; "
             "make it local first"
         )
-    if obj.animation_data is None or obj.animation_data.action is None:
-        raise ValueError(f"{role} '{obj.name}' has no action to align")
+    if needs_action and compat.object_action(obj)[0] is None and obj.get(TIME_TRACK) is None:
+        raise ValueError(
+            f"{role} '{obj.name}' plays no action: choose one in Takes, or animate it first"
+        )
 
 
-def check_range(frame_range: tuple[int, int], role: str) -> tuple[int, int]:
-    """The range as whole frames; ValueError when it has fewer than 3."""
+def check_range(
+    frame_range: tuple[int, int], role: str, action: bpy.types.Action | None = None
+) -> tuple[int, int]:
+    """The range as whole frames; ValueError when it has fewer than 3 frames or, with
+    `action`, reaches outside the action's frame range."""
     start, end = (int(v) for v in frame_range)
     if end - start + 1 < 3:
         raise ValueError(
             f"the {role} frame range {start}-{end} has {max(end - start + 1, 0)} "
             "frames; at least 3 are needed"
         )
+    if action is not None:
+        a0, a1 = action_range(action)
+        if start < a0 or end > a1:
+            raise ValueError(
+                f"the {role} frame range {start}-{end} reaches outside the action "
+                f"'{action.name}' (frames {a0}-{a1})"
+            )
     return start, end
 
 
 @dataclass
 class SampledPair:
-    """Both armatures sampled over their ranges (the target playing its original action)."""
+    """Both takes sampled over their ranges (the target's original take, also after an earlier
+    align)."""
 
-    reference: core.Motion
-    target: core.Motion
-    reference_range: tuple[int, int]
-    target_range: tuple[int, int]
-    target_action: bpy.types.Action
-    target_slot: object | None
+    reference: Sampled
+    target: Sampled
+    reference_take: Take
+    target_take: Take
+
+    @property
+    def reference_range(self) -> tuple[int, int]:
+        return self.reference.frame_range
+
+    @property
+    def target_range(self) -> tuple[int, int]:
+        return self.target.frame_range
 
 
-def sample_pair(scene, reference, target, reference_range=None, target_range=None) -> SampledPair:
-    """Checks both armatures and their ranges (ValueError), then samples them."""
-    check_armature(reference, "reference")
-    check_armature(target, "target")
-    ref_action, _ = compat.object_action(reference)
-    tgt_action, tgt_slot = original_action(target)
-    r0, r1 = check_range(reference_range or action_range(ref_action), "reference")
-    t0, t1 = check_range(target_range or action_range(tgt_action), "target")
-    ref_motion = sample_armature(reference, r0, r1, scene)
-    with Playing(target, tgt_action, tgt_slot):
-        tgt_motion = sample_armature(target, t0, t1, scene)
-    return SampledPair(ref_motion, tgt_motion, (r0, r1), (t0, t1), tgt_action, tgt_slot)
+def resolve_takes(
+    reference: bpy.types.Object,
+    target: bpy.types.Object,
+    reference_action: bpy.types.Action | None = None,
+    target_action: bpy.types.Action | None = None,
+) -> tuple[Take, Take]:
+    """The reference and target takes (the actions default to what each plays; the target's
+    stands for its original take after an earlier align). ValueError for a wrong set-up: not
+    armatures, no action, or one take on both sides."""
+    check_armature(reference, "reference", needs_action=reference_action is None)
+    check_armature(target, "target", needs_action=target_action is None)
+    ref = take_of(reference, reference_action, "reference", source=False)
+    tgt = take_of(target, target_action, "target", source=True)
+    if ref.obj == tgt.obj and ref.action == tgt.action:
+        raise ValueError(
+            f"the reference and the target are the same take ('{ref.label}'): choose another "
+            "armature or another action"
+        )
+    return ref, tgt
+
+
+def sample_for_mapping(
+    scene, obj, role: str, action=None, frame_range=None, source: bool = False
+) -> Motion:
+    """`obj`'s take (`action`, default what it plays) over its range, or its current pose when it
+    plays nothing: enough to map its bones onto the body joints."""
+    check_armature(obj, role, needs_action=False)
+    if action is None and compat.object_action(obj)[0] is None and obj.get(TIME_TRACK) is None:
+        return sample_pose(scene, obj)
+    take = take_of(obj, action, role, source=source)
+    r = check_range(frame_range or action_range(take.action), role, take.action)
+    return sample_take(scene, take, r).motion
+
+
+def sample_pair(
+    scene,
+    reference,
+    target,
+    reference_range=None,
+    target_range=None,
+    reference_action=None,
+    target_action=None,
+) -> SampledPair:
+    """Checks both takes and their ranges (ValueError), then samples them."""
+    ref, tgt = resolve_takes(reference, target, reference_action, target_action)
+    r = check_range(reference_range or action_range(ref.action), "reference", ref.action)
+    t = check_range(target_range or action_range(tgt.action), "target", tgt.action)
+    return SampledPair(sample_take(scene, ref, r), sample_take(scene, tgt, t), ref, tgt)

@@ -1,16 +1,32 @@
 """Operators (``motion_align.*``): thin wrappers that read settings, call motion_align.blender
 and report. All are callable headlessly with their properties, e.g.
-``bpy.ops.motion_align.align(reference="Ref", target="Tgt", method="srvt_r3")``."""
+``bpy.ops.motion_align.align(reference="Ref", target="Tgt", method="srvt_r3")``.
+
+Align and Align Selected run modally from the window (a timer; the warp is computed in a worker
+thread so the window stays alive; "take i of n" in the status bar; Esc stops between takes,
+keeping the finished ones) and synchronously from scripts, headless runs and the redo panel, one
+line per take on the terminal.
+"""
 
 from __future__ import annotations
 
+import threading
+
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+from bpy_extras.io_utils import ExportHelper
 
 from ..blender import actions, jobs, mapping
 from ..blender.plot import warp_image
-from .properties import COMBINE_ITEMS, JOINT_ITEMS, MATCH_ITEMS, METHOD_ITEMS, RETIME_ITEMS
+from .properties import (
+    COMBINE_ITEMS,
+    JOINT_ITEMS,
+    MATCH_ITEMS,
+    METHOD_ITEMS,
+    RETIME_ITEMS,
+)
 
+#: Settings an operator property of the same name takes from the panel (and gives back).
 _SHARED = (
     "method",
     "match",
@@ -24,7 +40,7 @@ _SHARED = (
 )
 
 
-def _object(context, name: str, fallback):
+def _object(name: str, fallback):
     if not name:
         return fallback
     obj = bpy.data.objects.get(name)
@@ -33,31 +49,52 @@ def _object(context, name: str, fallback):
     return obj
 
 
+def _action(name: str, fallback=None):
+    if not name:
+        return fallback
+    action = bpy.data.actions.get(name)
+    if action is None:
+        raise ValueError(f"no action named '{name}'")
+    return action
+
+
+def _names(text: str) -> list[str]:
+    return [n.strip() for n in text.split(",") if n.strip()]
+
+
 class _FromSettings:
     """Operator properties default to the panel's settings when invoked from the UI."""
 
-    def invoke(self, context, _event):
+    def take_settings(self, context) -> None:
         s = context.scene.motion_align
         for name in _SHARED:
             if hasattr(self, name):
                 setattr(self, name, getattr(s, name))
-        if hasattr(self, "reference"):
-            self.reference = s.reference.name if s.reference else ""
-        if hasattr(self, "target"):
-            self.target = s.target.name if s.target else ""
+        for side in ("reference", "target"):
+            if hasattr(self, side):
+                obj = getattr(s, side)
+                setattr(self, side, obj.name if obj else "")
+            if hasattr(self, f"{side}_action"):
+                action = getattr(s, f"{side}_action")
+                setattr(self, f"{side}_action", action.name if action else "")
         if hasattr(self, "reference_start") and s.use_custom_ranges:
             self.reference_start, self.reference_end = s.reference_start, s.reference_end
             self.target_start, self.target_end = s.target_start, s.target_end
+
+    def give_settings(self, context) -> None:
+        """What ran is what the panel shows (also after a change in the redo panel)."""
+        s = context.scene.motion_align
+        for name in _SHARED:
+            if hasattr(self, name) and getattr(s, name) != getattr(self, name):
+                setattr(s, name, getattr(self, name))
+
+    def invoke(self, context, _event):
+        self.take_settings(context)
         return self.execute(context)
 
 
 def _range(start: int, end: int):
     return None if start < 0 or end < 0 else (start, end)
-
-
-def _keyframe_joints(text: str):
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    return names or None
 
 
 def _pair_key(reference, target) -> str:
@@ -94,75 +131,350 @@ def mapping_overrides(settings, reference, target) -> dict:
     }
 
 
-class MOTIONALIGN_OT_align(_FromSettings, bpy.types.Operator):
-    """Align the target armature to the reference in time and retime the target's action"""
+class _Aligning(_FromSettings):
+    """Align's properties and its runner: a list of (target armature, action) aligned one after
+    the other to the reference take."""
+
+    reference: StringProperty(name="Reference", description="Reference armature (object name)")
+    reference_action: StringProperty(
+        name="Reference Action", description="The reference take (empty: what it plays)"
+    )
+    method: EnumProperty(
+        name="Method", items=METHOD_ITEMS, default="srvt_r3", description="The feature compared"
+    )
+    anchored: BoolProperty(
+        name="Anchored", default=False, description="Anchor at checked elevation keyframes"
+    )
+    tolerance: FloatProperty(
+        name="Tolerance",
+        default=0.1,
+        min=0.0,
+        max=1.0,
+        description="How far the anchored path may pass from each keyframe",
+    )
+    joints_mode: EnumProperty(
+        name="Joints", items=JOINT_ITEMS, default="SHARED", description="Bones compared"
+    )
+    match: EnumProperty(
+        name="Match", items=MATCH_ITEMS, default="AUTO", description="How bones correspond"
+    )
+    keyframe_joints: StringProperty(
+        name="Keyframe Joints", default="", description="Comma-separated bones (empty: automatic)"
+    )
+    combine: EnumProperty(
+        name="Combine", items=COMBINE_ITEMS, default="stacked", description="Per-joint warps"
+    )
+    retime_mode: EnumProperty(
+        name="Retime", items=RETIME_ITEMS, default="REMAP", description="How the target is retimed"
+    )
+    reference_start: IntProperty(
+        name="Reference Start", default=-1, description="-1: the reference action's range"
+    )
+    reference_end: IntProperty(name="Reference End", default=-1, description="-1: the action's")
+    target_start: IntProperty(
+        name="Target Start", default=-1, description="-1: the target action's range"
+    )
+    target_end: IntProperty(name="Target End", default=-1, description="-1: the action's")
+
+    def takes(self, context) -> list[tuple[bpy.types.Object, bpy.types.Action | None]]:
+        raise NotImplementedError
+
+    def _options(self, settings, reference, target) -> dict:
+        options = {"anchored": self.anchored, "tolerance": self.tolerance}
+        if self.method not in ("gram", "keyframes"):
+            options["combine"] = self.combine
+        keyframe_joints = _names(self.keyframe_joints)
+        if keyframe_joints:
+            options["keyframe_joints"] = keyframe_joints
+        options["match"] = jobs.MATCH_VALUES[self.match]
+        if options["match"] != "names":
+            options.update(mapping_overrides(settings, reference, target))
+        return options
+
+    def _prepare(self, context, target, action) -> jobs.PreparedAlign:
+        s = context.scene.motion_align
+        reference = _object(self.reference, s.reference)
+        return jobs.prepare_align(
+            context.scene,
+            reference,
+            target,
+            method=self.method,
+            selected_only=self.joints_mode == "SELECTED",
+            retime_mode=self.retime_mode,
+            reference_range=_range(self.reference_start, self.reference_end),
+            target_range=_range(self.target_start, self.target_end),
+            reference_action=_action(self.reference_action),
+            target_action=action,
+            **self._options(s, reference, target),
+        )
+
+    def _finish_take(self, context, prepared, warp, seconds) -> str:
+        report = jobs.write_align(prepared, warp, seconds)
+        s = context.scene.motion_align
+        if report.match == "canonical":
+            show_mapping(s, report.mapping, prepared.reference.obj, prepared.target.obj)
+        warp_image(report.warp, report.keyframes, name_for=prepared.target.obj.name)
+        return report.summary()
+
+    def _start(self, context) -> None:
+        self.give_settings(context)
+        self._jobs = self.takes(context)
+        self._lines: list[str] = []
+
+    def _done(self, stopped: bool = False) -> set[str]:
+        n, done = len(self._jobs), len(self._lines)
+        for line in self._lines:
+            self.report({"INFO"}, line)
+        if stopped:
+            self.report({"WARNING"}, f"stopped after {done} of {n} takes; the finished ones stay")
+        elif n > 1:
+            self.report({"INFO"}, f"aligned {n} takes")
+        return {"FINISHED"} if done else {"CANCELLED"}
+
+    def execute(self, context):
+        self._jobs, self._lines = [], []
+        try:
+            self._start(context)
+            for i, (target, action) in enumerate(self._jobs):
+                prepared = self._prepare(context, target, action)
+                warp, seconds = jobs.compute_warp(prepared)
+                line = self._finish_take(context, prepared, warp, seconds)
+                self._lines.append(line)
+                print(f"take {i + 1} of {len(self._jobs)}: {line}", flush=True)
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+        return self._done()
+
+    # Modal: one take at a time, the warp in a worker thread.
+    def invoke(self, context, _event):
+        self.take_settings(context)
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            self._start(context)
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self._index, self._thread, self._stop = 0, None, False
+        self._timer = context.window_manager.event_timer_add(0.05, window=context.window)
+        context.window_manager.modal_handler_add(self)
+        self._status(context)
+        return {"RUNNING_MODAL"}
+
+    def _status(self, context) -> None:
+        n = len(self._jobs)
+        target, action = self._jobs[min(self._index, n - 1)]
+        what = target.name + (f" / {action.name}" if action is not None else "")
+        context.workspace.status_text_set(
+            f"Motion Align: take {self._index + 1} of {n} ({what}); Esc stops after this take"
+        )
+
+    def _end(self, context, stopped=False, error=None) -> set[str]:
+        context.window_manager.event_timer_remove(self._timer)
+        context.workspace.status_text_set(None)
+        if error is not None:
+            self.report({"ERROR"}, error)
+        return self._done(stopped)
+
+    def modal(self, context, event):
+        if event.type == "ESC" and event.value == "PRESS":
+            self._stop = True
+            return {"RUNNING_MODAL"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        if self._thread is not None and self._thread.is_alive():
+            return {"RUNNING_MODAL"}
+        try:
+            if self._thread is not None:  # a warp is ready: write it
+                self._thread = None
+                if "error" in self._out:
+                    raise self._out["error"]
+                line = self._finish_take(context, self._prepared, *self._out["warp"])
+                self._lines.append(line)
+                print(f"take {self._index + 1} of {len(self._jobs)}: {line}", flush=True)
+                self._index += 1
+            if self._stop and self._index < len(self._jobs):
+                return self._end(context, stopped=True)
+            if self._index >= len(self._jobs):
+                return self._end(context)
+            self._status(context)
+            self._prepared = self._prepare(context, *self._jobs[self._index])
+            self._out = {}
+            self._thread = threading.Thread(target=self._compute, daemon=True)
+            self._thread.start()
+        except ValueError as exc:
+            return self._end(context, error=str(exc))
+        return {"RUNNING_MODAL"}
+
+    def _compute(self) -> None:
+        try:
+            self._out["warp"] = jobs.compute_warp(self._prepared)
+        except ValueError as exc:
+            self._out["error"] = exc
+
+
+class MOTIONALIGN_OT_align(_Aligning, bpy.types.Operator):
+    """Align the target take to the reference take in time and retime the target"""
 
     bl_idname = "motion_align.align"
     bl_label = "Align"
     bl_options = {"REGISTER", "UNDO"}
 
-    reference: StringProperty(name="Reference", description="Reference armature (object name)")
     target: StringProperty(name="Target", description="Target armature (object name)")
-    method: EnumProperty(name="Method", items=METHOD_ITEMS, default="srvt_r3")
-    anchored: BoolProperty(name="Anchored", default=False)
-    tolerance: FloatProperty(name="Tolerance", default=0.1, min=0.0, max=1.0)
-    joints_mode: EnumProperty(name="Joints", items=JOINT_ITEMS, default="SHARED")
-    match: EnumProperty(name="Match", items=MATCH_ITEMS, default="AUTO")
-    keyframe_joints: StringProperty(name="Keyframe joints", default="")
-    combine: EnumProperty(name="Combine", items=COMBINE_ITEMS, default="stacked")
-    retime_mode: EnumProperty(name="Retime", items=RETIME_ITEMS, default="REMAP")
-    reference_start: IntProperty(
-        name="Reference start", default=-1, description="-1: the reference action's range"
+    target_action: StringProperty(
+        name="Target Action", description="The target take (empty: what it plays)"
     )
-    reference_end: IntProperty(name="Reference end", default=-1)
-    target_start: IntProperty(
-        name="Target start", default=-1, description="-1: the target action's range"
+
+    def takes(self, context):
+        s = context.scene.motion_align
+        target = _object(self.target, s.target)
+        if target is None:
+            raise ValueError("choose a target armature")
+        return [(target, _action(self.target_action))]
+
+
+class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
+    """Align every selected armature (or every listed take of the target) to the reference, one
+    after the other, in one undo step"""
+
+    bl_idname = "motion_align.align_selected"
+    bl_label = "Align Selected"
+    bl_options = {"REGISTER", "UNDO"}
+
+    targets: StringProperty(
+        name="Targets",
+        description="Comma-separated armatures (empty: the selected ones, or the listed actions)",
     )
-    target_end: IntProperty(name="Target end", default=-1)
+    target: StringProperty(name="Target", description="Armature that plays the listed actions")
+    target_actions: StringProperty(
+        name="Target Actions",
+        description="Comma-separated actions of the target to align, one after the other",
+    )
+    use_rig_actions: BoolProperty(
+        name="Actions of the Target",
+        default=False,
+        description="Align every take of the target (actions animating its bones, name filtered)",
+    )
+    action_filter: StringProperty(name="Filter", description="Only actions containing this text")
+
+    def take_settings(self, context) -> None:
+        super().take_settings(context)
+        s = context.scene.motion_align
+        self.use_rig_actions = s.batch_source == "ACTIONS"
+        self.action_filter = s.batch_filter
+
+    def takes(self, context):
+        s = context.scene.motion_align
+        reference = _object(self.reference, s.reference)
+        if reference is None:
+            raise ValueError("choose a reference armature")
+        target = _object(self.target, s.target)
+        ref_action = _action(self.reference_action)
+        listed = [_action(n) for n in _names(self.target_actions)]
+        if self.use_rig_actions and not listed:
+            if target is None:
+                raise ValueError("choose the target armature whose takes are aligned")
+            listed = [
+                a for a in jobs.rig_actions(target) if self.action_filter.lower() in a.name.lower()
+            ]
+        if self.targets:
+            objects = [_object(n, None) for n in _names(self.targets)]
+        elif listed:
+            objects = []
+        else:
+            objects = [o for o in context.selected_objects if o.type == "ARMATURE"]
+            if not objects:
+                raise ValueError("select the armatures to align (besides the reference)")
+        return jobs.batch_takes(reference, objects, target, listed, ref_action)
+
+
+class MOTIONALIGN_OT_apply_warp(_FromSettings, bpy.types.Operator):
+    """Retime the other selected objects (props, cameras, shape keys) through the target's last
+    warp, so they stay in sync with it"""
+
+    bl_idname = "motion_align.apply_warp"
+    bl_label = "Apply Warp to Selected"
+    bl_options = {"REGISTER", "UNDO"}
+
+    target: StringProperty(name="Target", description="The aligned armature whose warp is used")
+    objects: StringProperty(
+        name="Objects", description="Comma-separated objects (empty: the selected ones)"
+    )
+    retime_mode: EnumProperty(
+        name="Retime", items=RETIME_ITEMS, default="REMAP", description="How they are retimed"
+    )
 
     def execute(self, context):
         s = context.scene.motion_align
         try:
-            reference = _object(context, self.reference, s.reference)
-            target = _object(context, self.target, s.target)
-            options = {"anchored": self.anchored, "tolerance": self.tolerance}
-            if self.method != "gram" and self.method != "keyframes":
-                options["combine"] = self.combine
-            kf = _keyframe_joints(self.keyframe_joints)
-            if kf:
-                options["keyframe_joints"] = kf
-            options["match"] = jobs.MATCH_VALUES[self.match]
-            if options["match"] != "names":
-                options.update(mapping_overrides(s, reference, target))
-            report = jobs.align_armatures(
-                context.scene,
-                reference,
-                target,
-                method=self.method,
-                selected_only=self.joints_mode == "SELECTED",
-                retime_mode=self.retime_mode,
-                reference_range=_range(self.reference_start, self.reference_end),
-                target_range=_range(self.target_start, self.target_end),
-                **options,
-            )
+            target = _object(self.target, s.target)
+            if self.objects:
+                objects = [_object(n, None) for n in _names(self.objects)]
+            else:
+                objects = list(context.selected_objects)
+            lines = jobs.apply_warp(target, objects, self.retime_mode)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
-        s.has_result = True
-        s.result_text = report.summary()
-        s.result_method = report.method + (" anchored" if self.anchored else "")
-        s.result_frames = (
-            f"{report.reference_range[0]}-{report.reference_range[1]} ← "
-            f"{report.target_range[0]}-{report.target_range[1]}"
-        )
-        s.result_seconds = report.seconds_total
-        s.result_energy = report.warp.energy
-        s.result_joints = len(report.joints)
-        s.result_match = report.match
-        if report.match == "canonical":
-            show_mapping(s, report.mapping, reference, target)
-        warp_image(report.warp, report.keyframes)
-        self.report({"INFO"}, report.summary())
+        for line in lines:
+            self.report({"INFO"}, line)
+        return {"FINISHED"}
+
+
+class MOTIONALIGN_OT_toggle_original(_FromSettings, bpy.types.Operator):
+    """Play the target's original take instead of its aligned one, or back (keeps both)"""
+
+    bl_idname = "motion_align.toggle_original"
+    bl_label = "Before / After"
+    bl_options = {"REGISTER", "UNDO"}
+
+    target: StringProperty(name="Target")
+
+    def execute(self, context):
+        s = context.scene.motion_align
+        try:
+            target = _object(self.target, s.target)
+            if target is None:
+                raise ValueError("choose a target armature")
+            original = actions.toggle_original(target)
+            for follower in actions.followers(target):
+                if actions.showing_original(follower) != original:
+                    actions.toggle_original(follower)
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        shown = "the original take" if original else "the aligned take"
+        self.report({"INFO"}, f"'{target.name}' plays {shown}")
+        return {"FINISHED"}
+
+
+class MOTIONALIGN_OT_save_warp(_FromSettings, ExportHelper, bpy.types.Operator):
+    """Save the target's last warp as JSON (the command line and Reparameterize read it)"""
+
+    bl_idname = "motion_align.save_warp"
+    bl_label = "Save Warp"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".json"
+    filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
+    target: StringProperty(name="Target")
+
+    def invoke(self, context, event):
+        self.take_settings(context)
+        return ExportHelper.invoke(self, context, event)
+
+    def execute(self, context):
+        s = context.scene.motion_align
+        try:
+            target = _object(self.target, s.target)
+            result = actions.aligned_result(target) if target is not None else None
+            if result is None:
+                raise ValueError("the target has no aligned result: align it first")
+            result["warp"].save(bpy.path.abspath(self.filepath))
+        except (ValueError, OSError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"saved the warp of '{target.name}' to {self.filepath}")
         return {"FINISHED"}
 
 
@@ -171,53 +483,87 @@ class MOTIONALIGN_OT_map_joints(_FromSettings, bpy.types.Operator):
     panel, where each bone can be changed"""
 
     bl_idname = "motion_align.map_joints"
-    bl_label = "Detect mapping"
+    bl_label = "Detect Mapping"
     bl_options = {"REGISTER", "UNDO"}
 
     reference: StringProperty(name="Reference")
+    reference_action: StringProperty(name="Reference Action")
     target: StringProperty(name="Target")
+    target_action: StringProperty(name="Target Action")
 
     def execute(self, context):
         s = context.scene.motion_align
         try:
-            reference = _object(context, self.reference, s.reference)
-            target = _object(context, self.target, s.target)
-            rows = mapping.detect_mapping(context.scene, reference, target)
+            reference = _object(self.reference, s.reference)
+            target = _object(self.target, s.target)
+            if reference is None or target is None:
+                raise ValueError("choose a reference and a target armature")
+            rows = mapping.detect_mapping(
+                context.scene,
+                reference,
+                target,
+                reference_action=_action(self.reference_action),
+                target_action=_action(self.target_action),
+            )
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
         show_mapping(s, rows, reference, target)
         both = sum(1 for r in rows if r.reference and r.target)
-        self.report({"INFO"}, f"{both} body joints mapped on both '{reference.name}' and "
-                    f"'{target.name}'")  # fmt: skip
+        self.report(
+            {"INFO"}, f"{both} body joints mapped on both '{reference.name}' and '{target.name}'"
+        )
+        return {"FINISHED"}
+
+
+class MOTIONALIGN_OT_joint_map_remove(bpy.types.Operator):
+    """Take the active row out of the mapping (that body joint is not aligned)"""
+
+    bl_idname = "motion_align.joint_map_remove"
+    bl_label = "Remove Mapping Row"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        s = context.scene.motion_align
+        return 0 <= s.joint_map_index < len(s.joint_map)
+
+    def execute(self, context):
+        s = context.scene.motion_align
+        s.joint_map.remove(s.joint_map_index)
+        s.joint_map_index = min(s.joint_map_index, len(s.joint_map) - 1)
         return {"FINISHED"}
 
 
 class MOTIONALIGN_OT_consistency_check(_FromSettings, bpy.types.Operator):
-    """Align the reference with a seeded reparameterised copy of itself and report the error
+    """Align the reference take with a seeded reparameterised copy of itself and report the error
     against the known warp (paper 3.3)"""
 
     bl_idname = "motion_align.consistency_check"
-    bl_label = "Consistency check"
+    bl_label = "Consistency Check"
     bl_options = {"REGISTER"}
 
     reference: StringProperty(name="Reference")
+    reference_action: StringProperty(name="Reference Action")
     method: EnumProperty(name="Method", items=METHOD_ITEMS, default="srvt_r3")
     anchored: BoolProperty(name="Anchored", default=False)
     tolerance: FloatProperty(name="Tolerance", default=0.1, min=0.0, max=1.0)
-    seed: IntProperty(name="Seed", default=0, min=0)
-    strength: FloatProperty(name="Strength", default=0.5, min=0.0, max=3.0)
+    seed: IntProperty(name="Seed", default=0, min=0, description="Seed of the random warp")
+    strength: FloatProperty(
+        name="Strength", default=0.5, min=0.0, max=3.0, description="How far the warp bends"
+    )
 
     def execute(self, context):
         s = context.scene.motion_align
         try:
-            reference = _object(context, self.reference, s.reference)
+            reference = _object(self.reference, s.reference)
             result = jobs.consistency_check(
                 context.scene,
                 reference,
                 seed=self.seed,
                 strength=self.strength,
                 method=self.method,
+                reference_action=_action(self.reference_action),
                 anchored=self.anchored,
                 tolerance=self.tolerance,
             )
@@ -225,8 +571,9 @@ class MOTIONALIGN_OT_consistency_check(_FromSettings, bpy.types.Operator):
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
         run = result.runs[0]
+        label = jobs.METHOD_LABELS.get(self.method, self.method)
         s.check_text = (
-            f"{self.method}: L1 error {run.error:.3f} % over {run.frames} frames "
+            f"{label}: L1 error {run.error:.3f} % over {run.frames} frames "
             f"(seed {run.seed}), {1e3 * run.seconds:.1f} ms"
         )
         self.report({"INFO"}, f"consistency check: {s.check_text}")
@@ -234,25 +581,29 @@ class MOTIONALIGN_OT_consistency_check(_FromSettings, bpy.types.Operator):
 
 
 class MOTIONALIGN_OT_reparameterize(bpy.types.Operator):
-    """Play an armature's action through a seeded random warp (test material)"""
+    """Play an armature's action through a seeded random warp, or a saved one (test material)"""
 
     bl_idname = "motion_align.reparameterize"
     bl_label = "Reparameterize"
     bl_options = {"REGISTER", "UNDO"}
 
     object: StringProperty(name="Armature", description="Object name (default: active)")
-    seed: IntProperty(name="Seed", default=0, min=0)
-    strength: FloatProperty(name="Strength", default=0.5, min=0.0, max=3.0)
+    seed: IntProperty(name="Seed", default=0, min=0, description="Seed of the random warp")
+    strength: FloatProperty(
+        name="Strength", default=0.5, min=0.0, max=3.0, description="How far the warp bends"
+    )
     warp_file: StringProperty(
-        name="Warp file",
+        name="Warp File",
         subtype="FILE_PATH",
         description="A warp JSON to apply instead of a random one",
     )
-    retime_mode: EnumProperty(name="Retime", items=RETIME_ITEMS, default="RESAMPLE")
+    retime_mode: EnumProperty(
+        name="Retime", items=RETIME_ITEMS[:2], default="RESAMPLE", description="How keys move"
+    )
 
     def execute(self, context):
         try:
-            obj = _object(context, self.object, context.active_object)
+            obj = _object(self.object, context.active_object)
             warp = jobs.load_warp(bpy.path.abspath(self.warp_file)) if self.warp_file else None
             name, _ = jobs.reparameterize(
                 obj, seed=self.seed, strength=self.strength, warp=warp, retime_mode=self.retime_mode
@@ -265,7 +616,8 @@ class MOTIONALIGN_OT_reparameterize(bpy.types.Operator):
 
 
 class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
-    """Put the target's original action back"""
+    """Put the target's original take back (and that of the objects following its warp) and
+    delete the results"""
 
     bl_idname = "motion_align.revert"
     bl_label = "Revert"
@@ -276,19 +628,57 @@ class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
     def execute(self, context):
         s = context.scene.motion_align
         try:
-            name = actions.revert(_object(context, self.target, s.target))
+            name = actions.revert(_object(self.target, s.target))
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
-        s.has_result = False
         self.report({"INFO"}, f"restored action '{name}'")
         return {"FINISHED"}
 
 
 classes = (
     MOTIONALIGN_OT_align,
+    MOTIONALIGN_OT_align_selected,
+    MOTIONALIGN_OT_apply_warp,
+    MOTIONALIGN_OT_toggle_original,
+    MOTIONALIGN_OT_save_warp,
     MOTIONALIGN_OT_map_joints,
+    MOTIONALIGN_OT_joint_map_remove,
     MOTIONALIGN_OT_consistency_check,
     MOTIONALIGN_OT_reparameterize,
     MOTIONALIGN_OT_revert,
 )
+
+#: The operators Object > Animation lists (so that F3 search finds them).
+MENU_OPERATORS = (
+    "motion_align.align",
+    "motion_align.align_selected",
+    "motion_align.apply_warp",
+    "motion_align.toggle_original",
+    "motion_align.revert",
+    "motion_align.consistency_check",
+    "motion_align.reparameterize",
+    "motion_align.save_warp",
+)
+
+
+def draw_menu(self, _context) -> None:
+    """Object > Animation: the Motion Align operators."""
+    layout = self.layout
+    layout.separator()
+    for idname in MENU_OPERATORS:
+        label = getattr(bpy.types, _op_class(idname)).bl_label
+        layout.operator(idname, text=f"Motion Align: {label}")
+
+
+def _op_class(idname: str) -> str:
+    module, name = idname.split(".")
+    return f"{module.upper()}_OT_{name}"
+
+
+def register_menu() -> None:
+    bpy.types.VIEW3D_MT_object_animation.append(draw_menu)
+
+
+def unregister_menu() -> None:
+    bpy.types.VIEW3D_MT_object_animation.remove(draw_menu)

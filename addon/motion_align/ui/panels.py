@@ -1,21 +1,52 @@
-"""The sidebar panel: View3D > Sidebar (N) > Motion Align."""
+"""The sidebar panel: View3D > Sidebar (N) > Motion Align, with sub-panels in the order of the
+work: Takes, Method, Retime, the Align buttons, Result, Joint Mapping, Tools."""
 
 from __future__ import annotations
 
 import bpy
 
-from ..blender.actions import action_range, original_action
-from ..blender.plot import IMAGE_NAME
+from ..blender import actions
+from ..blender.jobs import METHOD_LABELS
+from ..blender.plot import image_name
 
 PER_JOINT_METHODS = {"srvt_r3", "srvt_s2", "moving_frames"}
 
 
-def _range_label(obj) -> str:
-    """The action that Align reads (the original one after an earlier align) and its range."""
-    if obj is None or obj.animation_data is None or obj.animation_data.action is None:
-        return "no action"
-    start, end = action_range(original_action(obj)[0])
-    return f"frames {start}-{end}"
+def _take_label(obj, action) -> str:
+    """The take Align reads (the original after an earlier align) and its range."""
+    if obj is None:
+        return "no armature"
+    try:
+        take = actions.take_of(obj, action, "", source=True)
+    except ValueError:
+        return "no animation: choose an action"
+    start, end = actions.action_range(take.action)
+    return f"{take.action.name}, frames {start}-{end}"
+
+
+def current_result(settings) -> dict | None:
+    """The target's last result when it was aligned to the chosen reference take, else None (a
+    result of another pair is not shown as this pair's)."""
+    target = settings.target
+    if target is None or settings.reference is None:
+        return None
+    result = actions.aligned_result(target)
+    if result is None or result.get("reference") != settings.reference.name:
+        return None
+    if settings.reference_action and result.get("reference_action") != (
+        settings.reference_action.name
+    ):
+        return None
+    if settings.target_action and result.get("target_action") != settings.target_action.name:
+        return None
+    return result
+
+
+class _Sub:
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Motion Align"
+    bl_parent_id = "MOTIONALIGN_PT_main"
 
 
 class MOTIONALIGN_UL_joint_map(bpy.types.UIList):
@@ -40,7 +71,7 @@ def _bone_field(layout, item, prop: str, obj, text: str) -> None:
 
 
 class MOTIONALIGN_PT_main(bpy.types.Panel):
-    """Align two armatures in time"""
+    """Align two takes in time"""
 
     bl_label = "Motion Align"
     bl_idname = "MOTIONALIGN_PT_main"
@@ -49,87 +80,200 @@ class MOTIONALIGN_PT_main(bpy.types.Panel):
     bl_category = "Motion Align"
 
     def draw(self, context):
+        pass
+
+
+class MOTIONALIGN_PT_takes(_Sub, bpy.types.Panel):
+    """The reference and the target: each an armature and an action"""
+
+    bl_label = "Takes"
+    bl_idname = "MOTIONALIGN_PT_takes"
+
+    def draw(self, context):
         s = context.scene.motion_align
         layout = self.layout
-        col = layout.column(align=True)
-        col.prop(s, "reference")
-        col.prop(s, "target")
-
-        box = layout.box()
-        box.prop(s, "use_custom_ranges")
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        for side in ("reference", "target"):
+            col = layout.column(align=True)
+            col.prop(s, side)
+            col.prop(s, f"{side}_action")
+            if not s.use_custom_ranges:
+                row = col.row()
+                row.alignment = "RIGHT"
+                row.label(text=_take_label(getattr(s, side), getattr(s, f"{side}_action")))
+        layout.prop(s, "use_custom_ranges")
         if s.use_custom_ranges:
-            row = box.row(align=True)
-            row.prop(s, "reference_start", text="Ref")
-            row.prop(s, "reference_end", text="")
-            row = box.row(align=True)
-            row.prop(s, "target_start", text="Tgt")
-            row.prop(s, "target_end", text="")
-        else:
-            box.label(text=f"Reference: {_range_label(s.reference)}")
-            box.label(text=f"Target: {_range_label(s.target)}")
+            for side in ("reference", "target"):
+                col = layout.column(align=True)
+                col.prop(s, f"{side}_start", text=f"{side.title()} Start")
+                col.prop(s, f"{side}_end", text="End")
 
-        col = layout.column()
-        col.prop(s, "method")
-        row = col.row(align=True)
-        row.prop(s, "anchored")
-        sub = row.row()
-        sub.enabled = s.anchored
-        sub.prop(s, "tolerance")
-        col.prop(s, "match")
-        col.prop(s, "joints_mode")
-        col.prop(s, "keyframe_joints")
+
+class MOTIONALIGN_PT_method(_Sub, bpy.types.Panel):
+    """How the takes are compared"""
+
+    bl_label = "Method"
+    bl_idname = "MOTIONALIGN_PT_method"
+
+    def draw(self, context):
+        s = context.scene.motion_align
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(s, "method")
+        layout.prop(s, "match")
+        layout.prop(s, "joints_mode")
         if s.method in PER_JOINT_METHODS:
-            col.prop(s, "combine")
-        col.prop(s, "retime_mode")
+            layout.prop(s, "combine")
+        layout.prop(s, "anchored")
+        col = layout.column()
+        col.enabled = s.anchored or s.method == "keyframes"
+        col.prop(s, "tolerance")
+        col.prop(s, "keyframe_joints", text="Keyframe Bones")
 
+
+class MOTIONALIGN_PT_retime(_Sub, bpy.types.Panel):
+    """How the target is made to play in sync"""
+
+    bl_label = "Retime"
+    bl_idname = "MOTIONALIGN_PT_retime"
+
+    def draw(self, context):
+        s = context.scene.motion_align
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(s, "retime_mode", text="Mode")
+        layout.prop(s, "batch_source", text="Align Selected")
+        if s.batch_source == "ACTIONS":
+            layout.prop(s, "batch_filter")
+
+
+class MOTIONALIGN_PT_align(_Sub, bpy.types.Panel):
+    """The Align buttons"""
+
+    bl_label = "Align"
+    bl_idname = "MOTIONALIGN_PT_align"
+    bl_options = {"HIDE_HEADER"}
+
+    def draw(self, context):
+        layout = self.layout
         row = layout.row(align=True)
         row.scale_y = 1.4
         row.operator("motion_align.align", icon="PLAY")
+        row.operator("motion_align.align_selected", text="Selected", icon="SEQ_SEQUENCER")
         row = layout.row(align=True)
-        row.operator("motion_align.consistency_check", icon="CHECKMARK")
+        row.operator("motion_align.toggle_original", icon="ARROW_LEFTRIGHT")
         row.operator("motion_align.revert", icon="LOOP_BACK")
-        row = layout.row()
-        row.prop(s, "seed")
+        layout.operator("motion_align.apply_warp", icon="LINKED")
 
-        box = layout.box()
-        row = box.row()
-        row.label(text="Joint mapping", icon="ARMATURE_DATA")
-        row.operator("motion_align.map_joints", text="Detect", icon="VIEWZOOM")
-        if len(s.joint_map):
-            box.prop(s, "use_joint_map")
-            header = box.row().split(factor=0.3)
-            header.label(text="joint")
-            header.label(text="reference")
-            header.label(text="target")
-            box.template_list(
-                "MOTIONALIGN_UL_joint_map", "", s, "joint_map", s, "joint_map_index", rows=6
-            )
-            if 0 <= s.joint_map_index < len(s.joint_map):
-                item = s.joint_map[s.joint_map_index]
-                col = box.column(align=True)
-                col.label(text=f"{item.canonical} (found by {item.source or 'you'})")
-                _bone_field(col, item, "reference_bone", s.reference, "Reference")
-                _bone_field(col, item, "target_bone", s.target, "Target")
+
+class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
+    """The target's last alignment to this reference"""
+
+    bl_label = "Result"
+    bl_idname = "MOTIONALIGN_PT_result"
+
+    def draw(self, context):
+        s = context.scene.motion_align
+        layout = self.layout
+        result = current_result(s)
+        if result is None:
+            layout.label(text="Not aligned to this reference yet")
+            return
+        method = METHOD_LABELS.get(result["method"], result["method"])
+        if result.get("anchored"):
+            method += ", anchored"
+        col = layout.column(align=True)
+        col.label(text=method, icon="IPO_EASE_IN_OUT")
+        (r0, r1), (t0, t1) = result["reference_range"], result["target_range"]
+        col.label(text=f"Reference {r0}-{r1}, target {t0}-{t1}")
+        joints = f"{result['joints']} joints"
+        if result.get("match") == "canonical":
+            joints += " (body joints)"
+        col.label(text=f"{joints}, {1e3 * result['seconds']:.0f} ms")
+        scale = result.get("energy_scale", 0.0)
+        if scale > 0:
+            col.label(text=f"Mismatch {100 * result['energy'] / scale:.1f} % of no match")
         else:
-            box.label(text="Other rigs map onto body joints: Detect shows how")
+            col.label(text=f"Mismatch {result['energy']:.4g}")
+        if actions.showing_original(s.target):
+            col.label(text="Playing the original take", icon="INFO")
+        image = bpy.data.images.get(image_name(s.target.name))
+        if image is not None:
+            if image.preview is None:
+                image.preview_ensure()
+            layout.template_icon(icon_value=image.preview.icon_id, scale=8.0)
+            col = layout.column(align=True)
+            col.label(text=f"→ reference frame {r0} … {r1}")
+            col.label(text=f"↑ target frame {t0} … {t1}")
+            col.label(text="Blue: warp; grey dashes: diagonal")
+            if result.get("keyframes"):
+                col.label(text="Red: keyframes")
 
+
+class MOTIONALIGN_PT_mapping(_Sub, bpy.types.Panel):
+    """Which bone plays each body joint on either rig"""
+
+    bl_label = "Joint Mapping"
+    bl_idname = "MOTIONALIGN_PT_mapping"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        s = context.scene.motion_align
+        layout = self.layout
+        layout.operator("motion_align.map_joints", text="Detect", icon="VIEWZOOM")
+        if not len(s.joint_map):
+            layout.label(text="Other rigs map onto body joints")
+            return
+        layout.prop(s, "use_joint_map")
+        header = layout.row().split(factor=0.32)
+        header.label(text="Joint")
+        header = header.split(factor=0.5)
+        header.label(text="Reference")
+        header.label(text="Target")
+        row = layout.row()
+        row.template_list(
+            "MOTIONALIGN_UL_joint_map", "", s, "joint_map", s, "joint_map_index", rows=6
+        )
+        row.column(align=True).operator("motion_align.joint_map_remove", text="", icon="REMOVE")
+        if 0 <= s.joint_map_index < len(s.joint_map):
+            item = s.joint_map[s.joint_map_index]
+            col = layout.column(align=True)
+            col.label(text=f"{item.canonical} (found by {item.source or 'you'})")
+            _bone_field(col, item, "reference_bone", s.reference, "Reference")
+            _bone_field(col, item, "target_bone", s.target, "Target")
+
+
+class MOTIONALIGN_PT_tools(_Sub, bpy.types.Panel):
+    """Checks and test material"""
+
+    bl_label = "Tools"
+    bl_idname = "MOTIONALIGN_PT_tools"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        s = context.scene.motion_align
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.operator("motion_align.consistency_check", icon="CHECKMARK")
+        layout.prop(s, "seed")
         if s.check_text:
             layout.label(text=s.check_text, icon="INFO")
-        if s.has_result:
-            box = layout.box()
-            box.label(text=f"Method: {s.result_method}")
-            box.label(text=f"Frames: {s.result_frames}")
-            joints = f"Joints: {s.result_joints}"
-            if s.result_match == "canonical":
-                joints += " (body joints)"
-            box.label(text=f"{joints}   Time: {1e3 * s.result_seconds:.0f} ms")
-            box.label(text=f"Energy: {s.result_energy:.4g}")
-            image = bpy.data.images.get(IMAGE_NAME)
-            if image is not None and image.preview is not None:
-                box.template_icon(icon_value=image.preview.icon_id, scale=8.0)
-                box.label(text="x: reference, y: target frames")
-                box.label(text="blue: warp, grey: unchanged")
-                box.label(text="red: keyframes")
+        layout.operator("motion_align.reparameterize", icon="MOD_TIME")
+        layout.operator("motion_align.save_warp", icon="EXPORT")
 
 
-classes = (MOTIONALIGN_UL_joint_map, MOTIONALIGN_PT_main)
+classes = (
+    MOTIONALIGN_UL_joint_map,
+    MOTIONALIGN_PT_main,
+    MOTIONALIGN_PT_takes,
+    MOTIONALIGN_PT_method,
+    MOTIONALIGN_PT_retime,
+    MOTIONALIGN_PT_align,
+    MOTIONALIGN_PT_result,
+    MOTIONALIGN_PT_mapping,
+    MOTIONALIGN_PT_tools,
+)

@@ -13,6 +13,8 @@ from bpy.props import (
     StringProperty,
 )
 
+from ..blender import actions
+
 METHOD_ITEMS = [
     (
         "srvt_r3",
@@ -39,8 +41,32 @@ COMBINE_ITEMS = [
     ("mean", "Mean", "One alignment per joint, weighted mean of the warps"),
 ]
 RETIME_ITEMS = [
-    ("REMAP", "Remap keys", "Move every key through the warp; keeps key count and interpolation"),
-    ("RESAMPLE", "Resample", "One key per reference frame, valued from the original curve"),
+    (
+        "REMAP",
+        "Remap Keys",
+        "Write <action>_aligned: every key moved through the warp; keeps the key count and "
+        "interpolation",
+    ),
+    (
+        "RESAMPLE",
+        "Resample",
+        "Write <action>_aligned: one key per reference frame, valued from the original curve",
+    ),
+    (
+        "TIME_CURVE",
+        "Time Curve",
+        "Write no keys: the original action plays in an NLA strip whose strip time follows the "
+        "warp (editable in the Graph Editor; Revert removes it)",
+    ),
+]
+BATCH_ITEMS = [
+    ("SELECTED", "Selected Armatures", "Every selected armature but the reference"),
+    (
+        "ACTIONS",
+        "Actions of the Target",
+        "Every action that animates the target's bones (filtered by name), except the reference "
+        "take and this add-on's results",
+    ),
 ]
 MATCH_ITEMS = [
     (
@@ -66,6 +92,45 @@ def _is_armature(_self, obj) -> bool:
     return obj.type == "ARMATURE"
 
 
+def _is_take(_self, action) -> bool:
+    """Actions the pickers offer: every action but this add-on's results."""
+    return not actions.is_ours(action)
+
+
+def _take_range(obj, action, source: bool) -> tuple[int, int] | None:
+    if obj is None:
+        return None
+    try:
+        take = actions.take_of(obj, action, "", source=source)
+    except ValueError:
+        return None
+    return actions.action_range(take.action)
+
+
+def fill_ranges(settings) -> None:
+    """Sets the custom ranges to the chosen takes' frame ranges."""
+    for side in ("reference", "target"):
+        obj, action = getattr(settings, side), getattr(settings, f"{side}_action")
+        frames = _take_range(obj, action, source=side == "target")
+        if frames is not None:
+            setattr(settings, f"{side}_start", frames[0])
+            setattr(settings, f"{side}_end", frames[1])
+
+
+def _pair_changed(self, _context) -> None:
+    """Another take on either side: the old pair's mapping and check no longer apply, and the
+    ranges follow the new actions."""
+    self.joint_map.clear()
+    self.joint_map_for = ""
+    self.check_text = ""
+    fill_ranges(self)
+
+
+def _ranges_toggled(self, _context) -> None:
+    if self.use_custom_ranges:
+        fill_ranges(self)
+
+
 class MotionAlignJointPair(bpy.types.PropertyGroup):
     """A row of the joint mapping: which bone plays a canonical body joint on each side."""
 
@@ -82,30 +147,60 @@ class MotionAlignJointPair(bpy.types.PropertyGroup):
 
 
 class MotionAlignSettings(bpy.types.PropertyGroup):
-    """Panel settings and the last run's results."""
+    """Panel settings (the results live on what each align wrote: blender.actions)."""
 
     reference: PointerProperty(
         name="Reference",
         type=bpy.types.Object,
         poll=_is_armature,
+        update=_pair_changed,
         description="Armature whose timing is kept",
+    )
+    reference_action: PointerProperty(
+        name="Action",
+        type=bpy.types.Action,
+        poll=_is_take,
+        update=_pair_changed,
+        description="The reference take (empty: the action the reference plays)",
     )
     target: PointerProperty(
         name="Target",
         type=bpy.types.Object,
         poll=_is_armature,
-        description="Armature whose action is retimed",
+        update=_pair_changed,
+        description="Armature whose take is retimed (may be the reference with another action)",
+    )
+    target_action: PointerProperty(
+        name="Action",
+        type=bpy.types.Action,
+        poll=_is_take,
+        update=_pair_changed,
+        description="The target take (empty: the action the target plays, or its original "
+        "after an earlier align)",
     )
     use_custom_ranges: BoolProperty(
-        name="Custom frame ranges",
+        name="Custom Frame Ranges",
         default=False,
-        description="Align these ranges instead of each action's own",
+        update=_ranges_toggled,
+        description="Align these ranges instead of each action's own (filled from the actions; "
+        "they must lie inside them)",
     )
-    reference_start: IntProperty(name="Reference start", default=1)
-    reference_end: IntProperty(name="Reference end", default=250)
-    target_start: IntProperty(name="Target start", default=1)
-    target_end: IntProperty(name="Target end", default=250)
-    method: EnumProperty(name="Method", items=METHOD_ITEMS, default="srvt_r3")
+    reference_start: IntProperty(
+        name="Reference Start", default=1, description="First reference frame aligned"
+    )
+    reference_end: IntProperty(
+        name="Reference End", default=250, description="Last reference frame aligned"
+    )
+    target_start: IntProperty(
+        name="Target Start", default=1, description="First target frame aligned"
+    )
+    target_end: IntProperty(name="Target End", default=250, description="Last target frame aligned")
+    method: EnumProperty(
+        name="Method",
+        items=METHOD_ITEMS,
+        default="srvt_r3",
+        description="The feature compared frame by frame (the README compares them)",
+    )
     anchored: BoolProperty(
         name="Anchored",
         default=False,
@@ -120,10 +215,20 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         description="How far the anchored path may pass from each keyframe "
         "(fraction of the target's frames; 0 = exactly through them)",
     )
-    joints_mode: EnumProperty(name="Joints", items=JOINT_ITEMS, default="SHARED")
-    match: EnumProperty(name="Match", items=MATCH_ITEMS, default="AUTO")
+    joints_mode: EnumProperty(
+        name="Joints",
+        items=JOINT_ITEMS,
+        default="SHARED",
+        description="Which bones the alignment compares",
+    )
+    match: EnumProperty(
+        name="Match",
+        items=MATCH_ITEMS,
+        default="AUTO",
+        description="How the bones of both armatures correspond",
+    )
     joint_map: CollectionProperty(type=MotionAlignJointPair)
-    joint_map_index: IntProperty(default=0)
+    joint_map_index: IntProperty(default=0, description="The mapping row edited below the list")
     joint_map_for: StringProperty(
         default="", description="Reference and target the mapping list was made for"
     )
@@ -139,24 +244,36 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         description="Comma-separated bones for the elevation "
         "keyframes (empty: the bones that move most vertically, up to 8)",
     )
-    combine: EnumProperty(name="Combine", items=COMBINE_ITEMS, default="stacked")
-    retime_mode: EnumProperty(name="Retime", items=RETIME_ITEMS, default="REMAP")
+    combine: EnumProperty(
+        name="Combine",
+        items=COMBINE_ITEMS,
+        default="stacked",
+        description="How the joints of a per-joint method make one warp",
+    )
+    retime_mode: EnumProperty(
+        name="Retime",
+        items=RETIME_ITEMS,
+        default="REMAP",
+        description="How the target is made to play in sync",
+    )
+    batch_source: EnumProperty(
+        name="Align",
+        items=BATCH_ITEMS,
+        default="SELECTED",
+        description="What Align Selected aligns to the reference",
+    )
+    batch_filter: StringProperty(
+        name="Filter",
+        default="",
+        description="Only actions whose name contains this text (empty: every take of the rig)",
+    )
     seed: IntProperty(
         name="Seed",
         default=0,
         min=0,
         description="Seed of the random warp of the consistency check",
     )
-    # Results of the last run, shown by the panel.
-    has_result: BoolProperty(default=False)
-    result_text: StringProperty(default="")
-    result_method: StringProperty(default="")
-    result_frames: StringProperty(default="")
-    result_seconds: FloatProperty(default=0.0)
-    result_energy: FloatProperty(default=0.0)
-    result_joints: IntProperty(default=0)
-    result_match: StringProperty(default="")
-    check_text: StringProperty(default="")
+    check_text: StringProperty(default="", description="The last consistency check")
 
 
 classes = (MotionAlignJointPair, MotionAlignSettings)

@@ -1,0 +1,121 @@
+// animation.hpp: keyframed curves evaluated at frames, and the positions of a posed skeleton.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "convert.hpp"
+#include "motion_align/animation.hpp"
+
+namespace motion_align::bindings {
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
+
+std::vector<int> to_ints(const py::object& obj, const char* what) {
+  IntArray a;
+  try {
+    a = IntArray::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() != 1)
+    throw std::invalid_argument(std::string(what) + " must be a 1-D int array");
+  return std::vector<int>(a.data(), a.data() + a.shape(0));
+}
+
+/// A (B, r, c) float array -> B matrices r x c.
+std::vector<Eigen::Matrix4d> to_matrices4(const py::object& obj, const char* what) {
+  DoubleArray a;
+  try {
+    a = DoubleArray::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() != 3 || a.shape(1) != 4 || a.shape(2) != 4)
+    throw std::invalid_argument(std::string(what) + " must be a (B, 4, 4) float array");
+  std::vector<Eigen::Matrix4d> out(a.shape(0));
+  for (py::ssize_t b = 0; b < a.shape(0); ++b)
+    out[b] = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(a.data(b, 0, 0));
+  return out;
+}
+
+template <typename Enum>
+std::vector<Enum> to_codes(const py::object& obj, const char* what, int max_code,
+                           const char* valid) {
+  std::vector<Enum> out;
+  for (int code : to_ints(obj, what)) {
+    if (code < 0 || code > max_code)
+      throw std::invalid_argument(std::string(what) + ": code " + std::to_string(code) +
+                                  " is not supported (" + valid + ")");
+    out.push_back(static_cast<Enum>(code));
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_animation(py::module_& m) {
+  m.def(
+      "evaluate_curves",
+      [](const py::object& co, const py::object& handle_left, const py::object& handle_right,
+         const py::object& interpolation, const py::object& offsets,
+         const py::object& extrapolation, const py::object& frames) {
+        KeyframedCurves curves;
+        curves.co = to_matrix(co, "co");
+        curves.handle_left = to_matrix(handle_left, "handle_left");
+        curves.handle_right = to_matrix(handle_right, "handle_right");
+        curves.interpolation = to_codes<Interpolation>(interpolation, "interpolation", 2,
+                                                       "0 constant, 1 linear, 2 Bezier");
+        curves.offsets = to_ints(offsets, "offsets");
+        curves.extrapolation =
+            to_codes<Extrapolation>(extrapolation, "extrapolation", 1, "0 constant, 1 linear");
+        const Eigen::VectorXd at = to_vector(frames, "frames");
+        py::gil_scoped_release release;
+        return evaluate_curves(curves, at);
+      },
+      py::arg("co"), py::arg("handle_left"), py::arg("handle_right"), py::arg("interpolation"),
+      py::arg("offsets"), py::arg("extrapolation"), py::arg("frames"),
+      "Values (F, C) of C keyframed curves at F frames, evaluated as Blender evaluates F-curves. "
+      "Keys of all curves are concatenated: co, handles (n, 2); interpolation (n,) codes; "
+      "offsets (C + 1,) the first key of each curve, then n; extrapolation (C,) codes.");
+  m.def(
+      "pose_positions",
+      [](const py::object& rest, const py::object& lengths, const py::object& parents,
+         const std::vector<std::string>& rotation_modes, const py::object& object,
+         const py::object& location, const py::object& rotation, const py::object& scale,
+         const py::object& tail_bones) {
+        RestSkeleton skeleton;
+        skeleton.rest = to_matrices4(rest, "rest");
+        const Eigen::VectorXd len = to_vector(lengths, "lengths");
+        skeleton.lengths.assign(len.data(), len.data() + len.size());
+        skeleton.parents = to_ints(parents, "parents");
+        for (const auto& name : rotation_modes)
+          skeleton.rotation_modes.push_back(parse_rotation_mode(name));
+        const RowMatrix obj = to_matrix(object, "object");
+        if (obj.rows() != 4 || obj.cols() != 4)
+          throw std::invalid_argument("object must be a 4 x 4 matrix");
+        skeleton.object = obj;
+        PoseChannels channels;
+        channels.location = to_matrix(location, "location");
+        channels.rotation = to_matrix(rotation, "rotation");
+        channels.scale = to_matrix(scale, "scale");
+        const std::vector<int> tails = to_ints(tail_bones, "tail_bones");
+        Positions p;
+        {
+          py::gil_scoped_release release;
+          p = pose_positions(skeleton, channels, tails);
+        }
+        return from_positions(p);
+      },
+      py::arg("rest"), py::arg("lengths"), py::arg("parents"), py::arg("rotation_modes"),
+      py::arg("object"), py::arg("location"), py::arg("rotation"), py::arg("scale"),
+      py::arg("tail_bones"),
+      "World positions (F, B + T, 3) of every bone's head, then the tails of tail_bones, by "
+      "forward kinematics: rest (B, 4, 4) armature-space rest matrices, lengths (B,), parents "
+      "(B,), rotation_modes (B names), object (4, 4); channels location (F, 3B), rotation "
+      "(F, 4B), scale (F, 3B).");
+}
+
+}  // namespace motion_align::bindings

@@ -1,0 +1,285 @@
+// Keyframed curves (Blender's F-curve evaluation: key threshold, handle correction, the cubic's
+// parameter solved for the frame) and forward kinematics of a posed skeleton.
+#include "motion_align/animation.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace motion_align {
+namespace {
+
+/// A frame this close to a key takes the key's value (Blender's binary-search threshold).
+constexpr double kKeyThreshold = 1e-4;
+/// Bisection steps on the Bezier parameter: 2^-60 of [0, 1], far below float precision.
+constexpr int kBisectionSteps = 60;
+
+void check_finite(const RowMatrix& m, const char* what) {
+  if (!m.allFinite()) throw std::invalid_argument(std::string(what) + " must be finite");
+}
+
+void validate_curves(const KeyframedCurves& c) {
+  const Eigen::Index n = c.co.rows();
+  if (c.co.cols() != 2 || c.handle_left.cols() != 2 || c.handle_right.cols() != 2)
+    throw std::invalid_argument("keyframed curves: co and handles must be n x 2");
+  if (c.handle_left.rows() != n || c.handle_right.rows() != n ||
+      static_cast<Eigen::Index>(c.interpolation.size()) != n)
+    throw std::invalid_argument("keyframed curves: co (" + std::to_string(n) +
+                                " keys), handles and interpolation must have one row per key");
+  if (c.offsets.empty() || c.offsets.front() != 0 || c.offsets.back() != n)
+    throw std::invalid_argument("keyframed curves: offsets must run from 0 to the key count " +
+                                std::to_string(n));
+  if (c.extrapolation.size() + 1 != c.offsets.size())
+    throw std::invalid_argument("keyframed curves: one extrapolation per curve is needed");
+  check_finite(c.co, "keyframed curves: key frames and values");
+  check_finite(c.handle_left, "keyframed curves: left handles");
+  check_finite(c.handle_right, "keyframed curves: right handles");
+  for (int curve = 0; curve < c.curves(); ++curve) {
+    const int a = c.offsets[curve], b = c.offsets[curve + 1];
+    if (b < a) throw std::invalid_argument("keyframed curves: offsets must not decrease");
+    for (int k = a + 1; k < b; ++k)
+      if (c.co(k, 0) < c.co(k - 1, 0))
+        throw std::invalid_argument("keyframed curves: curve " + std::to_string(curve) +
+                                    " has key frames out of order at key " + std::to_string(k - a));
+  }
+}
+
+double cubic(double p0, double p1, double p2, double p3, double t) {
+  const double s = 1.0 - t;
+  return s * s * s * p0 + 3.0 * s * s * t * p1 + 3.0 * s * t * t * p2 + t * t * t * p3;
+}
+
+/// The Bezier segment from key a to key b at `frame` (a.x < frame < b.x).
+double bezier_segment(const KeyframedCurves& c, int a, int b, double frame) {
+  const Eigen::Vector2d v1 = c.co.row(a).transpose(), v4 = c.co.row(b).transpose();
+  Eigen::Vector2d v2 = c.handle_right.row(a).transpose(), v3 = c.handle_left.row(b).transpose();
+  const double flat = 1.1920929e-7;  // float epsilon: a flat segment is its value
+  if (std::abs(v1.y() - v4.y()) < flat && std::abs(v2.y() - v3.y()) < flat &&
+      std::abs(v3.y() - v4.y()) < flat)
+    return v1.y();
+  // Handles no longer (in frames) than the segment, so that the segment is a function of time.
+  const double span = v4.x() - v1.x();
+  const Eigen::Vector2d h1 = v1 - v2, h2 = v4 - v3;
+  if (std::abs(h1.x()) > span) v2 = v1 - (span / std::abs(h1.x())) * h1;
+  if (std::abs(h2.x()) > span) v3 = v4 - (span / std::abs(h2.x())) * h2;
+  // x(t) is non-decreasing on [0, 1] now: bisect for x(t) = frame.
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < kBisectionSteps; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (cubic(v1.x(), v2.x(), v3.x(), v4.x(), mid) < frame ? lo : hi) = mid;
+  }
+  return cubic(v1.y(), v2.y(), v3.y(), v4.y(), 0.5 * (lo + hi));
+}
+
+/// Beyond the end key `e` (first or last), `toward` its neighbour's side (+1 or -1).
+double extrapolate(const KeyframedCurves& c, int curve, int e, int toward, double frame) {
+  const double x = c.co(e, 0), y = c.co(e, 1);
+  if (c.extrapolation[curve] == Extrapolation::Constant ||
+      c.interpolation[e] == Interpolation::Constant)
+    return y;
+  double slope_run = 0.0, slope_rise = 0.0;
+  if (c.interpolation[e] == Interpolation::Linear) {
+    const int n = c.offsets[curve + 1] - c.offsets[curve];
+    if (n == 1) return y;
+    slope_run = c.co(e + toward, 0) - x;
+    slope_rise = c.co(e + toward, 1) - y;
+  } else {  // the outer handle's slope
+    const auto& handle = toward > 0 ? c.handle_left : c.handle_right;
+    slope_run = x - handle(e, 0);
+    slope_rise = y - handle(e, 1);
+  }
+  if (slope_run == 0.0) return y;
+  return y - (slope_rise / slope_run) * (x - frame);
+}
+
+double evaluate_one(const KeyframedCurves& c, int curve, double frame) {
+  const int first = c.offsets[curve], end = c.offsets[curve + 1];
+  if (first == end) return 0.0;
+  const int last = end - 1;
+  if (frame <= c.co(first, 0)) return extrapolate(c, curve, first, +1, frame);
+  if (frame >= c.co(last, 0)) return extrapolate(c, curve, last, -1, frame);
+  // The first key at or after the frame (keys strictly around it: first < frame < last).
+  int lo = first, hi = last;
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    (c.co(mid, 0) <= frame ? lo : hi) = mid;
+  }
+  for (int k : {lo, hi})
+    if (std::abs(c.co(k, 0) - frame) < kKeyThreshold) return c.co(k, 1);
+  const double duration = c.co(hi, 0) - c.co(lo, 0);
+  switch (c.interpolation[lo]) {
+    case Interpolation::Constant:
+      return c.co(lo, 1);
+    case Interpolation::Linear:
+      if (duration == 0.0) return c.co(lo, 1);
+      return c.co(lo, 1) + (c.co(hi, 1) - c.co(lo, 1)) * (frame - c.co(lo, 0)) / duration;
+    case Interpolation::Bezier:
+      if (duration == 0.0) return c.co(lo, 1);
+      return bezier_segment(c, lo, hi, frame);
+  }
+  return c.co(lo, 1);
+}
+
+Eigen::Matrix3d axis_rotation(int axis, double angle) {
+  return Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+}
+
+/// Euler angles (x, y, z) applied in the order of the axes `a`, `b`, `c`: R = Rc Rb Ra.
+Eigen::Matrix3d euler(const Eigen::Vector4d& v, int a, int b, int c) {
+  return axis_rotation(c, v[c]) * axis_rotation(b, v[b]) * axis_rotation(a, v[a]);
+}
+
+/// Bones ordered parents first; throws for out-of-range parents and cycles.
+std::vector<int> parents_first(const std::vector<int>& parents) {
+  const int n = static_cast<int>(parents.size());
+  std::vector<int> order, state(n, 0);  // 0 unvisited, 1 on the path, 2 placed
+  order.reserve(n);
+  for (int start = 0; start < n; ++start) {
+    std::vector<int> path;
+    int b = start;
+    while (b >= 0 && state[b] == 0) {
+      state[b] = 1;
+      path.push_back(b);
+      const int p = parents[b];
+      if (p < -1 || p >= n)
+        throw std::invalid_argument("pose_positions: bone " + std::to_string(b) + " has parent " +
+                                    std::to_string(p) + ", outside [-1, " + std::to_string(n) +
+                                    ")");
+      b = p;
+    }
+    if (b >= 0 && state[b] == 1)
+      throw std::invalid_argument("pose_positions: the bone parents form a cycle through bone " +
+                                  std::to_string(b));
+    for (auto it = path.rbegin(); it != path.rend(); ++it) {
+      state[*it] = 2;
+      order.push_back(*it);
+    }
+  }
+  return order;
+}
+
+}  // namespace
+
+RowMatrix evaluate_curves(const KeyframedCurves& curves, const Eigen::VectorXd& frames) {
+  validate_curves(curves);
+  if (!frames.allFinite()) throw std::invalid_argument("evaluate_curves: frames must be finite");
+  RowMatrix out(frames.size(), curves.curves());
+  for (int c = 0; c < curves.curves(); ++c)
+    for (Eigen::Index f = 0; f < frames.size(); ++f) out(f, c) = evaluate_one(curves, c, frames[f]);
+  return out;
+}
+
+RotationMode parse_rotation_mode(const std::string& name) {
+  static const std::pair<const char*, RotationMode> kModes[] = {
+      {"QUATERNION", RotationMode::Quaternion}, {"AXIS_ANGLE", RotationMode::AxisAngle},
+      {"XYZ", RotationMode::EulerXYZ},          {"XZY", RotationMode::EulerXZY},
+      {"YXZ", RotationMode::EulerYXZ},          {"YZX", RotationMode::EulerYZX},
+      {"ZXY", RotationMode::EulerZXY},          {"ZYX", RotationMode::EulerZYX}};
+  for (const auto& [mode_name, mode] : kModes)
+    if (name == mode_name) return mode;
+  throw std::invalid_argument("unknown rotation mode '" + name +
+                              "'; valid: QUATERNION, AXIS_ANGLE, XYZ, XZY, YXZ, YZX, ZXY, ZYX");
+}
+
+Eigen::Matrix3d rotation_matrix(RotationMode mode, const Eigen::Vector4d& v) {
+  switch (mode) {
+    case RotationMode::Quaternion: {
+      const Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
+      if (q.norm() == 0.0) return Eigen::Matrix3d::Identity();
+      return q.normalized().toRotationMatrix();
+    }
+    case RotationMode::AxisAngle: {
+      const Eigen::Vector3d axis = v.tail<3>();
+      if (axis.norm() == 0.0) return Eigen::Matrix3d::Identity();
+      return Eigen::AngleAxisd(v[0], axis.normalized()).toRotationMatrix();
+    }
+    case RotationMode::EulerXYZ:
+      return euler(v, 0, 1, 2);
+    case RotationMode::EulerXZY:
+      return euler(v, 0, 2, 1);
+    case RotationMode::EulerYXZ:
+      return euler(v, 1, 0, 2);
+    case RotationMode::EulerYZX:
+      return euler(v, 1, 2, 0);
+    case RotationMode::EulerZXY:
+      return euler(v, 2, 0, 1);
+    case RotationMode::EulerZYX:
+      return euler(v, 2, 1, 0);
+  }
+  return Eigen::Matrix3d::Identity();
+}
+
+Positions pose_positions(const RestSkeleton& skeleton, const PoseChannels& channels,
+                         const std::vector<int>& tail_bones) {
+  const int bones = static_cast<int>(skeleton.rest.size());
+  if (bones == 0) throw std::invalid_argument("pose_positions: the skeleton has no bones");
+  if (static_cast<int>(skeleton.lengths.size()) != bones ||
+      static_cast<int>(skeleton.parents.size()) != bones ||
+      static_cast<int>(skeleton.rotation_modes.size()) != bones)
+    throw std::invalid_argument("pose_positions: rest matrices (" + std::to_string(bones) +
+                                "), lengths, parents and rotation modes must have one entry per "
+                                "bone");
+  const Eigen::Index frames = channels.location.rows();
+  if (channels.location.cols() != 3 * bones || channels.rotation.cols() != 4 * bones ||
+      channels.scale.cols() != 3 * bones || channels.rotation.rows() != frames ||
+      channels.scale.rows() != frames)
+    throw std::invalid_argument(
+        "pose_positions: channels must be F x 3B (location), F x 4B "
+        "(rotation) and F x 3B (scale) for B = " +
+        std::to_string(bones) + " bones");
+  check_finite(channels.location, "pose_positions: locations");
+  check_finite(channels.rotation, "pose_positions: rotations");
+  check_finite(channels.scale, "pose_positions: scales");
+  if (!skeleton.object.allFinite())
+    throw std::invalid_argument("pose_positions: the object matrix must be finite");
+  for (int b = 0; b < bones; ++b) {
+    if (!skeleton.rest[b].allFinite())
+      throw std::invalid_argument("pose_positions: rest matrix of bone " + std::to_string(b) +
+                                  " must be finite");
+    if (!(skeleton.lengths[b] >= 0.0) || !std::isfinite(skeleton.lengths[b]))
+      throw std::invalid_argument("pose_positions: bone " + std::to_string(b) +
+                                  " has a negative or non-finite length");
+  }
+  for (int t : tail_bones)
+    if (t < 0 || t >= bones)
+      throw std::invalid_argument("pose_positions: tail bone " + std::to_string(t) +
+                                  " is outside [0, " + std::to_string(bones) + ")");
+  const std::vector<int> order = parents_first(skeleton.parents);
+  // Each bone's rest offset from its parent (its rest matrix for a root).
+  std::vector<Eigen::Matrix4d> offset(bones);
+  for (int b = 0; b < bones; ++b) {
+    const int p = skeleton.parents[b];
+    offset[b] = p < 0 ? skeleton.rest[b] : skeleton.rest[p].inverse() * skeleton.rest[b];
+  }
+  const int tails = static_cast<int>(tail_bones.size());
+  Positions out(frames, 3 * (bones + tails));
+  std::vector<Eigen::Matrix4d> pose(bones);
+  for (Eigen::Index f = 0; f < frames; ++f) {
+    for (int b : order) {
+      Eigen::Matrix4d basis = Eigen::Matrix4d::Identity();
+      const Eigen::Vector4d rot = channels.rotation.block<1, 4>(f, 4 * b).transpose();
+      const Eigen::Vector3d scale = channels.scale.block<1, 3>(f, 3 * b).transpose();
+      basis.topLeftCorner<3, 3>() =
+          rotation_matrix(skeleton.rotation_modes[b], rot) * scale.asDiagonal();
+      basis.topRightCorner<3, 1>() = channels.location.block<1, 3>(f, 3 * b).transpose();
+      const int p = skeleton.parents[b];
+      pose[b] = (p < 0 ? offset[b] : pose[p] * offset[b]) * basis;
+    }
+    for (int b = 0; b < bones; ++b) {
+      const Eigen::Vector4d head = skeleton.object * pose[b].col(3);
+      out.block<1, 3>(f, 3 * b) = head.head<3>().transpose();
+    }
+    for (int i = 0; i < tails; ++i) {
+      const int b = tail_bones[i];
+      const Eigen::Vector4d tail =
+          skeleton.object * pose[b] * Eigen::Vector4d(0.0, skeleton.lengths[b], 0.0, 1.0);
+      out.block<1, 3>(f, 3 * (bones + i)) = tail.head<3>().transpose();
+    }
+  }
+  return out;
+}
+
+}  // namespace motion_align

@@ -1,0 +1,126 @@
+"""What an animator meets in the panel's workflow, each found when the add-on was tried as a new
+user would: the plot survives save and reopen, ranges follow the chosen actions, a new pair
+shows nothing of the old one, the redo panel's choice is the panel's, operators are in a menu
+(F3 finds them), the mapping list loses rows, Detect works without animation, the scene's range
+follows the reference."""
+
+from __future__ import annotations
+
+import bpy
+import numpy as np
+import pytest
+
+from motion_align.blender import actions, compat
+from motion_align.blender.plot import image_name
+from motion_align.blender.sampling import action_range
+from motion_align.ui import operators, panels
+
+from helpers import duplicate
+
+
+def test_the_plot_is_saved_with_the_file(open_sample, tmp_path):
+    _, ref, target = open_sample("karate_pair.blend")
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    name = image_name(target.name)
+    image = bpy.data.images[name]
+    assert image.packed_file is not None and image.use_fake_user
+    assert not image.is_dirty  # Ctrl+O's dialog does not offer to save it
+    before = np.empty(len(image.pixels), dtype=np.float32)
+    image.pixels.foreach_get(before)
+    path = tmp_path / "saved.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    image = bpy.data.images[name]
+    after = np.empty(len(image.pixels), dtype=np.float32)
+    image.pixels.foreach_get(after)
+    assert np.abs(after - before).max() <= 1 / 255  # the same picture, from the .blend
+
+
+def test_ranges_follow_the_actions_and_are_refused_outside_them(open_sample):
+    scene, ref, target = open_sample("karate_pair.blend")
+    s = scene.motion_align
+    s.use_custom_ranges = True
+    assert (s.reference_start, s.reference_end) == action_range(ref.animation_data.action)
+    assert (s.target_start, s.target_end) == action_range(target.animation_data.action)
+    writer = compat.ActionWriter("short_take", target.name)
+    curve = writer.new_fcurve('pose.bones["Hips"].location', 0)
+    curve.keyframe_points.insert(5, 0.0)
+    curve.keyframe_points.insert(40, 1.0)
+    s.target_action = writer.action
+    assert (s.target_start, s.target_end) == (5, 40)
+    _, end = action_range(target.animation_data.action)
+    with pytest.raises(RuntimeError, match=r"reaches outside the action .* \(frames 1-238\)"):
+        bpy.ops.motion_align.align(
+            reference=ref.name, target=target.name, target_start=1, target_end=end + 20
+        )
+
+
+def test_a_new_pair_shows_nothing_of_the_old_one(open_sample):
+    scene, ref, target = open_sample("karate_pair.blend")
+    s = scene.motion_align
+    assert bpy.ops.motion_align.map_joints(reference=ref.name, target=target.name) == {"FINISHED"}
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    assert bpy.ops.motion_align.consistency_check(reference=ref.name) == {"FINISHED"}
+    assert len(s.joint_map) and s.check_text and panels.current_result(s) is not None
+    other = duplicate(ref, "karate_1_copy")
+    s.reference = other
+    assert not len(s.joint_map) and not s.check_text
+    assert panels.current_result(s) is None  # karate_2's result was made against karate_1
+    s.reference = ref
+    assert panels.current_result(s)["reference"] == ref.name
+
+
+def test_what_ran_is_what_the_panel_shows(open_sample):
+    """A Retime (or Method) change in the redo panel re-runs the operator with it: the panel's
+    settings follow."""
+    scene, ref, target = open_sample("karate_pair.blend")
+    s = scene.motion_align
+    assert s.retime_mode == "REMAP"
+    assert bpy.ops.motion_align.align(
+        reference=ref.name, target=target.name, retime_mode="RESAMPLE", method="gram"
+    ) == {"FINISHED"}  # fmt: skip
+    assert (s.retime_mode, s.method) == ("RESAMPLE", "gram")
+
+
+def test_the_operators_are_in_the_object_animation_menu():
+    menu = bpy.types.VIEW3D_MT_object_animation
+    assert operators.draw_menu in menu._dyn_ui_initialize()
+    for idname in operators.MENU_OPERATORS:
+        module, name = idname.split(".")
+        assert hasattr(getattr(bpy.ops, module), name)
+
+
+def test_a_mapping_row_can_be_removed(open_sample):
+    scene, ref, target = open_sample("karate_rigify_pair.blend")
+    s = scene.motion_align
+    assert bpy.ops.motion_align.map_joints(reference=ref.name, target=target.name) == {"FINISHED"}
+    n = len(s.joint_map)
+    s.joint_map_index = 3
+    removed = s.joint_map[3].canonical
+    assert bpy.ops.motion_align.joint_map_remove() == {"FINISHED"}
+    assert len(s.joint_map) == n - 1 and removed not in {r.canonical for r in s.joint_map}
+
+
+def test_detect_works_on_an_armature_without_animation(open_sample):
+    scene, ref, target = open_sample("karate_rigify_pair.blend")
+    target.animation_data.action = None
+    assert bpy.ops.motion_align.map_joints(reference=ref.name, target=target.name) == {"FINISHED"}
+    rows = {r.canonical: r.target_bone for r in scene.motion_align.joint_map}
+    assert rows["forearm.R"] == "DEF-forearm.R"
+    with pytest.raises(RuntimeError, match="plays no action: choose one in Takes"):
+        bpy.ops.motion_align.align(reference=ref.name, target=target.name)
+
+
+def test_the_scene_range_follows_the_reference(open_sample):
+    scene, ref, target = open_sample("karate_pair.blend")
+    scene.frame_start, scene.frame_end = 1, 400
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    assert (scene.frame_start, scene.frame_end) == action_range(compat.object_action(ref)[0])
+
+
+def test_the_result_names_the_method_and_explains_the_energy(open_sample):
+    _, ref, target = open_sample("karate_pair.blend")
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    result = actions.aligned_result(target)
+    assert 0 < result["energy"] < result["energy_scale"]  # a share of matching nothing
+    assert result["keyframes"] == []  # so the plot's legend names none
