@@ -79,9 +79,12 @@ ifneq ($(HAVE_PY313),yes)
 	@echo "test-bpy: bpy 5.3 skipped, no Python 3.13 on this machine (PYTHON313=/path names one)"
 endif
 
-# ... and the checks that need Blender's window (undo), on a virtual screen.
+# ... and the checks that need Blender's window (undo, the panel, Align Selected run modally
+# and stopped with a simulated Esc), on a virtual screen.
 test-blender-gui: build
 	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py
+	@$(XVFB) $(BLENDER) --factory-startup --enable-event-simulate --python tests/blender/gui_modal.py \
+	  2>&1 | grep -v '^take '
 
 # `pip install .` of the tracked sources (as a fresh clone has them, without the modules `make
 # build` puts in the package folder) in a new venv, then the installed package aligns.
@@ -152,7 +155,7 @@ blend-samples: build
 # The panel screenshot of the README.
 screenshot: build
 	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py -- \
-	  --screenshot docs/panel.png
+	  --screenshots docs
 
 bench: build
 	@$(PY) bench/table1_times.py
@@ -161,11 +164,15 @@ bench: build
 	@echo; $(PY) bench/batch.py
 	@echo; $(PY) bench/cross_rig.py
 	@echo; $(PY) bench/repeating.py
+	@echo; $(BLENDER) -b --python bench/blender_sampling.py 2>&1 | grep '^ \|^Blender [0-9]'
+	@.venv-bpy50/bin/python bench/blender_sampling.py 2>&1 | grep '^ \|^Blender [0-9]'
 	@echo; echo "Blender (headless), the 1247-frame CMU 131 take against the 994-frame one:"
 	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
 	  --python tools/blender_align.py 2>&1 | grep '^aligned'
 	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
 	  --python tools/blender_align.py -- --retime RESAMPLE 2>&1 | grep '^aligned'
+	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
+	  --python tools/blender_align.py -- --retime TIME_CURVE 2>&1 | grep '^aligned'
 
 
 CXX_SOURCES = $(wildcard native/include/motion_align/*.hpp native/src/*.cpp \

@@ -95,18 +95,25 @@ double extrapolate(const KeyframedCurves& c, int curve, int e, int toward, doubl
   return y - (slope_rise / slope_run) * (x - frame);
 }
 
-double evaluate_one(const KeyframedCurves& c, int curve, double frame) {
+/// The curve at `frame`. `hint` is the key the previous frame fell after (the search starts
+/// there: frames in increasing order cost no search), updated.
+double evaluate_one(const KeyframedCurves& c, int curve, double frame, int& hint) {
   const int first = c.offsets[curve], end = c.offsets[curve + 1];
   if (first == end) return 0.0;
   const int last = end - 1;
   if (frame <= c.co(first, 0)) return extrapolate(c, curve, first, +1, frame);
   if (frame >= c.co(last, 0)) return extrapolate(c, curve, last, -1, frame);
-  // The first key at or after the frame (keys strictly around it: first < frame < last).
+  // The keys around the frame: lo with co(lo) <= frame < co(hi), hi = lo + 1 after the search.
   int lo = first, hi = last;
+  if (hint >= first && hint < last && c.co(hint, 0) <= frame) {
+    lo = hint;
+    if (c.co(hint + 1, 0) > frame) hi = hint + 1;
+  }
   while (hi - lo > 1) {
     const int mid = (lo + hi) / 2;
     (c.co(mid, 0) <= frame ? lo : hi) = mid;
   }
+  hint = lo;
   for (int k : {lo, hi})
     if (std::abs(c.co(k, 0) - frame) < kKeyThreshold) return c.co(k, 1);
   const double duration = c.co(hi, 0) - c.co(lo, 0);
@@ -166,10 +173,13 @@ std::vector<int> parents_first(const std::vector<int>& parents) {
 RowMatrix evaluate_curves(const KeyframedCurves& curves, const Eigen::VectorXd& frames) {
   validate_curves(curves);
   if (!frames.allFinite()) throw std::invalid_argument("evaluate_curves: frames must be finite");
-  RowMatrix out(frames.size(), curves.curves());
-  for (int c = 0; c < curves.curves(); ++c)
-    for (Eigen::Index f = 0; f < frames.size(); ++f) out(f, c) = evaluate_one(curves, c, frames[f]);
-  return out;
+  Eigen::MatrixXd by_curve(frames.size(), curves.curves());  // column-major: one curve a column
+  for (int c = 0; c < curves.curves(); ++c) {
+    int hint = curves.offsets[c];
+    for (Eigen::Index f = 0; f < frames.size(); ++f)
+      by_curve(f, c) = evaluate_one(curves, c, frames[f], hint);
+  }
+  return by_curve;
 }
 
 RotationMode parse_rotation_mode(const std::string& name) {

@@ -1,13 +1,15 @@
 """Checks that need Blender's user interface (a window), run under a virtual screen:
 
     xvfb-run -a -s "-screen 0 1600x1000x24" blender --factory-startup \\
-        --python tests/blender/gui_checks.py -- [--screenshot PATH]
+        --python tests/blender/gui_checks.py -- [--screenshots DIR]
 
 - Undo after `motion_align.align` restores the previous state (the operator pushes an undo step
   like any Blender operator; ed.undo needs a window, which `blender -b` does not have).
 - The sidebar panel draws after a run across two rigs (its joint mapping list filled): a
-  screenshot of the 3D view (kept with --screenshot) shows the panel's correspondence plot, its
-  white square and its blue warp curve, in the sidebar.
+  screenshot of the 3D view shows the panel's correspondence plot, its white square and its blue
+  warp curve, in the sidebar. With --screenshots, the sidebar at its default width is kept as
+  DIR/panel_takes.png (Takes, Method, Retime, the Align buttons), DIR/panel_result.png and
+  DIR/panel_mapping.png (scrolled down), the README's pictures.
 
 Prints "N passed, N failed" and exits with 1 if any check failed.
 """
@@ -24,10 +26,13 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 import bpy  # noqa: E402
 
 import motion_align  # noqa: E402
+from motion_align.blender import actions  # noqa: E402
 
 SAMPLE = os.path.join(ROOT, "blend_samples", "karate_rigify_pair.blend")
 ARGS = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
-SCREENSHOT = ARGS[ARGS.index("--screenshot") + 1] if "--screenshot" in ARGS else None
+SCREENSHOTS = ARGS[ARGS.index("--screenshots") + 1] if "--screenshots" in ARGS else None
+#: Scroll steps (of 50 px) before each README picture.
+PICTURES = (("panel_takes.png", 0), ("panel_result.png", 9), ("panel_mapping.png", 9))
 results: list[tuple[str, str | None]] = []
 
 
@@ -74,7 +79,8 @@ def panel_draws_and_screenshot() -> None:
     ) == {"FINISHED"}
     s = scene.motion_align
     rows = [r.canonical for r in s.joint_map]
-    assert s.result_match == "canonical" and len(rows) == s.result_joints, rows
+    result = actions.aligned_result(s.target)
+    assert result["match"] == "canonical" and len(rows) == result["joints"], rows
     s.joint_map_index = rows.index("forearm.R")  # the details show a Rigify name in full
     win, area, region = window_context()
     area.spaces[0].show_region_ui = True
@@ -107,19 +113,60 @@ def open_tab(win, ui):
     return None
 
 
-def finish_screenshot():
-    """The README picture (with --screenshot), then the panel scrolled to its end for checking."""
+def _sidebar_picture(path: str) -> None:
+    """The sidebar region of a screenshot of the 3D view, as PNG."""
+    import numpy as np
+
     win, area, _ = window_context()
-    if SCREENSHOT:
-        os.makedirs(os.path.dirname(os.path.abspath(SCREENSHOT)), exist_ok=True)
-        with bpy.context.temp_override(window=win, area=area):
-            bpy.ops.screen.screenshot_area(filepath=os.path.abspath(SCREENSHOT))
     ui = next(r for r in area.regions if r.type == "UI")
+    full = path + ".area.png"
+    with bpy.context.temp_override(window=win, area=area):
+        bpy.ops.screen.screenshot_area(filepath=full)
+    image = bpy.data.images.load(full)
+    w, h = image.size
+    pixels = np.empty(w * h * 4, dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    bpy.data.images.remove(image)
+    os.remove(full)
+    x0 = max(ui.x - area.x, 0)
+    y0 = max(ui.y - area.y, 0)
+    crop = pixels.reshape(h, w, 4)[y0 : y0 + ui.height, x0 : x0 + ui.width]
+    out = bpy.data.images.new("sidebar", crop.shape[1], crop.shape[0], alpha=True)
+    out.pixels.foreach_set(np.ascontiguousarray(crop).ravel())
+    out.filepath_raw = path
+    out.file_format = "PNG"
+    out.save()
+    bpy.data.images.remove(out)
+
+
+def finish_screenshot(step: int = 0):
+    """The README pictures (with --screenshots), then the panel scrolled to its end for
+    checking."""
+    win, area, _ = window_context()
+    ui = next(r for r in area.regions if r.type == "UI")
+    if SCREENSHOTS and step < len(PICTURES):
+        name, scroll = PICTURES[step]
+        if scroll:
+            with bpy.context.temp_override(window=win, area=area, region=ui):
+                for _ in range(scroll):
+                    bpy.ops.view2d.scroll_down(deltay=50)
+            area.tag_redraw()
+            bpy.app.timers.register(lambda: picture(name, step), first_interval=0.7)
+            return None
+        picture(name, step)
+        return None
     with bpy.context.temp_override(window=win, area=area, region=ui):
         for _ in range(40):
             bpy.ops.view2d.scroll_down(deltay=50)
     area.tag_redraw()
     bpy.app.timers.register(check_the_drawn_plot, first_interval=1.0)
+    return None
+
+
+def picture(name: str, step: int):
+    os.makedirs(os.path.abspath(SCREENSHOTS), exist_ok=True)
+    _sidebar_picture(os.path.join(os.path.abspath(SCREENSHOTS), name))
+    bpy.app.timers.register(lambda: finish_screenshot(step + 1), first_interval=0.3)
     return None
 
 

@@ -124,3 +124,13 @@ def test_sampling_another_take_leaves_the_scene_as_it_was(open_sample):
     scene.frame_set(17)
     assert np.allclose(heads, np.array([b.head for b in ref.pose.bones]))
     assert other_slot is None or compat.object_action(tgt)[1] == other_slot
+
+
+def test_easing_keys_take_frame_set_and_say_why(open_sample):
+    scene, ref, _ = open_sample("karate_pair.blend")
+    action, slot = compat.object_action(ref)
+    curve = compat.action_fcurves(action, slot)[4]
+    curve.keyframe_points[2].interpolation = "SINE"
+    sampled = sample_take(scene, Take(ref, action, slot), (1, 20))
+    assert sampled.path == f"frame_set: '{curve.data_path}' uses easing interpolation"
+    assert np.array_equal(sampled.motion.positions, sample_armature(ref, 1, 20, scene).positions)

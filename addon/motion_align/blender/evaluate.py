@@ -23,6 +23,8 @@ CHANNELS = {
 }
 _BONE_PATH = re.compile(r'^pose\.bones\["((?:[^"\\]|\\.)*)"\]\.(\w+)$')
 _BONE_PROP = re.compile(r'^pose\.bones\["((?:[^"\\]|\\.)*)"\]\[')
+_KEY_ARRAYS = ("co", "handle_left", "handle_right")
+_BEZIER = animation.INTERPOLATIONS["BEZIER"]
 #: Object channels: an action that moves the armature object itself changes matrix_world.
 _OBJECT_TRANSFORMS = re.compile(r"^(delta_)?(location|rotation_\w+|scale)$")
 
@@ -84,24 +86,12 @@ def obstacle(
             continue
         if fc.extrapolation not in animation.EXTRAPOLATIONS:
             return f"'{path}' has {fc.extrapolation.lower()} extrapolation"
-        codes = np.empty(len(fc.keyframe_points), dtype=np.int32)
-        fc.keyframe_points.foreach_get("interpolation", codes)
-        if codes.size and codes.max() > max(animation.INTERPOLATIONS.values()):
-            return f"'{path}' uses easing interpolation"
-    return None
+    return None  # the keys' interpolation: sample_action checks it as it reads them
 
 
-def _keys(fc) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    points = fc.keyframe_points
-    n = len(points)
-    out = []
-    for name in ("co", "handle_left", "handle_right"):
-        a = np.empty(2 * n, dtype=np.float32)
-        points.foreach_get(name, a)
-        out.append(a.reshape(n, 2))
-    codes = np.empty(n, dtype=np.int32)
-    points.foreach_get("interpolation", codes)
-    return out[0], out[1], out[2], codes
+class FrameSetNeeded(ValueError):
+    """sample_action met keys it does not evaluate (easing interpolation); the message says
+    which."""
 
 
 def _pose_values(bones, name: str, width: int) -> np.ndarray:
@@ -115,13 +105,13 @@ def sample_action(
 ) -> np.ndarray:
     """World positions (F, N, 3) of sampling.joint_names(obj) (bone heads, then the tails of
     leaf bones) at `frames`, with `action` evaluated on `obj`'s bones; call only when
-    obstacle() is None. Bones the action does not animate keep their current pose values."""
+    obstacle() is None. Bones the action does not animate keep their current pose values.
+    FrameSetNeeded when a curve has keys with easing interpolation."""
     bones = obj.pose.bones
     index = {b.name: i for i, b in enumerate(bones)}
     n = len(bones)
     values = {name: _pose_values(bones, name, w) for name, w in CHANNELS.items()}
-    curves = animation.Curves()
-    targets: list[tuple[str, int, int]] = []  # (channel, bone, component) of each curve
+    chosen = []  # (F-curve, channel, bone, component) of each curve evaluated
     for fc in compat.action_fcurves(action, slot):
         match = _BONE_PATH.match(fc.data_path)
         if fc.mute or match is None or match.group(2) not in CHANNELS:
@@ -131,10 +121,40 @@ def sample_action(
             continue
         if not 0 <= fc.array_index < CHANNELS[match.group(2)]:
             continue
-        curves.add(*_keys(fc), animation.EXTRAPOLATIONS[fc.extrapolation])
-        targets.append((match.group(2), bone, fc.array_index))
+        chosen.append((fc, match.group(2), bone, fc.array_index))
+    # Every curve's keys read straight into one buffer per attribute (no per-curve arrays).
+    sizes = np.array([len(fc.keyframe_points) for fc, *_ in chosen], dtype=np.int64)
+    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int32)
+    total = int(offsets[-1])
+    codes = np.empty(total, dtype=np.int32)
+    keys = {name: np.empty(2 * total, dtype=np.float32) for name in _KEY_ARRAYS}
+    for c, (fc, *_) in enumerate(chosen):
+        a, b = int(offsets[c]), int(offsets[c + 1])
+        points = fc.keyframe_points
+        points.foreach_get("interpolation", codes[a:b])
+        if codes[a:b].max() > _BEZIER:
+            raise FrameSetNeeded(f"'{fc.data_path}' uses easing interpolation")
+        points.foreach_get("co", keys["co"][2 * a : 2 * b])
+        if (codes[a:b] == _BEZIER).any():  # handles matter only around Bezier keys
+            points.foreach_get("handle_left", keys["handle_left"][2 * a : 2 * b])
+            points.foreach_get("handle_right", keys["handle_right"][2 * a : 2 * b])
+        else:
+            keys["handle_left"][2 * a : 2 * b] = keys["co"][2 * a : 2 * b]
+            keys["handle_right"][2 * a : 2 * b] = keys["co"][2 * a : 2 * b]
     frames = np.asarray(frames, dtype=np.float64)
-    sampled = curves.evaluate(frames) if targets else np.empty((frames.size, 0))
+    if chosen:
+        sampled = animation.evaluate_curves(
+            keys["co"],
+            keys["handle_left"],
+            keys["handle_right"],
+            codes,
+            offsets,
+            [animation.EXTRAPOLATIONS[fc.extrapolation] for fc, *_ in chosen],
+            frames,
+        )
+    else:
+        sampled = np.empty((frames.size, 0))
+    targets = [(name, bone, component) for _, name, bone, component in chosen]
     per_frame = {
         name: np.repeat(v[None], frames.size, axis=0) for name, v in values.items()
     }  # (F, B, width)

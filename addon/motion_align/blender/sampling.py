@@ -93,9 +93,12 @@ def sample_take(scene: bpy.types.Scene, take: Take, frame_range: tuple[int, int]
     frames = np.arange(int(start), int(end) + 1, dtype=np.float64)
     reason = evaluate.obstacle(obj, take.action, take.slot, own_track=obj.get(TIME_TRACK))
     if reason is None:
-        positions = evaluate.sample_action(obj, take.action, take.slot, frames)
-        path = FAST_PATH
-    else:
+        try:
+            positions = evaluate.sample_action(obj, take.action, take.slot, frames)
+            path = FAST_PATH
+        except evaluate.FrameSetNeeded as exc:
+            reason = str(exc)
+    if reason is not None:
         current, subframe = scene.frame_current, scene.frame_subframe
         try:
             with Playing(obj, take.action, take.slot):

@@ -43,15 +43,39 @@ class Curves:
         sizes = [c.shape[0] for c in self.co]
         offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int32)
         empty = np.empty((0, 2))
-        return _native.evaluate_curves(
+        return evaluate_curves(
             np.concatenate(self.co) if self.co else empty,
             np.concatenate(self.handle_left) if self.co else empty,
             np.concatenate(self.handle_right) if self.co else empty,
             np.concatenate(self.interpolation) if self.co else np.empty(0, np.int32),
             offsets,
-            np.asarray(self.extrapolation, dtype=np.int32),
-            np.asarray(frames, dtype=np.float64),
+            self.extrapolation,
+            frames,
         )
+
+
+def evaluate_curves(
+    co: np.ndarray,
+    handle_left: np.ndarray,
+    handle_right: np.ndarray,
+    interpolation: np.ndarray,
+    offsets: np.ndarray,
+    extrapolation: Sequence[int],
+    frames: np.ndarray,
+) -> np.ndarray:
+    """Curves given as concatenated keys at `frames`: (F, C). co, handle_left, handle_right:
+    (n, 2) (frame, value) of every key; interpolation (n,) codes of INTERPOLATIONS; offsets
+    (C + 1,): curve c owns keys offsets[c] .. offsets[c + 1] - 1; extrapolation (C,) codes of
+    EXTRAPOLATIONS. ValueError for inconsistent or non-finite input."""
+    return _native.evaluate_curves(
+        np.asarray(co, dtype=np.float64).reshape(-1, 2),
+        np.asarray(handle_left, dtype=np.float64).reshape(-1, 2),
+        np.asarray(handle_right, dtype=np.float64).reshape(-1, 2),
+        np.asarray(interpolation, dtype=np.int32).ravel(),
+        np.asarray(offsets, dtype=np.int32).ravel(),
+        np.asarray(extrapolation, dtype=np.int32).ravel(),
+        np.asarray(frames, dtype=np.float64).ravel(),
+    )
 
 
 def pose_positions(

@@ -21,7 +21,7 @@ def _take_label(obj, action) -> str:
     except ValueError:
         return "no animation: choose an action"
     start, end = actions.action_range(take.action)
-    return f"{take.action.name}, frames {start}-{end}"
+    return f"Frames {start}-{end}" + ("" if action else " (active action)")
 
 
 def current_result(settings) -> dict | None:
@@ -50,17 +50,15 @@ class _Sub:
 
 
 class MOTIONALIGN_UL_joint_map(bpy.types.UIList):
-    """Rows of the joint mapping: canonical joint, reference bone, target bone (the active row is
-    edited below the list)."""
+    """Rows of the joint mapping: the canonical joint and how its bones were found (the active
+    row's bones are shown, and edited, below the list: bone names do not fit the sidebar)."""
 
     bl_idname = "MOTIONALIGN_UL_joint_map"
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname):
-        split = layout.split(factor=0.32, align=True)
+        split = layout.split(factor=0.7, align=True)
         split.label(text=item.canonical)
-        split = split.split(factor=0.5, align=True)
-        split.label(text=item.reference_bone or "-")
-        split.label(text=item.target_bone or "-")
+        split.label(text=item.source or "you")
 
 
 def _bone_field(layout, item, prop: str, obj, text: str) -> None:
@@ -102,7 +100,9 @@ class MOTIONALIGN_PT_takes(_Sub, bpy.types.Panel):
                 row = col.row()
                 row.alignment = "RIGHT"
                 row.label(text=_take_label(getattr(s, side), getattr(s, f"{side}_action")))
-        layout.prop(s, "use_custom_ranges")
+        row = layout.row()
+        row.use_property_split = False  # a checkbox with its label in full
+        row.prop(s, "use_custom_ranges", text="Custom Frame Ranges")
         if s.use_custom_ranges:
             for side in ("reference", "target"):
                 col = layout.column(align=True)
@@ -130,7 +130,7 @@ class MOTIONALIGN_PT_method(_Sub, bpy.types.Panel):
         col = layout.column()
         col.enabled = s.anchored or s.method == "keyframes"
         col.prop(s, "tolerance")
-        col.prop(s, "keyframe_joints", text="Keyframe Bones")
+        col.prop(s, "keyframe_joints", text="Key Bones")
 
 
 class MOTIONALIGN_PT_retime(_Sub, bpy.types.Panel):
@@ -145,7 +145,7 @@ class MOTIONALIGN_PT_retime(_Sub, bpy.types.Panel):
         layout.use_property_split = True
         layout.use_property_decorate = False
         layout.prop(s, "retime_mode", text="Mode")
-        layout.prop(s, "batch_source", text="Align Selected")
+        layout.prop(s, "batch_source", text="Batch")
         if s.batch_source == "ACTIONS":
             layout.prop(s, "batch_filter")
 
@@ -163,8 +163,12 @@ class MOTIONALIGN_PT_align(_Sub, bpy.types.Panel):
         row.scale_y = 1.4
         row.operator("motion_align.align", icon="PLAY")
         row.operator("motion_align.align_selected", text="Selected", icon="SEQ_SEQUENCER")
+        s = context.scene.motion_align
+        showing = s.target is not None and actions.showing_original(s.target)
         row = layout.row(align=True)
-        row.operator("motion_align.toggle_original", icon="ARROW_LEFTRIGHT")
+        row.operator(
+            "motion_align.toggle_original", text="Original", icon="ARROW_LEFTRIGHT", depress=showing
+        )
         row.operator("motion_align.revert", icon="LOOP_BACK")
         layout.operator("motion_align.apply_warp", icon="LINKED")
 
@@ -208,7 +212,8 @@ class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
             col = layout.column(align=True)
             col.label(text=f"→ reference frame {r0} … {r1}")
             col.label(text=f"↑ target frame {t0} … {t1}")
-            col.label(text="Blue: warp; grey dashes: diagonal")
+            col.label(text="Blue: the warp")
+            col.label(text="Grey dashes: no change")
             if result.get("keyframes"):
                 col.label(text="Red: keyframes")
 
@@ -218,7 +223,6 @@ class MOTIONALIGN_PT_mapping(_Sub, bpy.types.Panel):
 
     bl_label = "Joint Mapping"
     bl_idname = "MOTIONALIGN_PT_mapping"
-    bl_options = {"DEFAULT_CLOSED"}
 
     def draw(self, context):
         s = context.scene.motion_align
@@ -228,11 +232,9 @@ class MOTIONALIGN_PT_mapping(_Sub, bpy.types.Panel):
             layout.label(text="Other rigs map onto body joints")
             return
         layout.prop(s, "use_joint_map")
-        header = layout.row().split(factor=0.32)
-        header.label(text="Joint")
-        header = header.split(factor=0.5)
-        header.label(text="Reference")
-        header.label(text="Target")
+        header = layout.row().split(factor=0.62)
+        header.label(text="Body Joint")
+        header.label(text="Found By")
         row = layout.row()
         row.template_list(
             "MOTIONALIGN_UL_joint_map", "", s, "joint_map", s, "joint_map_index", rows=6
@@ -241,9 +243,11 @@ class MOTIONALIGN_PT_mapping(_Sub, bpy.types.Panel):
         if 0 <= s.joint_map_index < len(s.joint_map):
             item = s.joint_map[s.joint_map_index]
             col = layout.column(align=True)
-            col.label(text=f"{item.canonical} (found by {item.source or 'you'})")
-            _bone_field(col, item, "reference_bone", s.reference, "Reference")
-            _bone_field(col, item, "target_bone", s.target, "Target")
+            col.label(text=f"{item.canonical}:")
+            col.label(text="Reference bone:")
+            _bone_field(col, item, "reference_bone", s.reference, "")
+            col.label(text="Target bone:")
+            _bone_field(col, item, "target_bone", s.target, "")
 
 
 class MOTIONALIGN_PT_tools(_Sub, bpy.types.Panel):

@@ -60,10 +60,10 @@ RETIME_ITEMS = [
     ),
 ]
 BATCH_ITEMS = [
-    ("SELECTED", "Selected Armatures", "Every selected armature but the reference"),
+    ("SELECTED", "Selected", "Every selected armature but the reference"),
     (
         "ACTIONS",
-        "Actions of the Target",
+        "Target's Takes",
         "Every action that animates the target's bones (filtered by name), except the reference "
         "take and this add-on's results",
     ),
