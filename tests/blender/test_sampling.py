@@ -31,7 +31,13 @@ def _compare(scene, obj, frames):
 
 
 @pytest.mark.parametrize(
-    "blend", ["karate_pair.blend", "cmu_131_pair.blend", "cmu_07_08_walks.blend"]
+    "blend",
+    [
+        "karate_pair.blend",
+        "cmu_131_pair.blend",
+        "cmu_07_08_walks.blend",
+        "karate_rigify_pair.blend",
+    ],
 )
 def test_fast_sampling_equals_frame_set_on_the_samples(open_sample, blend):
     scene, ref, tgt = open_sample(blend)

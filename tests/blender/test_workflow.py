@@ -124,3 +124,19 @@ def test_the_result_names_the_method_and_explains_the_energy(open_sample):
     result = actions.aligned_result(target)
     assert 0 < result["energy"] < result["energy_scale"]  # a share of matching nothing
     assert result["keyframes"] == []  # so the plot's legend names none
+
+
+def test_every_setting_and_operator_property_has_a_tooltip():
+    from motion_align.ui import properties
+
+    missing = []
+    rnas = [cls.bl_rna for cls in properties.classes]
+    for cls in operators.classes:
+        rnas.append(getattr(bpy.ops.motion_align, cls.bl_idname.split(".")[1]).get_rna_type())
+    for rna in rnas:
+        for prop in rna.properties:
+            if prop.identifier in ("rna_type", "name") or prop.is_hidden:
+                continue
+            if not prop.description:
+                missing.append(f"{rna.identifier}.{prop.identifier}")
+    assert not missing, missing

@@ -58,6 +58,19 @@ def _action(name: str, fallback=None):
     return action
 
 
+def _armature_property(role: str):
+    return StringProperty(
+        name=role.title(), description=f"The {role} armature (object name; empty: the panel's)"
+    )
+
+
+def _action_property(role: str):
+    return StringProperty(
+        name=f"{role.title()} Action",
+        description=f"The {role} take (action name; empty: the action the {role} plays)",
+    )
+
+
 def _names(text: str) -> list[str]:
     return [n.strip() for n in text.split(",") if n.strip()]
 
@@ -135,10 +148,8 @@ class _Aligning(_FromSettings):
     """Align's properties and its runner: a list of (target armature, action) aligned one after
     the other to the reference take."""
 
-    reference: StringProperty(name="Reference", description="Reference armature (object name)")
-    reference_action: StringProperty(
-        name="Reference Action", description="The reference take (empty: what it plays)"
-    )
+    reference: _armature_property("reference")
+    reference_action: _action_property("reference")
     method: EnumProperty(
         name="Method", items=METHOD_ITEMS, default="srvt_r3", description="The feature compared"
     )
@@ -320,10 +331,8 @@ class MOTIONALIGN_OT_align(_Aligning, bpy.types.Operator):
     bl_label = "Align"
     bl_options = {"REGISTER", "UNDO"}
 
-    target: StringProperty(name="Target", description="Target armature (object name)")
-    target_action: StringProperty(
-        name="Target Action", description="The target take (empty: what it plays)"
-    )
+    target: _armature_property("target")
+    target_action: _action_property("target")
 
     def takes(self, context):
         s = context.scene.motion_align
@@ -345,7 +354,7 @@ class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
         name="Targets",
         description="Comma-separated armatures (empty: the selected ones, or the listed actions)",
     )
-    target: StringProperty(name="Target", description="Armature that plays the listed actions")
+    target: _armature_property("target")
     target_actions: StringProperty(
         name="Target Actions",
         description="Comma-separated actions of the target to align, one after the other",
@@ -396,7 +405,7 @@ class MOTIONALIGN_OT_apply_warp(_FromSettings, bpy.types.Operator):
     bl_label = "Apply Warp to Selected"
     bl_options = {"REGISTER", "UNDO"}
 
-    target: StringProperty(name="Target", description="The aligned armature whose warp is used")
+    target: _armature_property("target")
     objects: StringProperty(
         name="Objects", description="Comma-separated objects (empty: the selected ones)"
     )
@@ -428,7 +437,7 @@ class MOTIONALIGN_OT_toggle_original(_FromSettings, bpy.types.Operator):
     bl_label = "Before / After"
     bl_options = {"REGISTER", "UNDO"}
 
-    target: StringProperty(name="Target")
+    target: _armature_property("target")
 
     def execute(self, context):
         s = context.scene.motion_align
@@ -457,7 +466,7 @@ class MOTIONALIGN_OT_save_warp(_FromSettings, ExportHelper, bpy.types.Operator):
 
     filename_ext = ".json"
     filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
-    target: StringProperty(name="Target")
+    target: _armature_property("target")
 
     def invoke(self, context, event):
         self.take_settings(context)
@@ -486,10 +495,10 @@ class MOTIONALIGN_OT_map_joints(_FromSettings, bpy.types.Operator):
     bl_label = "Detect Mapping"
     bl_options = {"REGISTER", "UNDO"}
 
-    reference: StringProperty(name="Reference")
-    reference_action: StringProperty(name="Reference Action")
-    target: StringProperty(name="Target")
-    target_action: StringProperty(name="Target Action")
+    reference: _armature_property("reference")
+    reference_action: _action_property("reference")
+    target: _armature_property("target")
+    target_action: _action_property("target")
 
     def execute(self, context):
         s = context.scene.motion_align
@@ -543,11 +552,21 @@ class MOTIONALIGN_OT_consistency_check(_FromSettings, bpy.types.Operator):
     bl_label = "Consistency Check"
     bl_options = {"REGISTER"}
 
-    reference: StringProperty(name="Reference")
-    reference_action: StringProperty(name="Reference Action")
-    method: EnumProperty(name="Method", items=METHOD_ITEMS, default="srvt_r3")
-    anchored: BoolProperty(name="Anchored", default=False)
-    tolerance: FloatProperty(name="Tolerance", default=0.1, min=0.0, max=1.0)
+    reference: _armature_property("reference")
+    reference_action: _action_property("reference")
+    method: EnumProperty(
+        name="Method", items=METHOD_ITEMS, default="srvt_r3", description="The feature compared"
+    )
+    anchored: BoolProperty(
+        name="Anchored", default=False, description="Anchor at checked elevation keyframes"
+    )
+    tolerance: FloatProperty(
+        name="Tolerance",
+        default=0.1,
+        min=0.0,
+        max=1.0,
+        description="How far the anchored path may pass from each keyframe",
+    )
     seed: IntProperty(name="Seed", default=0, min=0, description="Seed of the random warp")
     strength: FloatProperty(
         name="Strength", default=0.5, min=0.0, max=3.0, description="How far the warp bends"
@@ -623,7 +642,7 @@ class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
     bl_label = "Revert"
     bl_options = {"REGISTER", "UNDO"}
 
-    target: StringProperty(name="Target")
+    target: _armature_property("target")
 
     def execute(self, context):
         s = context.scene.motion_align

@@ -227,7 +227,11 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         default="AUTO",
         description="How the bones of both armatures correspond",
     )
-    joint_map: CollectionProperty(type=MotionAlignJointPair)
+    joint_map: CollectionProperty(
+        type=MotionAlignJointPair,
+        description="Which bone plays each body joint on either rig (Detect, or the last align "
+        "across rigs)",
+    )
     joint_map_index: IntProperty(default=0, description="The mapping row edited below the list")
     joint_map_for: StringProperty(
         default="", description="Reference and target the mapping list was made for"
