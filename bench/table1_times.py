@@ -69,7 +69,8 @@ def main() -> int:
                 f"{1e3 * statistics.median(times):.2f}",
                 f"{ma.l1_error(run(), psi.inverse()):.3f}",
             ]
-        print(f"| {method} | {cols[0]} | {cols[2]} | {cols[1]} | {cols[3]} | {paper[method]} |")
+        published = paper.get(method, "—")  # the paper has no ctw
+        print(f"| {method} | {cols[0]} | {cols[2]} | {cols[1]} | {cols[3]} | {published} |")
     return 0
 
 

@@ -18,7 +18,8 @@ add_library(motion_align_core STATIC
   src/map_topology.cpp
   src/skeleton.cpp
   src/normalize.cpp
-  src/animation.cpp)
+  src/animation.cpp
+  src/performers.cpp)
 add_library(motion_align::core ALIAS motion_align_core)
 target_include_directories(motion_align_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

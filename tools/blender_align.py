@@ -49,8 +49,19 @@ def parse(argv: list[str]) -> argparse.Namespace:
     p.add_argument(
         "--apply-to", default="", help="comma-separated objects retimed through the target's warp"
     )
-    p.add_argument("--method", default="srvt_r3", choices=motion_align.METHODS)
+    p.add_argument(
+        "--method",
+        default=None,
+        choices=motion_align.METHODS,
+        help="default: srvt_r3, or ctw with --performers DIFFERENT",
+    )
     p.add_argument("--anchored", action="store_true", help="anchor at elevation keyframes")
+    p.add_argument(
+        "--performers",
+        default="SAME",
+        choices=("SAME", "DIFFERENT"),
+        help="DIFFERENT: two people (CTW on the joints' heights, mirror images tried)",
+    )
     p.add_argument("--tolerance", type=float, default=0.1)
     p.add_argument("--retime", default="REMAP", choices=("REMAP", "RESAMPLE", "TIME_CURVE"))
     p.add_argument(
@@ -95,8 +106,9 @@ def run(args: argparse.Namespace) -> int:
     common = dict(
         reference=args.reference,
         reference_action=args.reference_action,
-        method=args.method,
+        method=args.method or ("ctw" if args.performers == "DIFFERENT" else "srvt_r3"),
         anchored=args.anchored,
+        performers=args.performers,
         tolerance=args.tolerance,
         retime_mode=args.retime,
         match=args.match,

@@ -25,10 +25,10 @@ void bind_enum(py::module_& m, const char* type, const char* short_name,
 }  // namespace
 
 void bind_align(py::module_& m) {
-  bind_enum<Method>(
-      m, "Method", "method",
-      {Method::Keyframes, Method::SrvtR3, Method::Gram, Method::MovingFrames, Method::SrvtS2},
-      &method_name, &parse_method);
+  bind_enum<Method>(m, "Method", "method",
+                    {Method::Keyframes, Method::SrvtR3, Method::Gram, Method::MovingFrames,
+                     Method::SrvtS2, Method::Ctw},
+                    &method_name, &parse_method);
   bind_enum<Match>(m, "Match", "match", {Match::Auto, Match::Names, Match::Canonical}, &match_name,
                    &parse_match);
   bind_enum<Combine>(m, "Combine", "combine", {Combine::Stacked, Combine::Median, Combine::Mean},
@@ -39,7 +39,33 @@ void bind_align(py::module_& m) {
   bind_enum<KeyframeEvents>(m, "KeyframeEvents", "keyframe_events",
                             {KeyframeEvents::Extrema, KeyframeEvents::Three}, &keyframe_events_name,
                             &parse_keyframe_events);
+  bind_enum<FeatureFrame>(m, "FeatureFrame", "feature_frame",
+                          {FeatureFrame::World, FeatureFrame::Body, FeatureFrame::Height},
+                          &feature_frame_name, &parse_feature_frame);
+  bind_enum<Mirror>(m, "Mirror", "mirror", {Mirror::Off, Mirror::On, Mirror::Auto}, &mirror_name,
+                    &parse_mirror);
   m.def("method_names", &method_names);
+
+  py::class_<CtwOptions>(m, "CtwOptions")
+      .def(py::init<>())
+      .def_readwrite("dimensions", &CtwOptions::dimensions)
+      .def_readwrite("regularization", &CtwOptions::regularization)
+      .def_readwrite("iterations", &CtwOptions::iterations)
+      .def_readwrite("refine_band", &CtwOptions::refine_band);
+  py::class_<CanonicalProjection>(m, "CanonicalProjection")
+      .def_readonly("reference_weights", &CanonicalProjection::reference_weights)
+      .def_readonly("target_weights", &CanonicalProjection::target_weights)
+      .def_readonly("reference_mean", &CanonicalProjection::reference_mean)
+      .def_readonly("target_mean", &CanonicalProjection::target_mean)
+      .def_readonly("correlations", &CanonicalProjection::correlations);
+  m.def("canonical_correlation", &canonical_correlation, py::arg("reference"), py::arg("target"),
+        py::arg("warp"), py::arg("dimensions"), py::arg("regularization"),
+        py::call_guard<py::gil_scoped_release>());
+  m.def("mirrored_name", &mirrored_name, py::arg("name"));
+  m.def("motion_in_frame", &motion_in_frame, py::arg("motion"), py::arg("frame"),
+        py::arg("overrides") = JointMapOverrides{}, py::call_guard<py::gil_scoped_release>());
+  m.def("mirrored_motion", &mirrored_motion, py::arg("motion"),
+        py::arg("overrides") = JointMapOverrides{}, py::call_guard<py::gil_scoped_release>());
 
   py::class_<AlignOptions>(m, "AlignOptions")
       .def(py::init<>())
@@ -50,6 +76,9 @@ void bind_align(py::module_& m) {
       .def_readwrite("normalize", &AlignOptions::normalize)
       .def_readwrite("joints", &AlignOptions::joints)
       .def_readwrite("combine", &AlignOptions::combine)
+      .def_readwrite("frame", &AlignOptions::frame)
+      .def_readwrite("mirror", &AlignOptions::mirror)
+      .def_readwrite("ctw", &AlignOptions::ctw)
       .def_readwrite("srvt", &AlignOptions::srvt)
       .def_readwrite("moving", &AlignOptions::moving)
       .def_readwrite("dp", &AlignOptions::dp)
@@ -96,7 +125,10 @@ void bind_align(py::module_& m) {
       .def_readonly("target_joints", &AlignResult::target_joints)
       .def_readonly("reference_map", &AlignResult::reference_map)
       .def_readonly("target_map", &AlignResult::target_map)
-      .def_readonly("normalization", &AlignResult::normalization);
+      .def_readonly("normalization", &AlignResult::normalization)
+      .def_readonly("mirrored", &AlignResult::mirrored)
+      .def_readonly("ctw_rounds", &AlignResult::ctw_rounds)
+      .def_readonly("ctw_correlations", &AlignResult::ctw_correlations);
 
   m.def("align", &align, py::arg("reference"), py::arg("target"),
         py::arg("options") = AlignOptions{}, py::call_guard<py::gil_scoped_release>());

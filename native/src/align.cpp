@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <unordered_set>
@@ -174,8 +175,11 @@ void combine_results(std::vector<DpResult>& solved, const Problem& p, const Alig
       warps.empty() ? Warp::linear(n, m) : combine_warps(warps, options.combine, kept_weights);
 }
 
+AlignResult align_ctw(const Motion& reference, const Motion& target, const AlignOptions& options);
+
 AlignResult align_matched(const Motion& reference, const Motion& target,
                           const AlignOptions& options) {
+  if (options.method == Method::Ctw) return align_ctw(reference, target, options);
   // Both motions were validated by align() (align_canonical builds valid ones from them).
   require_motion(reference, "reference");
   require_motion(target, "target");
@@ -273,6 +277,96 @@ AlignResult align_matched(const Motion& reference, const Motion& target,
   return result;
 }
 
+// The columns of `x` that vary (a height-only frame leaves x and y constant).
+std::vector<Eigen::Index> varying_columns(const RowMatrix& x) {
+  std::vector<Eigen::Index> out;
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    if (x.col(c).maxCoeff() - x.col(c).minCoeff() > 1e-12) out.push_back(c);
+  }
+  return out;
+}
+
+RowMatrix columns(const RowMatrix& x, const std::vector<Eigen::Index>& keep) {
+  RowMatrix out(x.rows(), static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    out.col(static_cast<Eigen::Index>(i)) = x.col(keep[i]);
+  return out;
+}
+
+// Projected sequences (F x k) as k / 3 trajectories in R^3, for the SRVT.
+Motion projected_motion(const RowMatrix& projected, double fps) {
+  Motion m;
+  m.positions = projected;
+  m.fps = fps;
+  for (Eigen::Index j = 0; j < projected.cols() / 3; ++j)
+    m.joint_names.push_back("c" + std::to_string(j));
+  return m;
+}
+
+// Canonical time warping: the srvt_r3 warp, then CCA and elastic DP in turn while the energy of
+// the projected alignment falls.
+AlignResult align_ctw(const Motion& reference, const Motion& target, const AlignOptions& options) {
+  AlignOptions start = options;
+  start.method = Method::SrvtR3;
+  AlignResult best = align_matched(reference, target, start);
+  const internal::JointPairs pairs = internal::resolve_joints(reference, target, options.joints);
+  RowMatrix x = select_joints(reference, pairs.reference).positions;
+  RowMatrix y = select_joints(target, pairs.target).positions;
+  x = columns(x, varying_columns(x));
+  y = columns(y, varying_columns(y));
+  const int k =
+      std::min<int>(options.ctw.dimensions, static_cast<int>(std::min(x.cols(), y.cols())) / 3 * 3);
+  if (k < 3) return best;
+  AlignOptions inner = options;
+  inner.method = Method::SrvtR3;
+  inner.joints.clear();
+  inner.combine = Combine::Stacked;
+  inner.anchored = false;  // keyframes of projected sequences mean nothing; explicit anchors stay
+  inner.dp.keep_energy_field = false;
+  double last = std::numeric_limits<double>::infinity();
+  Warp warp = best.warp;
+  for (int round = 0; round < options.ctw.iterations; ++round) {
+    const CanonicalProjection p = canonical_correlation(x, y, warp, k, options.ctw.regularization);
+    const RowMatrix px = (x.rowwise() - p.reference_mean) * p.reference_weights;
+    const RowMatrix py = (y.rowwise() - p.target_mean) * p.target_weights;
+    AlignResult r =
+        align_matched(projected_motion(px, reference.fps), projected_motion(py, target.fps), inner);
+    best.cells += r.cells;
+    if (!(r.energy < last)) break;
+    last = r.energy;
+    warp = r.warp;
+    best.warp = r.warp;
+    best.energy = r.energy;
+    best.energy_scale = r.energy_scale;
+    best.coarse_levels = r.coarse_levels;
+    best.ctw_rounds = round + 1;
+    best.ctw_correlations = p.correlations;
+  }
+  if (best.ctw_rounds == 0) return best;
+  best.joint_warps.clear();  // the warp is the projections' now: the start's extras go
+  best.energy_field = RowMatrix();
+  if (options.ctw.refine_band == 0 || !options.dp.window.lo.empty()) return best;
+  // Refinement: srvt_r3 of the joints, inside a band around the CTW path.
+  const int m = target.frames();
+  Window band;
+  for (Eigen::Index k = 0; k < best.warp.samples().size(); ++k) {
+    const double t = best.warp.samples()[k];
+    band.lo.push_back(std::max(0, static_cast<int>(std::floor(t)) - options.ctw.refine_band));
+    band.hi.push_back(std::min(m - 1, static_cast<int>(std::ceil(t)) + options.ctw.refine_band));
+  }
+  AlignOptions refine = start;
+  refine.dp.window = band;
+  refine.coarse_to_fine = CoarseToFine::Off;  // the band is the coarse path
+  const int rounds = best.ctw_rounds;
+  const Eigen::VectorXd correlations = best.ctw_correlations;
+  const std::int64_t cells = best.cells;
+  best = align_matched(reference, target, refine);
+  best.cells += cells;
+  best.ctw_rounds = rounds;
+  best.ctw_correlations = correlations;
+  return best;
+}
+
 std::string mapped_list(const JointMap& map) {
   std::string out;
   for (std::size_t c = 0; c < map.joint.size(); ++c) {
@@ -331,15 +425,52 @@ AlignResult align_canonical(const Motion& reference, const Motion& target,
 
 }  // namespace
 
+namespace {
+
+AlignResult align_either(const Motion& reference, const Motion& target,
+                         const AlignOptions& options) {
+  if (resolved_match(reference, target, options) == Match::Canonical) {
+    return align_canonical(reference, target, options);
+  }
+  return align_matched(reference, target, options);
+}
+
+}  // namespace
+
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   validate_motion(reference, "reference");
   validate_motion(target, "target");
-  if (resolved_match(reference, target, options) == Match::Canonical) {
-    return align_canonical(reference, target, options);
+  if (options.frame == FeatureFrame::World && options.mirror == Mirror::Off) {
+    return align_either(reference, target, options);
   }
-  return align_matched(reference, target, options);
+  AlignOptions inner = options;
+  inner.frame = FeatureFrame::World;
+  inner.mirror = Mirror::Off;
+  if (options.frame != FeatureFrame::World) inner.normalize = {false, false, false, false};
+  const Motion a = motion_in_frame(reference, options.frame, options.reference_map);
+  auto target_in_frame = [&](bool mirrored) {
+    return motion_in_frame(mirrored ? mirrored_motion(target, options.target_map) : target,
+                           options.frame, options.target_map);
+  };
+  if (options.mirror != Mirror::Auto) {
+    AlignResult r = align_either(a, target_in_frame(options.mirror == Mirror::On), inner);
+    r.mirrored = options.mirror == Mirror::On;
+    return r;
+  }
+  // Auto: both ways with the same features (ctw: its srvt_r3 start), the lower energy wins.
+  AlignOptions probe = inner;
+  if (probe.method == Method::Ctw) probe.method = Method::SrvtR3;
+  const Motion plain = target_in_frame(false), mirrored = target_in_frame(true);
+  AlignResult r0 = align_either(a, plain, probe);
+  AlignResult r1 = align_either(a, mirrored, probe);
+  const bool use_mirror = r1.energy < r0.energy;
+  AlignResult r = probe.method == inner.method
+                      ? (use_mirror ? std::move(r1) : std::move(r0))
+                      : align_either(a, use_mirror ? mirrored : plain, inner);
+  r.mirrored = use_mirror;
+  return r;
 }
 
 Warp combine_warps(const std::vector<Warp>& warps, Combine combine,

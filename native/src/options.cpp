@@ -14,11 +14,9 @@ template <typename Enum>
 using NameTable = std::vector<std::pair<Enum, const char*>>;
 
 const NameTable<Method>& methods() {
-  static const NameTable<Method> table{{Method::Keyframes, "keyframes"},
-                                       {Method::SrvtR3, "srvt_r3"},
-                                       {Method::Gram, "gram"},
-                                       {Method::MovingFrames, "moving_frames"},
-                                       {Method::SrvtS2, "srvt_s2"}};
+  static const NameTable<Method> table{
+      {Method::Keyframes, "keyframes"},        {Method::SrvtR3, "srvt_r3"}, {Method::Gram, "gram"},
+      {Method::MovingFrames, "moving_frames"}, {Method::SrvtS2, "srvt_s2"}, {Method::Ctw, "ctw"}};
   return table;
 }
 const NameTable<Match>& matches() {
@@ -122,6 +120,14 @@ bool DpOptions::IsValid(std::string* error) const {
 
 bool AlignOptions::IsValid(std::string* error) const {
   if (!dp.IsValid(error)) return false;
+  if (ctw.dimensions < 3 || ctw.dimensions % 3 != 0) {
+    return fail(error, "ctw_dimensions must be a positive multiple of 3");
+  }
+  if (!(std::isfinite(ctw.regularization) && ctw.regularization >= 0)) {
+    return fail(error, "ctw_regularization must be finite and >= 0");
+  }
+  if (ctw.iterations < 0) return fail(error, "ctw_iterations must be >= 0");
+  if (ctw.refine_band < 0) return fail(error, "ctw_refine_band must be >= 0");
   if (srvt.smoothing < -1 || moving.smoothing < -1 || keyframe_smoothing < -1) {
     return fail(error, "smoothing must be >= 0, or -1 for automatic");
   }

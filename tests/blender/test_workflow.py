@@ -140,3 +140,18 @@ def test_every_setting_and_operator_property_has_a_tooltip():
             if not prop.description:
                 missing.append(f"{rna.identifier}.{prop.identifier}")
     assert not missing, missing
+
+
+def test_different_performers_from_the_panel(open_sample):
+    """Performers: Different picks CTW (and the joints' heights, mirror images tried)."""
+    scene, ref, target = open_sample("karate_pair.blend")
+    s = scene.motion_align
+    s.performers = "DIFFERENT"
+    assert s.method == "ctw"
+    assert bpy.ops.motion_align.align(
+        reference=ref.name, target=target.name, method="ctw", performers="DIFFERENT"
+    ) == {"FINISHED"}  # fmt: skip
+    result = actions.aligned_result(target)
+    assert result["method"] == "ctw"
+    s.performers = "SAME"
+    assert s.method == "srvt_r3"

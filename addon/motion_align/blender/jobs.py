@@ -63,6 +63,7 @@ METHOD_LABELS = {
     "gram": "Gram matrices",
     "moving_frames": "Moving frames",
     "keyframes": "Keyframes",
+    "ctw": "CTW",
 }
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..core.align import COMBINES, DEFAULT_OPTIONS, METHODS
+from ..core.align import COMBINES, DEFAULT_OPTIONS, METHODS, PERFORMERS, performer_defaults
 from ..core.rig import NORMALIZE_STEPS
 
 
@@ -19,7 +19,31 @@ def frames_range(text: str) -> tuple[int, int]:
 
 
 def add_align_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--method", default="srvt_r3", choices=METHODS, help="alignment procedure")
+    p.add_argument(
+        "--method",
+        default=None,
+        choices=METHODS,
+        help="alignment procedure (default: srvt_r3; ctw with --performers different)",
+    )
+    p.add_argument(
+        "--performers",
+        default="same",
+        choices=PERFORMERS,
+        help="different: two people (a double, a dance partner): CTW on the joints' heights, "
+        "mirror images tried, where --method / --frame / --mirror do not say otherwise",
+    )
+    p.add_argument(
+        "--frame",
+        default=None,
+        choices=("world", "body", "height"),
+        help="coordinates the features read: as recorded, the body's own frame, or heights only",
+    )
+    p.add_argument(
+        "--mirror",
+        default=None,
+        choices=("off", "on", "auto"),
+        help="compare with the target's mirror image (auto: both, the lower energy wins)",
+    )
     p.add_argument(
         "--joints",
         default=None,
@@ -152,7 +176,6 @@ def normalize_arg(text: str) -> bool | list[str]:
 
 def align_kwargs(args: argparse.Namespace) -> dict:
     kwargs = {
-        "method": args.method,
         "joints": split_names(args.joints),
         "combine": args.combine,
         "neighbourhood": args.neighbourhood,
@@ -166,7 +189,12 @@ def align_kwargs(args: argparse.Namespace) -> dict:
     if args.keyframe_joints:
         kwargs["keyframe_joints"] = split_names(args.keyframe_joints)
     kwargs["match"] = args.match
+    for name in ("frame", "mirror"):
+        if getattr(args, name) is not None:
+            kwargs[name] = getattr(args, name)
     kwargs["normalize"] = normalize_arg(args.normalize)
     if args.map:
         kwargs.update(read_map(args.map))
-    return kwargs
+    # --performers fills method, frame and mirror where they were not given.
+    method, kwargs = performer_defaults(args.method, args.performers, kwargs)
+    return {"method": method, **kwargs}

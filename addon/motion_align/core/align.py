@@ -28,6 +28,12 @@ MATCHES: tuple[str, ...] = tuple(_native.match_name(v) for v in _native.Match.__
 _FIELDS: dict[str, tuple[tuple[str, ...], Any]] = {
     "match": (("match",), "match"),
     "combine": (("combine",), "combine"),
+    "frame": (("frame",), "feature_frame"),
+    "mirror": (("mirror",), "mirror"),
+    "ctw_dimensions": (("ctw.dimensions",), int),
+    "ctw_regularization": (("ctw.regularization",), float),
+    "ctw_iterations": (("ctw.iterations",), int),
+    "ctw_refine_band": (("ctw.refine_band",), int),
     "keyframe_events": (("keyframe_events",), "keyframe_events"),
     "coarse_to_fine": (("coarse_to_fine",), "coarse_to_fine"),
     "anchored": (("anchored",), bool),
@@ -80,6 +86,7 @@ def _native_defaults() -> dict[str, Any]:
 #: and those the Python layer turns into them.
 DEFAULT_OPTIONS: dict[str, Any] = {
     **_native_defaults(),
+    "mirror": False,  # the C++ default "off", spelled as the Python API takes it
     "reference_map": None,
     "target_map": None,
     "normalize": True,
@@ -99,6 +106,8 @@ def _resolve_options(method: str, options: dict[str, Any]) -> dict[str, Any]:
             f"{', '.join(sorted(DEFAULT_OPTIONS))}"
         )
     resolved = {**DEFAULT_OPTIONS, **options}
+    if isinstance(resolved["mirror"], (bool, np.bool_)):  # mirror=False | True | "auto"
+        resolved["mirror"] = "on" if resolved["mirror"] else "off"
     for name, (_, kind) in _FIELDS.items():
         value = resolved[name]
         if kind is int and (isinstance(value, bool) or not isinstance(value, (int, np.integer))):
@@ -176,11 +185,39 @@ def _labels(names: Sequence[str], motion: Motion) -> list[str]:
     return [motion.joint_names[int(n[1:])] if n.startswith("#") else n for n in names]
 
 
+#: Who the two motions show (align's ``performers``).
+PERFORMERS: tuple[str, ...] = ("same", "different")
+#: What ``performers="different"`` chooses where the call does not: measured best on the salsa
+#: protocol (README, "Two performers"): CTW on the joints' heights, mirror images tried, without
+#: the final refinement on the joints' own features (which differ between two people: it
+#: lowers the mean error but raises the worst segment's).
+DIFFERENT_PERFORMERS: dict[str, Any] = {
+    "method": "ctw",
+    "frame": "height",
+    "mirror": "auto",
+    "ctw_refine_band": 0,
+}
+
+
+def performer_defaults(
+    method: str | None, performers: str, options: dict[str, Any]
+) -> tuple[str, dict[str, Any]]:
+    """The method and options align() runs: `method` and `options` as given, the rest filled by
+    DIFFERENT_PERFORMERS when `performers` is "different" (method default: srvt_r3)."""
+    if performers not in PERFORMERS:
+        raise ValueError(f"performers must be one of {', '.join(PERFORMERS)}, got {performers!r}")
+    if performers == "same":
+        return method or "srvt_r3", dict(options)
+    chosen = {k: v for k, v in DIFFERENT_PERFORMERS.items() if k != "method"}
+    return method or DIFFERENT_PERFORMERS["method"], {**chosen, **options}
+
+
 def align(
     reference: Motion,
     target: Motion,
-    method: str = "srvt_r3",
+    method: str | None = None,
     joints: Sequence[str] | None = None,
+    performers: str = "same",
     **options: Any,
 ) -> Warp:
     """Aligns `target` to `reference` in time.
@@ -191,7 +228,8 @@ def align(
     Args:
         reference: the motion whose timing is kept.
         target: the motion to retime.
-        method: one of METHODS (keyframes, srvt_r3, gram, moving_frames, srvt_s2).
+        method: one of METHODS (keyframes, srvt_r3, gram, moving_frames, srvt_s2, ctw); default
+            srvt_r3, or ctw for different performers.
         joints: joint names used on both sides; default: every reference joint, matched by name
             (for gram: the paper's active set where names allow). With two different skeletons,
             canonical joint names (CANONICAL_JOINTS); default: all those both have.
@@ -204,13 +242,17 @@ def align(
             neighbourhood, smoothing,
             speed_guard, frame_smoothing, torsion_guard, anchored, tolerance, anchors
             ([(ref_frame, tgt_frame), ...]), keyframe_joints, keyframe_smoothing, threads, window,
-            keep_energy_field.
+            keep_energy_field, frame ("world", "body", "height"), mirror (False, True, "auto"),
+            ctw_dimensions, ctw_regularization, ctw_iterations.
+        performers: "same" (default) or "different": two people (a double, a partner); fills
+            method, frame and mirror where not given (DIFFERENT_PERFORMERS).
 
     Raises:
         ValueError: unknown method or option, or invalid motions (the message names the problem).
     """
     if not isinstance(reference, Motion) or not isinstance(target, Motion):
         raise ValueError("reference and target must be motion_align.Motion objects")
+    method, options = performer_defaults(method, performers, options)
     o = native_options(method, joints, **options)
     ref_core, tgt_core = reference.core(), target.core()
     if (o.joints or o.keyframe_joints) and not (reference.named and target.named):
@@ -229,6 +271,7 @@ def align(
     info = {
         "method": method,
         "combine": _native.combine_name(o.combine),
+        "performers": performers,
         "anchored": bool(o.anchored or o.dp.anchors),
         "tolerance": o.dp.tolerance,
         "joints": _labels(out.joints_used, reference),
@@ -239,6 +282,10 @@ def align(
         "keyframe_confidence": list(out.keyframe_confidence),
         "dropped_anchors": [_dropped(d) for d in out.dropped_anchors],
         "energy_scale": float(out.energy_scale),
+        "frame": _native.feature_frame_name(o.frame),
+        "mirrored": bool(out.mirrored),
+        "ctw_rounds": int(out.ctw_rounds),
+        "ctw_correlations": [float(c) for c in out.ctw_correlations],
         "keyframe_joints": list(out.keyframe_joints),
         "cells": int(out.cells),
         "coarse_levels": int(out.coarse_levels),

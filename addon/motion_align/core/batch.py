@@ -15,7 +15,7 @@ from .warp import Warp
 def align_many(
     template: Motion,
     motions: Sequence[Motion],
-    method: str = "srvt_r3",
+    method: str | None = None,
     joints: Sequence[str] | None = None,
     workers: int | None = None,
     progress: bool = False,

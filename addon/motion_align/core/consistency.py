@@ -79,7 +79,7 @@ def consistency_frames(runs: int, frames: tuple[int, int]) -> list[int]:
 
 def consistency_check(
     motion: Motion,
-    method: str = "srvt_r3",
+    method: str | None = None,
     runs: int = 7,
     frames: tuple[int, int] = (50, 185),
     seed: int = 0,
@@ -95,7 +95,7 @@ def consistency_check(
     `transform` changes the target further without changing its timing (e.g. rig.other_rig: the
     same motion on another rig), so the check measures alignment across that change.
     """
-    result = ConsistencyResult(method=method, options=dict(options))
+    result = ConsistencyResult(method=method or "srvt_r3", options=dict(options))
     for n, k in enumerate(consistency_frames(runs, frames)):
         reference = motion.resampled(k)
         psi = random_warp(k, k, strength=strength, seed=seed + n)

@@ -23,12 +23,14 @@ from .properties import (
     JOINT_ITEMS,
     MATCH_ITEMS,
     METHOD_ITEMS,
+    PERFORMER_ITEMS,
     RETIME_ITEMS,
 )
 
 #: Settings an operator property of the same name takes from the panel (and gives back).
 _SHARED = (
     "method",
+    "performers",
     "match",
     "anchored",
     "tolerance",
@@ -153,6 +155,12 @@ class _Aligning(_FromSettings):
     method: EnumProperty(
         name="Method", items=METHOD_ITEMS, default="srvt_r3", description="The feature compared"
     )
+    performers: EnumProperty(
+        name="Performers",
+        items=PERFORMER_ITEMS,
+        default="SAME",
+        description="The same person in both takes, or two different people",
+    )
     anchored: BoolProperty(
         name="Anchored", default=False, description="Anchor at checked elevation keyframes"
     )
@@ -198,6 +206,7 @@ class _Aligning(_FromSettings):
         if keyframe_joints:
             options["keyframe_joints"] = keyframe_joints
         options["match"] = jobs.MATCH_VALUES[self.match]
+        options["performers"] = self.performers.lower()
         if options["match"] != "names":
             options.update(mapping_overrides(settings, reference, target))
         return options

@@ -9,7 +9,7 @@ from ..blender import actions
 from ..blender.jobs import METHOD_LABELS
 from ..blender.plot import image_name
 
-PER_JOINT_METHODS = {"srvt_r3", "srvt_s2", "moving_frames"}
+PER_JOINT_METHODS = {"srvt_r3", "srvt_s2", "moving_frames"}  # ctw: one stacked DP
 
 
 def _take_label(obj, action) -> str:
@@ -121,6 +121,7 @@ class MOTIONALIGN_PT_method(_Sub, bpy.types.Panel):
         layout = self.layout
         layout.use_property_split = True
         layout.use_property_decorate = False
+        layout.prop(s, "performers")
         layout.prop(s, "method")
         layout.prop(s, "match")
         layout.prop(s, "joints_mode")

@@ -30,6 +30,12 @@ METHOD_ITEMS = [
         "Curvature and torsion of each trajectory (ignores size and orientation; noisier)",
     ),
     (
+        "ctw",
+        "CTW",
+        "Canonical time warping: the directions in which both takes agree, then the elastic DP "
+        "(for two different performers)",
+    ),
+    (
         "keyframes",
         "Keyframes",
         "Elevation extrema of the most moving joints, matched between the takes: coarse, instant",
@@ -82,6 +88,15 @@ MATCH_ITEMS = [
         "normalising size, proportions, place and facing",
     ),
 ]
+PERFORMER_ITEMS = [
+    ("SAME", "Same", "Two takes of one performer"),
+    (
+        "DIFFERENT",
+        "Different",
+        "Two people (a double, a dance partner): CTW on the joints' heights, blind to place, "
+        "facing and size, with mirror images tried (a partner stepping with the other foot)",
+    ),
+]
 JOINT_ITEMS = [
     ("SHARED", "Shared bones", "Every bone both armatures have by name"),
     ("SELECTED", "Selected bones", "The target's selected bones that the reference also has"),
@@ -124,6 +139,14 @@ def _pair_changed(self, _context) -> None:
     self.joint_map_for = ""
     self.check_text = ""
     fill_ranges(self)
+
+
+def _performers_changed(self, _context) -> None:
+    """Different performers are best aligned by CTW (README, "Two performers")."""
+    if self.performers == "DIFFERENT" and self.method == "srvt_r3":
+        self.method = "ctw"
+    elif self.performers == "SAME" and self.method == "ctw":
+        self.method = "srvt_r3"
 
 
 def _ranges_toggled(self, _context) -> None:
@@ -200,6 +223,13 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         items=METHOD_ITEMS,
         default="srvt_r3",
         description="The feature compared frame by frame (the README compares them)",
+    )
+    performers: EnumProperty(
+        name="Performers",
+        items=PERFORMER_ITEMS,
+        default="SAME",
+        update=_performers_changed,
+        description="Whether the two takes show the same person or two different people",
     )
     anchored: BoolProperty(
         name="Anchored",

@@ -11,6 +11,7 @@
 #include "motion_align/keyframes.hpp"
 #include "motion_align/motion.hpp"
 #include "motion_align/normalize.hpp"
+#include "motion_align/performers.hpp"
 #include "motion_align/skeleton.hpp"
 #include "motion_align/warp.hpp"
 
@@ -23,6 +24,10 @@ enum class Method {
   Gram,          ///< "gram": Procrustes distance of Gram matrices, frame-cost DP.
   MovingFrames,  ///< "moving_frames": SRVT of the Frenet frames' angular velocity, elastic DP.
   SrvtS2,        ///< "srvt_s2": SRVT of each joint's direction on the sphere, elastic DP.
+  /// "ctw": canonical time warping: from the srvt_r3 warp, alternately a regularised CCA of the
+  /// time-aligned joint positions (canonical_correlation) and the elastic DP of the SRVT of the
+  /// projected sequences, while the energy falls (AlignOptions::ctw). For different performers.
+  Ctw,
 };
 
 /// How the joints of the two motions correspond.
@@ -96,6 +101,12 @@ struct AlignOptions {
   /// as many joints (otherwise std::invalid_argument). For "gram" the default is instead
   /// default_gram_joints(reference).
   std::vector<std::string> joints;
+  /// The coordinates the features read (FeatureFrame): "body" and "height" make the features
+  /// blind to place and facing (and size); they replace the canonical normalisation.
+  FeatureFrame frame = FeatureFrame::World;
+  /// Compare the reference with the target's mirror image (Mirror; needs joint names).
+  Mirror mirror = Mirror::Off;
+  CtwOptions ctw;  ///< method "ctw".
   /// Per-joint methods (srvt_r3, moving_frames, srvt_s2): how joints are combined.
   Combine combine = Combine::Stacked;
   SrvtOptions srvt;           ///< srvt_r3 and srvt_s2 features.
@@ -199,6 +210,12 @@ struct AlignResult {
   JointMap reference_map;       ///< "canonical": map_joints(reference) with its overrides.
   JointMap target_map;          ///< "canonical": map_joints(target) with its overrides.
   Normalization normalization;  ///< "canonical": what moved the target onto the reference.
+  /// Whether the target was compared as its mirror image (AlignOptions::mirror, Auto resolved).
+  bool mirrored = false;
+  /// "ctw": the CCA + DP rounds kept (0: the srvt_r3 start was not improved on), and the
+  /// canonical correlations of the last round kept.
+  int ctw_rounds = 0;
+  Eigen::VectorXd ctw_correlations;
 };
 
 /// Aligns `target` to `reference`: returns gamma with target o gamma ~ reference. Both motions

@@ -1,0 +1,82 @@
+"""Two different performers: the salsa protocol (lead and follower captured together, so the true
+warp between them is the identity) with performers="different" (CTW on the joints' heights,
+mirror images tried); ctw on one performer no worse than srvt_r3; frame and mirror options;
+their errors."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+import motion_align as ma
+
+from conftest import DATA, ROOT
+
+sys.path.insert(0, str(ROOT / "bench"))
+import performers as protocol  # bench/performers.py: one protocol for the bench and here
+
+SALSA_MEAN_PERCENT = 3.0  # the issue's bound; measured 1.54 (bench/performers.py)
+SALSA_IDENTITY_RATIO = 0.4  # every segment at most this share of no alignment; measured 0.37
+SINGLE_SLACK = 1e-9  # ctw on one performer: no worse than srvt_r3 (its refinement finds it)
+
+
+@pytest.fixture(scope="module")
+def salsa_errors():
+    cases = protocol.cases()
+    identity, _ = protocol.evaluate(lambda r, t: ma.Warp.linear(r.frames, t.frames), cases)
+    errors, _ = protocol.evaluate(lambda r, t: ma.align(r, t, performers="different"), cases)
+    return errors, identity
+
+
+def test_different_performers_are_aligned_on_the_salsa_protocol(salsa_errors):
+    errors, identity = salsa_errors
+    assert len(errors) == 6
+    assert errors.mean() <= SALSA_MEAN_PERCENT
+    assert np.all(errors <= SALSA_IDENTITY_RATIO * identity), errors / identity
+
+
+def test_the_salsa_partner_is_found_mirrored():
+    _, lead, follow = protocol.segments()[0]
+    warp = ma.align(lead, follow, performers="different")
+    assert warp.info["mirrored"] and warp.info["frame"] == "height"
+    assert warp.info["method"] == "ctw" and warp.info["performers"] == "different"
+    assert warp.info["ctw_rounds"] >= 1 and 0 < warp.info["ctw_correlations"][0] <= 1
+
+
+@pytest.mark.parametrize("name", ["karate_right_arm_1.bvh", "cmu_07_01_walk.bvh"])
+def test_ctw_on_one_performer_is_no_worse_than_srvt_r3(name):
+    motion = ma.load_bvh(DATA / name)
+    srvt = ma.consistency_check(motion, method="srvt_r3", runs=4, frames=(50, 185), seed=0)
+    ctw = ma.consistency_check(motion, method="ctw", runs=4, frames=(50, 185), seed=0)
+    assert ctw.mean_error <= srvt.mean_error + SINGLE_SLACK
+
+
+def test_height_frame_ignores_place_facing_and_mirror():
+    _, lead, follow = protocol.segments()[1]
+    p = follow.positions.copy()
+    angle = 2.0
+    c, s = np.cos(angle), np.sin(angle)
+    turned = p.copy()
+    turned[..., 0] = c * p[..., 0] - s * p[..., 1] + 3
+    turned[..., 1] = s * p[..., 0] + c * p[..., 1]
+    a = ma.align(lead, follow, frame="height", mirror=True)
+    b = ma.align(lead, follow.with_positions(turned), frame="height", mirror=True)
+    assert ma.l1_error(a, b) < 1e-9
+
+
+def test_the_options_are_checked():
+    lead = ma.load_bvh(DATA / "cmu_salsa_60_02_lead.bvh").resampled(80)
+    with pytest.raises(ValueError, match="multiple of 3"):
+        ma.align(lead, lead, method="ctw", ctw_dimensions=4)
+    with pytest.raises(ValueError, match="unknown frame 'side'"):
+        ma.align(lead, lead, frame="side")
+    with pytest.raises(ValueError, match="performers must be one of same, different"):
+        ma.align(lead, lead, performers="two")
+    unnamed = ma.Motion(lead.positions)
+    with pytest.raises(ValueError, match="mirror needs joint names"):
+        ma.align(unnamed, unnamed, mirror=True)
+    still = lead.with_positions(np.zeros_like(lead.positions))
+    with pytest.raises(ValueError):
+        ma.align(still, still, frame="body")
