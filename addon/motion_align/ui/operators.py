@@ -241,6 +241,12 @@ class _Aligning(_FromSettings):
         self._jobs = self.takes(context)
         self._lines: list[str] = []
 
+    def _progress(self, index: int, line: str) -> None:
+        """A batch's line per take on the terminal as it goes (a single take's summary is the
+        operator's report)."""
+        if len(self._jobs) > 1:
+            print(f"take {index + 1} of {len(self._jobs)}: {line}", flush=True)
+
     def _done(self, stopped: bool = False) -> set[str]:
         n, done = len(self._jobs), len(self._lines)
         for line in self._lines:
@@ -260,7 +266,7 @@ class _Aligning(_FromSettings):
                 warp, seconds = jobs.compute_warp(prepared)
                 line = self._finish_take(context, prepared, warp, seconds)
                 self._lines.append(line)
-                print(f"take {i + 1} of {len(self._jobs)}: {line}", flush=True)
+                self._progress(i, line)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
         return self._done()
@@ -311,7 +317,7 @@ class _Aligning(_FromSettings):
                     raise self._out["error"]
                 line = self._finish_take(context, self._prepared, *self._out["warp"])
                 self._lines.append(line)
-                print(f"take {self._index + 1} of {len(self._jobs)}: {line}", flush=True)
+                self._progress(self._index, line)
                 self._index += 1
             if self._stop and self._index < len(self._jobs):
                 return self._end(context, stopped=True)
