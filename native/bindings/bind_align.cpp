@@ -42,6 +42,8 @@ void bind_align(py::module_& m) {
   bind_enum<FeatureFrame>(m, "FeatureFrame", "feature_frame",
                           {FeatureFrame::World, FeatureFrame::Body, FeatureFrame::Height},
                           &feature_frame_name, &parse_feature_frame);
+  bind_enum<Ends>(m, "Ends", "ends", {Ends::Pinned, Ends::FreeStart, Ends::FreeEnd, Ends::Free},
+                  &ends_name, &parse_ends);
   bind_enum<Mirror>(m, "Mirror", "mirror", {Mirror::Off, Mirror::On, Mirror::Auto}, &mirror_name,
                     &parse_mirror);
   m.def("method_names", &method_names);
@@ -78,6 +80,8 @@ void bind_align(py::module_& m) {
       .def_readwrite("combine", &AlignOptions::combine)
       .def_readwrite("frame", &AlignOptions::frame)
       .def_readwrite("mirror", &AlignOptions::mirror)
+      .def_readwrite("ends", &AlignOptions::ends)
+      .def_readwrite("reference_ends", &AlignOptions::reference_ends)
       .def_readwrite("ctw", &AlignOptions::ctw)
       .def_readwrite("srvt", &AlignOptions::srvt)
       .def_readwrite("moving", &AlignOptions::moving)
@@ -127,6 +131,9 @@ void bind_align(py::module_& m) {
       .def_readonly("target_map", &AlignResult::target_map)
       .def_readonly("normalization", &AlignResult::normalization)
       .def_readonly("mirrored", &AlignResult::mirrored)
+      .def_readonly("reference_range", &AlignResult::reference_range)
+      .def_readonly("target_range", &AlignResult::target_range)
+      .def_readonly("normalized_energy", &AlignResult::normalized_energy)
       .def_readonly("ctw_rounds", &AlignResult::ctw_rounds)
       .def_readonly("ctw_correlations", &AlignResult::ctw_correlations);
 

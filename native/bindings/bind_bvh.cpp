@@ -59,6 +59,7 @@ void bind_bvh(py::module_& m) {
   m.def("parse_bvh", &parse_bvh, py::arg("text"), py::arg("source") = "<string>",
         py::call_guard<py::gil_scoped_release>());
   m.def("bvh_to_motion", &bvh_to_motion, py::arg("bvh"), py::call_guard<py::gil_scoped_release>());
+  m.def("crop_bvh", &crop_bvh, py::arg("bvh"), py::arg("first"), py::arg("last"));
   m.def("retime_bvh", &retime_bvh, py::arg("bvh"), py::arg("warp"), py::arg("frame_time") = 0.0,
         py::call_guard<py::gil_scoped_release>());
   m.def("format_bvh", &format_bvh, py::arg("bvh"));

@@ -26,6 +26,11 @@ void bind_dp(py::module_& m) {
       .def_readwrite("keep_energy_field", &DpOptions::keep_energy_field)
       .def_readwrite("threads", &DpOptions::threads)
       .def_readwrite("features_on_frames", &DpOptions::features_on_frames)
+      .def_readwrite("free_target_start", &DpOptions::free_target_start)
+      .def_readwrite("free_target_end", &DpOptions::free_target_end)
+      .def_readwrite("free_reference_start", &DpOptions::free_reference_start)
+      .def_readwrite("free_reference_end", &DpOptions::free_reference_end)
+      .def_readwrite("free_end_weight", &DpOptions::free_end_weight)
       .def("is_valid", [](const DpOptions& o) {
         std::string error;
         const bool ok = o.IsValid(&error);
@@ -38,7 +43,9 @@ void bind_dp(py::module_& m) {
       .def_readonly("energy_scale", &DpResult::energy_scale)
       .def_readonly("cells", &DpResult::cells)
       .def_readonly("energy_field", &DpResult::energy_field)
-      .def_readonly("window", &DpResult::window);
+      .def_readonly("window", &DpResult::window)
+      .def_readonly("reference_range", &DpResult::reference_range)
+      .def_readonly("target_range", &DpResult::target_range);
   m.def(
       "elastic_dp",
       [](const py::object& q1, const py::object& q2, const DpOptions& options) {

@@ -176,9 +176,20 @@ void combine_results(std::vector<DpResult>& solved, const Problem& p, const Alig
 }
 
 AlignResult align_ctw(const Motion& reference, const Motion& target, const AlignOptions& options);
+AlignResult align_free(const Motion& reference, const Motion& target, const AlignOptions& options);
+
+bool frees_start(Ends e) {
+  return e == Ends::FreeStart || e == Ends::Free;
+}
+bool frees_end(Ends e) {
+  return e == Ends::FreeEnd || e == Ends::Free;
+}
 
 AlignResult align_matched(const Motion& reference, const Motion& target,
                           const AlignOptions& options) {
+  if (options.ends != Ends::Pinned || options.reference_ends != Ends::Pinned) {
+    return align_free(reference, target, options);
+  }
   if (options.method == Method::Ctw) return align_ctw(reference, target, options);
   // Both motions were validated by align() (align_canonical builds valid ones from them).
   require_motion(reference, "reference");
@@ -367,6 +378,68 @@ AlignResult align_ctw(const Motion& reference, const Motion& target, const Align
   return best;
 }
 
+// Free ends: the elastic DP with free start / end cells and the matched features' norms at
+// weight tau, tau raised by Dinkelbach's iteration to the best ratio cross / S (the smallest
+// normalised energy E / S = 1 - 2 cross / S).
+AlignResult align_free(const Motion& reference, const Motion& target, const AlignOptions& options) {
+  if (options.method != Method::SrvtR3 && options.method != Method::SrvtS2 &&
+      options.method != Method::MovingFrames) {
+    throw std::invalid_argument(std::string("ends other than 'pinned' need an elastic method "
+                                            "(srvt_r3, srvt_s2, moving_frames), not ") +
+                                method_name(options.method));
+  }
+  if (options.combine != Combine::Stacked) {
+    throw std::invalid_argument("ends other than 'pinned' need combine 'stacked'");
+  }
+  if (options.anchored || !options.dp.anchors.empty()) {
+    throw std::invalid_argument("ends other than 'pinned' do not go with anchors");
+  }
+  require_motion(reference, "reference");
+  require_motion(target, "target");
+  const int n = reference.frames(), m = target.frames();
+  if (!options.dp.window.lo.empty() || !options.dp.window.hi.empty()) {
+    validate_window(options.dp.window, n, m);
+  }
+  const std::int64_t cells = options.dp.window.lo.empty() ? static_cast<std::int64_t>(n) * m
+                                                          : window_cells(options.dp.window);
+  internal::check_memory(n, m, options, cells);
+  // Automatic smoothing is none here: smoothed across the join of a match and the unrelated
+  // material around it, the features near the join change and the match's ends shrink by the
+  // half-window (measured: 2.4 % of the clip at the end, 0.0 % without; README).
+  AlignOptions features = options;
+  if (features.srvt.smoothing < 0) features.srvt.smoothing = 0;
+  if (features.moving.smoothing < 0) features.moving.smoothing = 0;
+  const Problem p = method_problem(reference, target, features);
+  DpOptions dp = options.dp;
+  dp.keep_energy_field = false;
+  dp.free_target_start = frees_start(options.ends);
+  dp.free_target_end = frees_end(options.ends);
+  dp.free_reference_start = frees_start(options.reference_ends);
+  dp.free_reference_end = frees_end(options.reference_ends);
+  AlignResult result;
+  set_joints_used(result, reference, target, p.pairs);
+  DpResult best;
+  double tau = 0.0;
+  constexpr int kRounds = 30;
+  for (int round = 0; round < kRounds; ++round) {
+    dp.free_end_weight = tau;
+    DpResult r = elastic_dp(p.q1, p.q2, dp);
+    result.cells += r.cells;
+    const double cross = 0.5 * (r.energy_scale - r.energy);
+    const double ratio = r.energy_scale > 0 ? std::min(0.5, cross / r.energy_scale) : 0.0;
+    best = std::move(r);
+    if (ratio <= tau * (1.0 + 1e-9) + 1e-15) break;  // F(tau) = 0: tau is the best ratio
+    tau = ratio;
+  }
+  result.warp = best.warp;
+  result.energy = best.energy;
+  result.energy_scale = best.energy_scale;
+  result.normalized_energy = best.energy_scale > 0 ? best.energy / best.energy_scale : 0.0;
+  result.reference_range = best.reference_range;
+  result.target_range = best.target_range;
+  return result;
+}
+
 std::string mapped_list(const JointMap& map) {
   std::string out;
   for (std::size_t c = 0; c < map.joint.size(); ++c) {
@@ -437,11 +510,30 @@ AlignResult align_either(const Motion& reference, const Motion& target,
 
 }  // namespace
 
+namespace {
+
+AlignResult align_in_frame(const Motion& reference, const Motion& target,
+                           const AlignOptions& options);
+
+}  // namespace
+
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   validate_motion(reference, "reference");
   validate_motion(target, "target");
+  AlignResult r = align_in_frame(reference, target, options);
+  if (options.ends == Ends::Pinned && options.reference_ends == Ends::Pinned) {
+    r.reference_range = {0, reference.frames() - 1};
+    r.target_range = {0, target.frames() - 1};
+  }
+  return r;
+}
+
+namespace {
+
+AlignResult align_in_frame(const Motion& reference, const Motion& target,
+                           const AlignOptions& options) {
   if (options.frame == FeatureFrame::World && options.mirror == Mirror::Off) {
     return align_either(reference, target, options);
   }
@@ -472,6 +564,8 @@ AlignResult align(const Motion& reference, const Motion& target, const AlignOpti
   r.mirrored = use_mirror;
   return r;
 }
+
+}  // namespace
 
 Warp combine_warps(const std::vector<Warp>& warps, Combine combine,
                    const std::vector<double>& weights) {

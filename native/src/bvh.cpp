@@ -426,6 +426,17 @@ BvhLocalTransforms bvh_local_transforms(const BvhData& bvh) {
   return out;
 }
 
+BvhData crop_bvh(const BvhData& bvh, int first, int last) {
+  if (first < 0 || last < first || last >= bvh.frames()) {
+    throw std::invalid_argument("crop_bvh: frames " + std::to_string(first) + "-" +
+                                std::to_string(last) + " are not inside the BVH's 0-" +
+                                std::to_string(bvh.frames() - 1));
+  }
+  BvhData out = bvh;
+  out.channels = bvh.channels.middleRows(first, last - first + 1);
+  return out;
+}
+
 BvhData retime_bvh(const BvhData& bvh, const Warp& warp, double frame_time) {
   if (warp.target_frames() != bvh.frames()) {
     throw std::invalid_argument("retime_bvh: warp targets " + std::to_string(warp.target_frames()) +

@@ -66,7 +66,8 @@ std::vector<std::pair<int, int>> integer_anchors(const DpOptions& options, int n
 
 // `whole` views the (n-1) x (m-1) scores; `sub(i0, j0, sn, sm)` views a sub-grid of them.
 template <typename SubView>
-Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOptions& options) {
+Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOptions& options,
+               const internal::FreeEnds& ends = {}) {
   const int n = whole.n;
   const int m = whole.m;
   const std::vector<Slope> slopes = slope_neighbourhood(options.neighbourhood);
@@ -95,7 +96,7 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
         for (const auto& a : anchors) must_rows.push_back(a.first);
       }
     }
-    const Solution k = run_kernel(whole, slopes, stencils, window, field, m, must_rows);
+    const Solution k = run_kernel(whole, slopes, stencils, window, field, m, must_rows, ends);
     if (k.path.empty()) {
       throw std::invalid_argument(no_path_message(n, m, options.neighbourhood, ""));
     }
@@ -194,15 +195,63 @@ Warp warp_from_path(const std::vector<std::pair<int, int>>& path) {
 
 namespace {
 
+/// Prefix sums of h |q|^2 over the nodes (size: intervals + 1, first 0).
+Eigen::VectorXd norm_prefix(const Eigen::VectorXd& norm2, double h) {
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(norm2.size() + 1);
+  for (Eigen::Index k = 0; k < norm2.size(); ++k) p[k + 1] = p[k] + h * norm2[k];
+  return p;
+}
+
+/// The options' free ends for the kernel (prefix sums kept alive by the caller); checks that
+/// they go with the rest of the options.
+internal::FreeEnds free_ends_of(const DpOptions& options, const Eigen::VectorXd& p1,
+                                const Eigen::VectorXd& p2) {
+  internal::FreeEnds e;
+  if (!options.free_ends()) return e;
+  if (!options.anchors.empty())
+    throw std::invalid_argument("elastic_dp: free ends do not go with anchors");
+  if (options.keep_energy_field)
+    throw std::invalid_argument("elastic_dp: free ends do not keep an energy field");
+  if (options.features_on_frames)
+    throw std::invalid_argument("elastic_dp: free ends need features on frame intervals");
+  e.target_start = options.free_target_start;
+  e.target_end = options.free_target_end;
+  e.reference_start = options.free_reference_start;
+  e.reference_end = options.free_reference_end;
+  e.tau = options.free_end_weight;
+  e.p1 = p1.data();
+  e.p2 = p2.data();
+  return e;
+}
+
 DpResult finish_elastic(Solution s, const Eigen::VectorXd& q1_norm2,
-                        const Eigen::VectorXd& q2_norm2, int n, int m, bool keep_field) {
+                        const Eigen::VectorXd& q2_norm2, int n, int m, bool keep_field,
+                        const DpOptions& options = {}) {
   const double h1 = 1.0 / (n - 1);
   const double h2 = 1.0 / (m - 1);
   DpResult r;
   r.energy_scale = h1 * q1_norm2.sum() + h2 * q2_norm2.sum();
   r.energy = std::max(0.0, r.energy_scale - 2.0 * s.best);
   r.path = std::move(s.path);
-  r.warp = warp_from_path(r.path);
+  r.reference_range = {r.path.front().first, r.path.back().first};
+  r.target_range = {r.path.front().second, r.path.back().second};
+  if (options.free_ends()) {
+    // The matched parts only: S over them, cross = best + tau S.
+    const Eigen::VectorXd p1 = norm_prefix(q1_norm2, h1), p2 = norm_prefix(q2_norm2, h2);
+    const double matched = p1[r.reference_range.second] - p1[r.reference_range.first] +
+                           p2[r.target_range.second] - p2[r.target_range.first];
+    const double cross = s.best + options.free_end_weight * matched;
+    r.energy_scale = matched;
+    r.energy = std::max(0.0, matched - 2.0 * cross);
+    std::vector<std::pair<int, int>> local = r.path;
+    for (auto& [a, b] : local) {
+      a -= r.reference_range.first;
+      b -= r.target_range.first;
+    }
+    r.warp = warp_from_path(local);
+  } else {
+    r.warp = warp_from_path(r.path);
+  }
   r.cells = s.cells;
   r.window = std::move(s.window);
   if (keep_field) {
@@ -226,6 +275,8 @@ DpResult finish_frame(Solution s, bool keep_field, double mean_cost) {
   r.energy_scale = mean_cost;
   r.energy = std::max(0.0, -s.best);
   r.path = std::move(s.path);
+  r.reference_range = {r.path.front().first, r.path.back().first};
+  r.target_range = {r.path.front().second, r.path.back().second};
   r.warp = warp_from_path(r.path);
   r.cells = s.cells;
   r.window = std::move(s.window);
@@ -262,11 +313,13 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
   }
   const int n = static_cast<int>(gram.rows()) + 1;
   const int m = static_cast<int>(gram.cols()) + 1;
+  const Eigen::VectorXd p1 = norm_prefix(q1_norm2, 1.0 / (n - 1));
+  const Eigen::VectorXd p2 = norm_prefix(q2_norm2, 1.0 / (m - 1));
   Solution s = solve(
       full_view(gram.data(), gram.cols(), n, m),
       [&](int i0, int j0, int sn, int sm) { return full_gram_view(gram, i0, j0, sn, sm); },
-      DpCost::Elastic, options);
-  return finish_elastic(std::move(s), q1_norm2, q2_norm2, n, m, options.keep_energy_field);
+      DpCost::Elastic, options, free_ends_of(options, p1, p2));
+  return finish_elastic(std::move(s), q1_norm2, q2_norm2, n, m, options.keep_energy_field, options);
 }
 
 namespace {
@@ -297,6 +350,9 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   const DpCost cost = on_frames ? DpCost::ElasticFrames : DpCost::Elastic;
   const Eigen::VectorXd norms1 = interval_norms(q1, on_frames);
   const Eigen::VectorXd norms2 = interval_norms(q2, on_frames);
+  const Eigen::VectorXd p1 = norm_prefix(norms1, 1.0 / (n - 1));
+  const Eigen::VectorXd p2 = norm_prefix(norms2, 1.0 / (m - 1));
+  const internal::FreeEnds ends = free_ends_of(options, p1, p2);
   const bool narrow = !options.window.lo.empty() &&
                       window_cells(options.window) < static_cast<std::int64_t>(n) * m / 2;
   if (!narrow) {
@@ -306,8 +362,8 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
         [&](int i0, int j0, int sn, int sm) {
           return full_view(gram.data(), gram.cols(), sn, sm, i0, j0, on_frames);
         },
-        cost, options);
-    return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field);
+        cost, options, ends);
+    return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field, options);
   }
   // A narrow window: compute G = q1 q2^T only where the DP reads it (linear memory).
   BandedMatrix band = banded_layout(options.window, options.neighbourhood, n, m, on_frames);
@@ -320,11 +376,12 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   Solution s = solve(
       band_view(band, on_frames),
       [&](int i0, int j0, int sn, int sm) { return band_view(band, on_frames, i0, j0, sn, sm); },
-      cost, options);
-  return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field);
+      cost, options, ends);
+  return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field, options);
 }
 
 DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
+  if (options.free_ends()) throw std::invalid_argument("frame_cost_dp: free ends need elastic_dp");
   if (cost.rows() < 1 || cost.cols() < 1) {
     throw std::invalid_argument("frame_cost_dp: needs at least 2 frames on each side");
   }

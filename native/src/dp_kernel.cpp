@@ -13,6 +13,7 @@ namespace {
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::uint8_t kNoPredecessor = 255;
+constexpr std::uint8_t kStart = 254;  // a free start: the path begins at this cell
 
 }  // namespace
 
@@ -50,7 +51,8 @@ GridView full_gram_view(const RowMatrix& g, int i0, int j0, int sn, int sm) {
 // Writes each window cell's best score to `field` (row stride `field_stride`) when not null.
 Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
                     const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
-                    double* field, Eigen::Index field_stride, const std::vector<int>& must_rows) {
+                    double* field, Eigen::Index field_stride, const std::vector<int>& must_rows,
+                    const FreeEnds& ends) {
   const int n = score.n;
   const int m = score.m;
   // barrier[i]: the last row a step into row i may start from no earlier than.
@@ -75,15 +77,25 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
   std::vector<double> term_weights(max_terms);
 
   row_of(0)[0] = 0.0;
-  if (field) {
-    for (int j = window.lo[0]; j <= window.hi[0]; ++j) field[j] = j == 0 ? 0.0 : kNaN;
+  if (ends.target_start) {
+    for (int j = window.lo[0]; j <= window.hi[0]; ++j) row_of(0)[j] = 0.0;
   }
+  if (field) {
+    for (int j = window.lo[0]; j <= window.hi[0]; ++j) field[j] = row_of(0)[j];
+  }
+  // Free reference end: the best score on the last target frame, per row.
+  std::vector<double> last_column(n, kNegInf);
+  const bool costs = ends.tau != 0.0;
   for (int i = 1; i < n; ++i) {
     double* cur = row_of(i);
     std::fill(cur, cur + m, kNegInf);
     const int lo = window.lo[i];
     const int hi = window.hi[i];
     std::uint8_t* bp = back.data() + offset[i] - lo;
+    if (ends.reference_start && lo == 0) {
+      cur[0] = 0.0;
+      bp[0] = kStart;
+    }
     for (std::size_t s = 0; s < slopes.size(); ++s) {
       const int a = slopes[s].a;
       const int b = slopes[s].b;
@@ -123,6 +135,12 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
             for (int q = 0; q < width; ++q) acc[q] += w * g[q];
           }
         }
+        if (costs) {  // the matched features' norms, at weight tau
+          const double rows_norm = ends.p1[i] - ends.p1[k];
+          for (int q = 0; q < width; ++q) {
+            acc[q] -= ends.tau * (rows_norm + ends.p2[j0 + q] - ends.p2[j0 + q - b]);
+          }
+        }
         for (int q = 0; q < width; ++q) {
           if (acc[q] > cur[j0 + q]) {
             cur[j0 + q] = acc[q];
@@ -135,17 +153,41 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
       double* f = field + i * field_stride;
       for (int j = lo; j <= hi; ++j) f[j] = cur[j] == kNegInf ? kNaN : cur[j];
     }
+    // A path may not end where it starts: only cells reached by a step count as ends.
+    if (hi == m - 1 && !(bp[m - 1] == kStart || bp[m - 1] == kNoPredecessor)) {
+      last_column[i] = cur[m - 1];
+    }
   }
 
   Solution out;
-  out.best = row_of(n - 1)[m - 1];
   out.cells = offset[n] - offset[1];
-  if (out.best == kNegInf) return out;
+  // The end: (n-1, m-1), or the best cell of the last row and / or the last column.
   int i = n - 1;
   int j = m - 1;
+  out.best = row_of(n - 1)[m - 1];
+  if (ends.target_end) {
+    const double* last = row_of(n - 1);
+    for (int c = window.lo[n - 1]; c <= window.hi[n - 1]; ++c) {
+      if (last[c] > out.best && back[offset[n - 1] + c - window.lo[n - 1]] != kStart) {
+        out.best = last[c];
+        j = c;
+      }
+    }
+  }
+  if (ends.reference_end) {
+    for (int r = 1; r < n; ++r) {
+      if (last_column[r] > out.best) {
+        out.best = last_column[r];
+        i = r;
+        j = m - 1;
+      }
+    }
+  }
+  if (out.best == kNegInf) return out;
   out.path.emplace_back(i, j);
-  while (i > 0 || j > 0) {
+  while (i > 0) {
     const std::uint8_t s = back[offset[i] + j - window.lo[i]];
+    if (s == kStart) break;
     if (s == kNoPredecessor) throw std::logic_error("dp: broken back-pointer chain");
     i -= slopes[s].a;
     j -= slopes[s].b;

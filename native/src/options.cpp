@@ -40,6 +40,14 @@ const NameTable<KeyframeEvents>& event_kinds() {
   return table;
 }
 
+const NameTable<Ends>& end_kinds() {
+  static const NameTable<Ends> table{{Ends::Pinned, "pinned"},
+                                     {Ends::FreeStart, "free_start"},
+                                     {Ends::FreeEnd, "free_end"},
+                                     {Ends::Free, "free"}};
+  return table;
+}
+
 template <typename Enum>
 const char* name_of(const NameTable<Enum>& table, Enum value) {
   for (const auto& [v, name] : table) {
@@ -81,6 +89,12 @@ const char* match_name(Match match) {
 Match parse_match(const std::string& name) {
   return parse(matches(), name, "match");
 }
+const char* ends_name(Ends ends) {
+  return name_of(end_kinds(), ends);
+}
+Ends parse_ends(const std::string& name) {
+  return parse(end_kinds(), name, "ends");
+}
 const char* combine_name(Combine combine) {
   return name_of(combines(), combine);
 }
@@ -115,6 +129,9 @@ bool DpOptions::IsValid(std::string* error) const {
   }
   if (!(std::isfinite(spread) && spread >= 0)) return fail(error, "spread must be finite and >= 0");
   if (threads < 0) return fail(error, "threads must be >= 0");
+  if (!(free_end_weight >= 0 && free_end_weight <= 0.5)) {
+    return fail(error, "free_end_weight must be in [0, 0.5]");
+  }
   return true;
 }
 

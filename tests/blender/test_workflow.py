@@ -155,3 +155,37 @@ def test_different_performers_from_the_panel(open_sample):
     assert result["method"] == "ctw"
     s.performers = "SAME"
     assert s.method == "srvt_r3"
+
+
+def test_find_in_target_sets_the_range_and_aligns(open_sample):
+    """The reference take hidden inside a longer target action (unrelated keys before and
+    after): Find in Target sets the target's range to it and aligns; Free ends align it too."""
+    scene, ref, target = open_sample("karate_pair.blend")
+    s = scene.motion_align
+    original = compat.object_action(ref)[0]
+    r0, r1 = action_range(original)
+    # The target plays the reference's take shifted by 60 frames, held still before and after.
+    writer = compat.ActionWriter("hidden_take", target.name)
+    for fc in compat.action_fcurves(original, compat.object_action(ref)[1]):
+        new = writer.new_fcurve(fc.data_path, fc.array_index)
+        keys = [(k.co[0], k.co[1]) for k in fc.keyframe_points]
+        new.keyframe_points.add(len(keys) + 2)
+        points = [(1.0, keys[0][1])] + [(f + 60, v) for f, v in keys] + [(r1 + 120, keys[-1][1])]
+        for point, (f, v) in zip(new.keyframe_points, points, strict=True):
+            point.co = (f, v)
+            point.interpolation = "LINEAR"
+        new.update()
+    compat.assign_action(target, writer.action, writer.slot)
+    assert bpy.ops.motion_align.find_in_target(
+        reference=ref.name, target=target.name, segments=2
+    ) == {"FINISHED"}  # fmt: skip
+    assert s.use_custom_ranges
+    assert abs(s.target_start - (r0 + 60)) <= 3 and abs(s.target_end - (r1 + 60)) <= 3
+    assert actions.aligned_result(target)["target_range"] == [s.target_start, s.target_end]
+    bpy.ops.motion_align.revert(target=target.name)
+    s.use_custom_ranges = False
+    assert bpy.ops.motion_align.align(
+        reference=ref.name, target=target.name, ends="FREE"
+    ) == {"FINISHED"}  # fmt: skip
+    t0, t1 = actions.aligned_result(target)["target_range"]
+    assert abs(t0 - (r0 + 60)) <= 3 and abs(t1 - (r1 + 60)) <= 3

@@ -253,3 +253,33 @@ TEST(Dp, BandedScoresGiveTheSameResultAsTheFullMatrix) {
   const ma::internal::BandedMatrix layout = ma::internal::banded_layout(options.window, 7, n, m);
   EXPECT_LT(layout.size(), static_cast<std::size_t>((n - 1) * (m - 1)) / 2);
 }
+
+TEST(Dp, FreeTargetEndsFindTheSegment) {
+  // The reference's features are target intervals 30..89: with free target ends and the
+  // weight of the best ratio, the path matches exactly those frames.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  ma::RowMatrix q2(150, 3);
+  for (Eigen::Index k = 0; k < q2.rows(); ++k) q2.row(k) << noise(rng), noise(rng), noise(rng);
+  // As SRVTs of the segment would be: on the reference's own time, scaled by sqrt(gamma').
+  const ma::RowMatrix q1 = std::sqrt(60.0 / 149.0) * q2.middleRows(30, 60);
+  ma::DpOptions o;
+  o.free_target_start = o.free_target_end = true;
+  ma::DpResult r;
+  double tau = 0.0;
+  for (int round = 0; round < 20; ++round) {
+    o.free_end_weight = tau;
+    r = ma::elastic_dp(q1, q2, o);
+    const double next = 0.5 * (r.energy_scale - r.energy) / r.energy_scale;
+    if (next <= tau + 1e-12) break;
+    tau = next;
+  }
+  EXPECT_EQ(r.target_range, std::make_pair(30, 90));
+  EXPECT_EQ(r.reference_range, std::make_pair(0, 60));
+  EXPECT_LT(r.energy, 1e-4 * r.energy_scale);  // identical features: no energy left
+  EXPECT_EQ(r.warp.target_frames(), 61);
+  o.anchors = {{10.0, 40.0}};
+  EXPECT_THROW(ma::elastic_dp(q1, q2, o), std::invalid_argument);
+  o.anchors.clear();
+  EXPECT_THROW(ma::frame_cost_dp(ma::RowMatrix::Ones(5, 5), o), std::invalid_argument);
+}

@@ -281,8 +281,8 @@ def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) 
             reference_action=ref.action.name,
             target=tgt.obj.name,
             target_action=tgt.action.name,
-            reference_range=[r0, r1],
-            target_range=[t0, t1],
+            reference_range=list(report.reference_range),
+            target_range=list(report.target_range),
             match=report.match,
             joints=len(report.joints),
             seconds=report.seconds_total,
@@ -293,11 +293,16 @@ def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) 
             mapping=[[r.canonical, r.reference, r.target, r.source] for r in report.mapping],
         )
 
-    _retime_owner(
-        tgt.obj, tgt.action, tgt.slot, TimeMap(warp, r0, t0), prepared.retime_mode, record
-    )
+    # Free ends: the warp runs over the matched frames; the target's frames outside them keep
+    # their timing, shifted (TimeMap's constant shifts).
+    m0, m1 = warp.info["reference_range"]
+    s0, s1 = warp.info["target_range"]
+    if (m0, m1) != (0, r1 - r0) or (s0, s1) != (0, t1 - t0):
+        report.reference_range, report.target_range = (r0 + m0, r0 + m1), (t0 + s0, t0 + s1)
+    timemap = TimeMap(warp, r0 + m0, t0 + s0)
+    _retime_owner(tgt.obj, tgt.action, tgt.slot, timemap, prepared.retime_mode, record)
     scene = prepared.scene
-    scene.frame_start, scene.frame_end = r0, r1
+    scene.frame_start, scene.frame_end = report.reference_range
     return report
 
 
@@ -342,6 +347,30 @@ def align_armatures(
     )
     warp, seconds = compute_warp(prepared)
     return write_align(prepared, warp, seconds)
+
+
+def find_in_target(
+    scene: bpy.types.Scene,
+    reference: bpy.types.Object,
+    target: bpy.types.Object,
+    k: int = 3,
+    reference_action: bpy.types.Action | None = None,
+    target_action: bpy.types.Action | None = None,
+    reference_range: tuple[int, int] | None = None,
+    method: str = "srvt_r3",
+) -> list[tuple[int, int, float]]:
+    """Where in the target take the reference take's motion happens: up to k segments (first
+    and last scene frame, normalised energy), best first (core.find on the sampled takes)."""
+    pair = sample_pair(
+        scene, reference, target, reference_range, None, reference_action, target_action
+    )
+    t0 = pair.target_range[0]
+    match = core.resolved_match(pair.reference.motion, pair.target.motion, None, "auto")
+    joints = shared_joints(reference, target) if match == "names" else None
+    segments = core.find(
+        pair.reference.motion, pair.target.motion, k=k, method=method, joints=joints, match=match
+    )
+    return [(t0 + s.start, t0 + s.end, s.energy) for s in segments]
 
 
 def batch_takes(

@@ -38,6 +38,14 @@ def add_align_options(p: argparse.ArgumentParser) -> None:
         choices=("world", "body", "height"),
         help="coordinates the features read: as recorded, the body's own frame, or heights only",
     )
+    for flag, side in (("--ends", "target"), ("--reference-ends", "reference")):
+        p.add_argument(
+            flag,
+            default="pinned",
+            choices=("pinned", "free_start", "free_end", "free"),
+            help=f"which ends of the {side} must match: pinned (both, the default), or free at "
+            "its start, end or both (a take with extra material around the move)",
+        )
     p.add_argument(
         "--mirror",
         default=None,
@@ -189,6 +197,9 @@ def align_kwargs(args: argparse.Namespace) -> dict:
     if args.keyframe_joints:
         kwargs["keyframe_joints"] = split_names(args.keyframe_joints)
     kwargs["match"] = args.match
+    for name in ("ends", "reference_ends"):
+        if getattr(args, name, "pinned") != "pinned":
+            kwargs[name] = getattr(args, name)
     for name in ("frame", "mirror"):
         if getattr(args, name) is not None:
             kwargs[name] = getattr(args, name)

@@ -1,9 +1,11 @@
-"""bpy-free core of motion_align: motions, warps, alignment, consistency checks, BVH I/O."""
+"""bpy-free core of motion_align: motions, warps, alignment, search, consistency checks, BVH
+I/O."""
 
 from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align, anchors_text, resolved_match
 from .batch import align_many
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
+from .find import Segment, find
 from .motion import Motion
 from .rig import (
     CANONICAL_JOINTS,
@@ -24,12 +26,14 @@ __all__ = [
     "ConsistencyRun",
     "JointMap",
     "Motion",
+    "Segment",
     "Warp",
     "align",
     "align_many",
     "anchors_text",
     "canonical_motion",
     "consistency_check",
+    "find",
     "l1_error",
     "load_bvh",
     "map_joints",

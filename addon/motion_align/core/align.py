@@ -30,6 +30,8 @@ _FIELDS: dict[str, tuple[tuple[str, ...], Any]] = {
     "combine": (("combine",), "combine"),
     "frame": (("frame",), "feature_frame"),
     "mirror": (("mirror",), "mirror"),
+    "ends": (("ends",), "ends"),
+    "reference_ends": (("reference_ends",), "ends"),
     "ctw_dimensions": (("ctw.dimensions",), int),
     "ctw_regularization": (("ctw.regularization",), float),
     "ctw_iterations": (("ctw.iterations",), int),
@@ -243,7 +245,10 @@ def align(
             speed_guard, frame_smoothing, torsion_guard, anchored, tolerance, anchors
             ([(ref_frame, tgt_frame), ...]), keyframe_joints, keyframe_smoothing, threads, window,
             keep_energy_field, frame ("world", "body", "height"), mirror (False, True, "auto"),
-            ctw_dimensions, ctw_regularization, ctw_iterations.
+            ctw_dimensions, ctw_regularization, ctw_iterations, ends / reference_ends
+            ("pinned", "free_start", "free_end", "free": the warp may match part of the target /
+            reference; info["target_range"] / info["reference_range"] say which frames; the warp
+            runs over those frames, counted from their first).
         performers: "same" (default) or "different": two people (a double, a partner); fills
             method, frame and mirror where not given (DIFFERENT_PERFORMERS).
 
@@ -284,6 +289,11 @@ def align(
         "energy_scale": float(out.energy_scale),
         "frame": _native.feature_frame_name(o.frame),
         "mirrored": bool(out.mirrored),
+        "ends": _native.ends_name(o.ends),
+        "reference_ends": _native.ends_name(o.reference_ends),
+        "reference_range": [int(v) for v in out.reference_range],
+        "target_range": [int(v) for v in out.target_range],
+        "normalized_energy": float(out.normalized_energy),
         "ctw_rounds": int(out.ctw_rounds),
         "ctw_correlations": [float(c) for c in out.ctw_correlations],
         "keyframe_joints": list(out.keyframe_joints),

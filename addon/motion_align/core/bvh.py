@@ -25,20 +25,29 @@ def load_bvh(path: str | os.PathLike) -> Motion:
 
 
 def save_retimed_bvh(
-    target: Motion, warp: Warp, path: str | os.PathLike, frame_time: float | None = None
+    target: Motion,
+    warp: Warp,
+    path: str | os.PathLike,
+    frame_time: float | None = None,
+    target_start: int = 0,
 ) -> None:
     """Writes `target` (loaded with load_bvh) played on the warp's reference timeline.
 
     Frame k of the output is the target at fractional frame warp(k): position channels
     interpolate linearly, rotations by quaternion slerp, written in each joint's channel order.
     `frame_time` defaults to the target's own; pass the reference's (1 / reference.fps) to play
-    the result at the reference's rate.
+    the result at the reference's rate. A warp of free ends (its target frames counted from
+    `target_start`, as align()'s info["target_range"] says) retimes those frames only.
     """
     if target._bvh is None:
         raise ValueError("save_retimed_bvh needs a target motion read with load_bvh")
-    if warp.target_frames != target.frames:
-        raise ValueError(
-            f"the warp targets {warp.target_frames} frames but the target has {target.frames}"
-        )
-    retimed = _native.retime_bvh(target._bvh, warp._native, float(frame_time or 0.0))
+    bvh = target._bvh
+    if target_start or warp.target_frames != target.frames:  # a partial match's frames
+        if target_start < 0 or target_start + warp.target_frames > target.frames:
+            raise ValueError(
+                f"the warp targets frames {target_start}-{target_start + warp.target_frames - 1}"
+                f" but the target has {target.frames}"
+            )
+        bvh = _native.crop_bvh(bvh, int(target_start), int(target_start + warp.target_frames - 1))
+    retimed = _native.retime_bvh(bvh, warp._native, float(frame_time or 0.0))
     _native.write_bvh(os.fspath(path), retimed)

@@ -20,6 +20,12 @@ def summary(reference: Motion, target: Motion, warp: Warp, ref_name: str, tgt_na
         how += ", canonical joints (different skeletons)"
     if info.get("anchored"):
         how += ", " + anchors_text(info)
+    if info.get("ends", "pinned") != "pinned" or info.get("reference_ends", "pinned") != "pinned":
+        (r0, r1), (t0, t1) = info["reference_range"], info["target_range"]
+        how += (
+            f", free ends: reference frames {r0}-{r1} matched target frames {t0}-{t1} "
+            f"(normalised energy {info['normalized_energy']:.4f})"
+        )
     return (
         f"aligned {tgt_name} ({target.frames} frames) to {ref_name} ({reference.frames} frames): "
         f"{info['method']}/{info['combine']}{how} over {len(info['joints'])} joints, "
@@ -47,7 +53,8 @@ def align_files(
     if warp_out:
         warp.save(warp_out)
     if bvh_out:
-        save_retimed_bvh(target, warp, bvh_out, frame_time=1.0 / reference.fps)
+        t0 = warp.info["target_range"][0]  # free ends: the matched frames only
+        save_retimed_bvh(target, warp, bvh_out, frame_time=1.0 / reference.fps, target_start=t0)
     return summary(
         reference, target, warp, os.path.basename(reference_path), os.path.basename(target_path)
     )

@@ -20,17 +20,20 @@ from ..blender import actions, jobs, mapping
 from ..blender.plot import warp_image
 from .properties import (
     COMBINE_ITEMS,
+    ENDS_ITEMS,
     JOINT_ITEMS,
     MATCH_ITEMS,
     METHOD_ITEMS,
     PERFORMER_ITEMS,
     RETIME_ITEMS,
+    fill_ranges,
 )
 
 #: Settings an operator property of the same name takes from the panel (and gives back).
 _SHARED = (
     "method",
     "performers",
+    "ends",
     "match",
     "anchored",
     "tolerance",
@@ -161,6 +164,12 @@ class _Aligning(_FromSettings):
         default="SAME",
         description="The same person in both takes, or two different people",
     )
+    ends: EnumProperty(
+        name="Target Ends",
+        items=ENDS_ITEMS,
+        default="PINNED",
+        description="Which ends of the target take must match",
+    )
     anchored: BoolProperty(
         name="Anchored", default=False, description="Anchor at checked elevation keyframes"
     )
@@ -207,6 +216,8 @@ class _Aligning(_FromSettings):
             options["keyframe_joints"] = keyframe_joints
         options["match"] = jobs.MATCH_VALUES[self.match]
         options["performers"] = self.performers.lower()
+        if self.ends != "PINNED":
+            options["ends"] = self.ends.lower()
         if options["match"] != "names":
             options.update(mapping_overrides(settings, reference, target))
         return options
@@ -410,6 +421,67 @@ class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
             if not objects:
                 raise ValueError("select the armatures to align (besides the reference)")
         return jobs.batch_takes(reference, objects, target, listed, ref_action)
+
+
+class MOTIONALIGN_OT_find_in_target(_FromSettings, bpy.types.Operator):
+    """Find where in the target take the reference's motion happens: set the target's custom
+    range to the best segment (the report lists the others), then align"""
+
+    bl_idname = "motion_align.find_in_target"
+    bl_label = "Find in Target"
+    bl_options = {"REGISTER", "UNDO"}
+
+    reference: _armature_property("reference")
+    reference_action: _action_property("reference")
+    target: _armature_property("target")
+    target_action: _action_property("target")
+    segments: IntProperty(
+        name="Segments", default=3, min=1, max=20, description="How many segments to list"
+    )
+    align: BoolProperty(name="Align", default=True, description="Align to the best segment")
+
+    def execute(self, context):
+        s = context.scene.motion_align
+        try:
+            reference = _object(self.reference, s.reference)
+            target = _object(self.target, s.target)
+            if reference is None or target is None:
+                raise ValueError("choose a reference and a target armature")
+            found = jobs.find_in_target(
+                context.scene,
+                reference,
+                target,
+                k=self.segments,
+                reference_action=_action(self.reference_action),
+                target_action=_action(self.target_action),
+            )
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        for rank, (first, last, energy) in enumerate(found, 1):
+            self.report(
+                {"INFO"}, f"segment {rank}: frames {first}-{last} (normalised energy {energy:.3f})"
+            )
+        first, last, _ = found[0]
+        fill_ranges(s)
+        s.use_custom_ranges = True
+        s.target_start, s.target_end = first, last
+        if not self.align:
+            return {"FINISHED"}
+        return bpy.ops.motion_align.align(
+            reference=reference.name,
+            reference_action=self.reference_action,
+            target=target.name,
+            target_action=self.target_action,
+            method=s.method,
+            performers=s.performers,
+            retime_mode=s.retime_mode,
+            match=s.match,
+            reference_start=s.reference_start,
+            reference_end=s.reference_end,
+            target_start=first,
+            target_end=last,
+        )
 
 
 class MOTIONALIGN_OT_apply_warp(_FromSettings, bpy.types.Operator):
@@ -673,6 +745,7 @@ class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
 classes = (
     MOTIONALIGN_OT_align,
     MOTIONALIGN_OT_align_selected,
+    MOTIONALIGN_OT_find_in_target,
     MOTIONALIGN_OT_apply_warp,
     MOTIONALIGN_OT_toggle_original,
     MOTIONALIGN_OT_save_warp,
@@ -687,6 +760,7 @@ classes = (
 MENU_OPERATORS = (
     "motion_align.align",
     "motion_align.align_selected",
+    "motion_align.find_in_target",
     "motion_align.apply_warp",
     "motion_align.toggle_original",
     "motion_align.revert",

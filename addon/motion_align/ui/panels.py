@@ -100,6 +100,7 @@ class MOTIONALIGN_PT_takes(_Sub, bpy.types.Panel):
                 row = col.row()
                 row.alignment = "RIGHT"
                 row.label(text=_take_label(getattr(s, side), getattr(s, f"{side}_action")))
+        layout.operator("motion_align.find_in_target", icon="VIEWZOOM")
         row = layout.row()
         row.use_property_split = False  # a checkbox with its label in full
         row.prop(s, "use_custom_ranges", text="Custom Frame Ranges")
@@ -125,6 +126,7 @@ class MOTIONALIGN_PT_method(_Sub, bpy.types.Panel):
         layout.prop(s, "method")
         layout.prop(s, "match")
         layout.prop(s, "joints_mode")
+        layout.prop(s, "ends")
         if s.method in PER_JOINT_METHODS:
             layout.prop(s, "combine")
         layout.prop(s, "anchored")

@@ -88,6 +88,17 @@ MATCH_ITEMS = [
         "normalising size, proportions, place and facing",
     ),
 ]
+ENDS_ITEMS = [
+    ("PINNED", "Pinned", "The first and last frames of both takes correspond (the default)"),
+    ("FREE_START", "Free Start", "The target's match may begin after its first frame"),
+    ("FREE_END", "Free End", "The target's match may end before its last frame"),
+    (
+        "FREE",
+        "Free",
+        "The match may begin and end anywhere in the target (a T-pose before, a longer hold "
+        "after); its other frames keep their timing, shifted",
+    ),
+]
 PERFORMER_ITEMS = [
     ("SAME", "Same", "Two takes of one performer"),
     (
@@ -230,6 +241,12 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         default="SAME",
         update=_performers_changed,
         description="Whether the two takes show the same person or two different people",
+    )
+    ends: EnumProperty(
+        name="Target Ends",
+        items=ENDS_ITEMS,
+        default="PINNED",
+        description="Which ends of the target take must match the reference's",
     )
     anchored: BoolProperty(
         name="Anchored",

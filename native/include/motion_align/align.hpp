@@ -86,6 +86,16 @@ KeyframeEvents parse_keyframe_events(const std::string& name);
 std::vector<std::string> method_names();
 
 /// Options of align(). Defaults are the measured best on the project's samples (README).
+/// Which ends of a motion the warp must match (AlignOptions::ends, reference_ends).
+enum class Ends {
+  Pinned,     ///< "pinned": its first and last frames are matched (the paper's).
+  FreeStart,  ///< "free_start": the match may begin after its first frame.
+  FreeEnd,    ///< "free_end": the match may end before its last frame.
+  Free,       ///< "free": both.
+};
+const char* ends_name(Ends ends);
+Ends parse_ends(const std::string& name);  ///< std::invalid_argument if unknown.
+
 struct AlignOptions {
   Method method = Method::SrvtR3;
   /// How the joints of the two motions correspond (see Match).
@@ -104,6 +114,17 @@ struct AlignOptions {
   /// The coordinates the features read (FeatureFrame): "body" and "height" make the features
   /// blind to place and facing (and size); they replace the canonical normalisation.
   FeatureFrame frame = FeatureFrame::World;
+  /// The target's ends: with any but Pinned the warp may match only part of the target (a take
+  /// with a T-pose before, a longer hold after, a move inside a long capture). The elastic
+  /// methods (srvt_r3, srvt_s2, moving_frames) with combine stacked, no anchors. The energy
+  /// is then normalised by the matched parts (E / S, S = int |q1|^2 + int |q2|^2 over them),
+  /// minimised exactly by Dinkelbach's iteration over DPs, so that a shorter match is not
+  /// preferred for having less motion to explain. AlignResult::target_range says what matched.
+  /// Automatic smoothing (-1) means none with free ends (smoothing across the join with the
+  /// material around a match moves its ends).
+  Ends ends = Ends::Pinned;
+  /// The same for the reference (it may leave unmatched frames at its ends); default pinned.
+  Ends reference_ends = Ends::Pinned;
   /// Compare the reference with the target's mirror image (Mirror; needs joint names).
   Mirror mirror = Mirror::Off;
   CtwOptions ctw;  ///< method "ctw".
@@ -210,6 +231,13 @@ struct AlignResult {
   JointMap reference_map;       ///< "canonical": map_joints(reference) with its overrides.
   JointMap target_map;          ///< "canonical": map_joints(target) with its overrides.
   Normalization normalization;  ///< "canonical": what moved the target onto the reference.
+  /// First and last frame matched on each side ((0, N-1) and (0, M-1) with pinned ends); with
+  /// free ends `warp` runs from reference_range.first to reference_range.second and its target
+  /// frames count from target_range.first.
+  std::pair<int, int> reference_range{0, 0};
+  std::pair<int, int> target_range{0, 0};
+  /// Free ends: the normalised energy E / S of the match, in [0, 1] (0: identical features).
+  double normalized_energy = 0.0;
   /// Whether the target was compared as its mirror image (AlignOptions::mirror, Auto resolved).
   bool mirrored = false;
   /// "ctw": the CCA + DP rounds kept (0: the srvt_r3 start was not improved on), and the

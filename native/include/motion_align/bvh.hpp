@@ -66,6 +66,10 @@ BvhLocalTransforms bvh_local_transforms(const BvhData& bvh);
 /// frame_time <= 0 keeps the source's.
 BvhData retime_bvh(const BvhData& bvh, const Warp& warp, double frame_time = 0.0);
 
+/// Frames first..last (inclusive) of `bvh`: the same hierarchy over fewer frames (a partial
+/// match's target). std::invalid_argument unless 0 <= first <= last < frames.
+BvhData crop_bvh(const BvhData& bvh, int first, int last);
+
 /// BVH text of `bvh` (6 significant decimals, LF line ends).
 std::string format_bvh(const BvhData& bvh);
 /// Writes format_bvh(bvh) to `path`; throws std::invalid_argument if it cannot be written.

@@ -68,6 +68,22 @@ struct DpOptions {
   /// between) instead of constant on frame intervals ((N-1) x d); the energy is exact for that
   /// model too.
   bool features_on_frames = false;
+  /// Free ends (elastic_dp only, features on intervals, no anchors, no energy field): the path
+  /// may start at any target frame of the first reference frame (free_target_start) or at any
+  /// reference frame of the first target frame (free_reference_start), and end likewise on the
+  /// last reference frame or the last target frame. The DP then maximises cross - tau * S over
+  /// the matched parts, with S = int |q1|^2 + int |q2|^2 over them and tau = free_end_weight;
+  /// align() finds the tau of the smallest normalised energy (E / S) by Dinkelbach's iteration.
+  bool free_target_start = false;
+  bool free_target_end = false;
+  bool free_reference_start = false;
+  bool free_reference_end = false;
+  /// tau above, in [0, 0.5] (cross <= S / 2: 0.5 makes every match worth nothing).
+  double free_end_weight = 0.0;
+  /// Whether any end is free.
+  bool free_ends() const {
+    return free_target_start || free_target_end || free_reference_start || free_reference_end;
+  }
 
   /// Whether the options that do not depend on the grid are in range (neighbourhood in 1..16,
   /// tolerance in [0, 1], spread finite and >= 0, threads >= 0); the window and the anchors are
@@ -96,6 +112,11 @@ struct DpResult {
   RowMatrix energy_field;
   /// The window the DP ran on (after anchors), or empty for the full grid / split sub-grids.
   Window window;
+  /// First and last reference / target frame the path matches: (0, N-1) / (0, M-1) with pinned
+  /// ends. With free ends `warp` runs over these ranges (its frames counted from their first),
+  /// and `energy` / `energy_scale` are those of the matched parts.
+  std::pair<int, int> reference_range{0, 0};
+  std::pair<int, int> target_range{0, 0};
 };
 
 /// Elastic DP between features constant on frame intervals: q1 is (N-1) x d (reference), q2 is

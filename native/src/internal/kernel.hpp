@@ -43,12 +43,23 @@ struct Solution {
   Window window;
 };
 
+/// Free ends of a kernel pass (DpOptions::free_*): where the path may start and end, and the
+/// cost tau of the matched features' squared norms, as prefix sums over the nodes (p1: n values,
+/// p2: m values; p[0] = 0).
+struct FreeEnds {
+  bool target_start = false, target_end = false, reference_start = false, reference_end = false;
+  double tau = 0.0;
+  const double* p1 = nullptr;
+  const double* p2 = nullptr;
+  bool any() const { return target_start || target_end || reference_start || reference_end; }
+};
+
 /// Maximises the sum over path edges of sum_t weight_t * score[k + u_t][l + v_t] from (0, 0) to
 /// (n-1, m-1) inside `window`, with a node on every row of `must_rows` (no step jumps over one).
 /// Writes each window cell's best score to `field` (row stride `field_stride`) when not null.
 Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
                     const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
                     double* field, Eigen::Index field_stride,
-                    const std::vector<int>& must_rows = {});
+                    const std::vector<int>& must_rows = {}, const FreeEnds& ends = {});
 
 }  // namespace motion_align::internal

@@ -1,0 +1,121 @@
+"""find(): the segments of a long take that move like a reference (a move inside a capture day).
+
+Each search is align() with free target ends (the elastic DP may start and end anywhere in the
+take, its energy normalised by the matched parts), so one search costs time linear in the take's
+length for a fixed reference. k segments: the best one, then the best in what is left on either
+side of it, and so on (non-overlapping). Long takes are searched coarse first (both motions
+resampled so that the grid has at most `coarse_cells` cells), then each coarse segment is
+aligned again at full resolution in a margin around it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from .align import align
+from .motion import Motion
+from .warp import Warp
+
+#: Grid cells (reference x take frames) above which find() searches a coarse copy first.
+COARSE_CELLS = 250_000
+
+
+@dataclass
+class Segment:
+    """A match of the reference in a take: take frames start..end (inclusive), the normalised
+    energy of the match (E / S in [0, 1]: 0 for identical features, lower is closer) and the
+    warp from the reference frames to the segment's frames (counted from `start`)."""
+
+    start: int
+    end: int
+    energy: float
+    warp: Warp
+
+    @property
+    def frames(self) -> int:
+        return self.end - self.start + 1
+
+
+def _search(reference: Motion, take: Motion, first: int, last: int, **options: Any):
+    """The best segment of take frames first..last, or None when too short."""
+    piece = take.with_positions(take.positions[first : last + 1])
+    warp = align(reference, piece, ends="free", **options)
+    t0, t1 = warp.info["target_range"]
+    return Segment(first + t0, first + t1, warp.info["normalized_energy"], warp)
+
+
+def _greedy(reference: Motion, take: Motion, k: int, shortest: int, **options: Any):
+    """Up to k non-overlapping segments, best first: the best of each unsearched piece."""
+    pieces = {(0, take.frames - 1): None}
+    found: list[Segment] = []
+    while len(found) < k:
+        for piece, best in pieces.items():
+            if best is None and piece[1] - piece[0] + 1 >= shortest:
+                pieces[piece] = _search(reference, take, piece[0], piece[1], **options)
+        scored = [(best.energy, piece) for piece, best in pieces.items() if best is not None]
+        if not scored:
+            break
+        _, piece = min(scored)
+        best = pieces.pop(piece)
+        found.append(best)
+        for part in ((piece[0], best.start - 1), (best.end + 1, piece[1])):
+            if part[1] - part[0] + 1 >= shortest:
+                pieces[part] = None
+    return found
+
+
+def find(
+    reference: Motion,
+    take: Motion,
+    k: int = 1,
+    method: str = "srvt_r3",
+    joints: Sequence[str] | None = None,
+    shortest: float = 0.5,
+    coarse_cells: int = COARSE_CELLS,
+    **options: Any,
+) -> list[Segment]:
+    """The k segments of `take` that best match `reference`, best first, non-overlapping.
+
+    Args:
+        reference: the motion to look for.
+        take: the long motion to search (same joints, or a rig align() maps).
+        k: how many segments, >= 1 (fewer when the take has no room left for another).
+        method: an elastic method of align() (srvt_r3, srvt_s2, moving_frames).
+        shortest: a piece of the take shorter than this fraction of the reference is not
+            searched, in (0, 1].
+        coarse_cells: above this many grid cells, search a resampled copy first.
+        **options: align()'s options (not ends).
+
+    Raises:
+        ValueError: bad arguments or motions (the message names the problem).
+    """
+    if not isinstance(k, int) or isinstance(k, bool) or k < 1:
+        raise ValueError(f"k must be an integer >= 1, got {k!r}")
+    if not 0 < shortest <= 1:
+        raise ValueError(f"shortest must be in (0, 1], got {shortest!r}")
+    if "ends" in options or "reference_ends" in options:
+        raise ValueError("find() frees the take's ends itself; do not pass ends")
+    if not isinstance(reference, Motion) or not isinstance(take, Motion):
+        raise ValueError("reference and take must be motion_align.Motion objects")
+    opts = {"method": method, "joints": joints, **options}
+    least = max(3, math.ceil(shortest * reference.frames))
+    cells = reference.frames * take.frames
+    if cells <= coarse_cells:
+        return _greedy(reference, take, k, least, **opts)
+    factor = math.sqrt(cells / coarse_cells)
+    coarse_ref = reference.resampled(max(8, round(reference.frames / factor)))
+    coarse_take = take.resampled(max(8, round(take.frames / factor)))
+    scale = (take.frames - 1) / (coarse_take.frames - 1)
+    coarse = _greedy(
+        coarse_ref, coarse_take, k, max(3, math.ceil(shortest * coarse_ref.frames)), **opts
+    )
+    out = []
+    for segment in coarse:
+        start, end = round(segment.start * scale), round(segment.end * scale)
+        margin = max(8, round(0.25 * (end - start)))
+        first, last = max(0, start - margin), min(take.frames - 1, end + margin)
+        out.append(_search(reference, take, first, last, **opts))
+    return sorted(out, key=lambda s: s.energy)

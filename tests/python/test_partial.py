@@ -1,0 +1,97 @@
+"""Partial alignment: free ends recover a real clip embedded between unrelated real material
+(24 seeded cases on three clips), find() locates clips cut from a long capture, and the options
+are checked."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+import motion_align as ma
+
+from conftest import DATA, ROOT
+
+sys.path.insert(0, str(ROOT / "bench"))
+import partial as protocol  # bench/partial.py: one protocol for the bench and here
+
+END_PERCENT = 2.0  # each end of the embedded clip, % of its length (measured: 0.00)
+WARP_PERCENT = 1.0  # the warp on the matched part, L1 % (measured: 0.11 at worst)
+FIND_PERCENT = 2.0  # find(): each end, % of the clip (measured: 0.5 at worst)
+
+
+@pytest.fixture(scope="module")
+def cases():
+    return protocol.cases()
+
+
+def test_free_ends_recover_an_embedded_clip(cases):
+    assert len(cases) >= 20 and len({c[0] for c in cases}) >= 3
+    for name, reference, target, first, last, truth in cases:
+        warp = ma.align(reference, target, ends="free")
+        start_error, end_error, l1 = protocol.errors(warp, first, last, truth)
+        assert start_error <= END_PERCENT and end_error <= END_PERCENT, (name, first, last)
+        assert l1 <= WARP_PERCENT, name
+        assert warp.info["ends"] == "free" and 0 <= warp.info["normalized_energy"] < 1
+
+
+def test_pinned_ends_bend_the_warp_instead(cases):
+    """The same cases with pinned ends (the paper's): the extra material is matched too."""
+    worse = 0
+    for _, reference, target, first, last, truth in cases:
+        warp = ma.align(reference, target)
+        assert warp.info["target_range"] == [0, target.frames - 1]
+        worse += max(protocol.errors(warp, first, last, truth)[:2]) > END_PERCENT
+    assert worse >= len(cases) // 2
+
+
+def test_one_free_end_leaves_the_other_pinned(cases):
+    _, reference, target, *_ = cases[1]
+    warp = ma.align(reference, target, ends="free_start")
+    assert warp.info["target_range"][1] == target.frames - 1
+    warp = ma.align(reference, target, ends="free_end")
+    assert warp.info["target_range"][0] == 0
+
+
+def test_the_reference_may_leave_frames_unmatched(cases):
+    """Swapped roles: the embedded clip as the reference, the clip as the target."""
+    _, clip, embedding, first, last, _ = cases[2]
+    warp = ma.align(embedding, clip, reference_ends="free")
+    r0, r1 = warp.info["reference_range"]
+    length = last - first + 1
+    assert abs(r0 - first) <= 0.02 * length and abs(r1 - last) <= 0.02 * length
+    assert warp.reference_frames == r1 - r0 + 1 and warp.info["target_range"] == [
+        0,
+        clip.frames - 1,
+    ]
+
+
+def test_find_locates_clips_in_a_long_capture():
+    lead = [ma.load_bvh(DATA / f) for f in ("cmu_salsa_60_02_lead.bvh", "cmu_salsa_60_03_lead.bvh")]
+    capture = lead[0].with_positions(np.concatenate([m.positions for m in lead]))
+    for seed, (start, frames) in enumerate(((150, 240), (1500, 200), (2600, 300))):
+        clip = capture.with_positions(capture.positions[start : start + frames])
+        reference = ma.random_warp(round(0.9 * frames), frames, strength=0.5, seed=seed).apply(clip)
+        segments = ma.find(reference, capture, k=2)
+        best = segments[0]
+        assert abs(best.start - start) <= FIND_PERCENT / 100 * frames
+        assert abs(best.end - (start + frames - 1)) <= FIND_PERCENT / 100 * frames
+        assert best.energy <= segments[-1].energy
+        assert len(segments) == 2 and (segments[1].end < best.start or segments[1].start > best.end)
+
+
+def test_partial_options_are_checked(cases):
+    _, reference, target, *_ = cases[0]
+    with pytest.raises(ValueError, match="need an elastic method"):
+        ma.align(reference, target, method="gram", ends="free")
+    with pytest.raises(ValueError, match="combine 'stacked'"):
+        ma.align(reference, target, ends="free", combine="median")
+    with pytest.raises(ValueError, match="do not go with anchors"):
+        ma.align(reference, target, ends="free", anchored=True)
+    with pytest.raises(ValueError, match="unknown ends 'open'"):
+        ma.align(reference, target, ends="open")
+    with pytest.raises(ValueError, match="k must be an integer"):
+        ma.find(reference, target, k=0)
+    with pytest.raises(ValueError, match="frees the take's ends itself"):
+        ma.find(reference, target, ends="free")
