@@ -165,6 +165,7 @@ bench: build
 	@echo; $(PY) bench/cross_rig.py
 	@echo; $(PY) bench/repeating.py
 	@echo; $(PY) bench/performers.py
+	@echo; $(PY) bench/partial.py
 	@echo; $(BLENDER) -b --python bench/blender_sampling.py 2>&1 | grep '^ \|^Blender [0-9]'
 	@.venv-bpy50/bin/python bench/blender_sampling.py 2>&1 | grep '^ \|^Blender [0-9]'
 	@echo; echo "Blender (headless), the 1247-frame CMU 131 take against the 994-frame one:"

@@ -57,6 +57,12 @@ def parse(argv: list[str]) -> argparse.Namespace:
     )
     p.add_argument("--anchored", action="store_true", help="anchor at elevation keyframes")
     p.add_argument(
+        "--ends",
+        default="PINNED",
+        choices=("PINNED", "FREE_START", "FREE_END", "FREE"),
+        help="which ends of the target must match (FREE: a move inside a longer take)",
+    )
+    p.add_argument(
         "--performers",
         default="SAME",
         choices=("SAME", "DIFFERENT"),
@@ -109,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
         method=args.method or ("ctw" if args.performers == "DIFFERENT" else "srvt_r3"),
         anchored=args.anchored,
         performers=args.performers,
+        ends=args.ends,
         tolerance=args.tolerance,
         retime_mode=args.retime,
         match=args.match,

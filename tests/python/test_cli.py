@@ -135,3 +135,26 @@ def test_map_and_align_across_rigs(tmp_path):
     info = json.loads(warp_out.read_text())["info"]
     assert info["target_map"]["joints"]["spine"] == "LowerBack"
     assert info["target_map"]["sources"]["spine"] == "override"
+
+
+def test_find_prints_the_segments_and_align_frees_the_ends(tmp_path):
+    r = run("find", str(DATA / "karate_right_arm_1.bvh"), str(DATA / "karate_right_arm_2.bvh"))
+    assert r.returncode == 0, r.stderr
+    assert "found 1 segment(s) of karate_right_arm_2.bvh (238 frames)" in r.stdout
+    assert "| rank | first frame | last frame |" in r.stdout
+    bvh_path = tmp_path / "partial.bvh"
+    r = run(
+        "align", str(DATA / "karate_right_arm_1.bvh"), str(DATA / "karate_right_arm_2.bvh"),
+        "--ends", "free", "--bvh-out", str(bvh_path),
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "free ends: reference frames 0-201 matched target frames" in r.stdout
+    assert ma.load_bvh(bvh_path).frames == 202
+    r = run(
+        "find",
+        str(DATA / "karate_right_arm_1.bvh"),
+        str(DATA / "karate_right_arm_2.bvh"),
+        "-k",
+        "0",
+    )
+    assert r.returncode == 2 and "k must be an integer >= 1" in r.stderr
