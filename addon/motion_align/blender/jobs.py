@@ -16,6 +16,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import bpy
 
@@ -156,7 +157,8 @@ def prepare_align(
     target_action: bpy.types.Action | None = None,
     **options,
 ) -> PreparedAlign:
-    """Checks the set-up and samples both takes (see align_armatures for the arguments)."""
+    """Checks the set-up and samples both takes: the first step of align_armatures (whose
+    arguments these are; `options` go to core.align)."""
     _check_mode(retime_mode)
     start = time.perf_counter()
     pair = sample_pair(
@@ -310,15 +312,7 @@ def align_armatures(
     scene: bpy.types.Scene,
     reference: bpy.types.Object,
     target: bpy.types.Object,
-    method: str = "srvt_r3",
-    joints: Sequence[str] | None = None,
-    selected_only: bool = False,
-    retime_mode: str = "REMAP",
-    reference_range: tuple[int, int] | None = None,
-    target_range: tuple[int, int] | None = None,
-    reference_action: bpy.types.Action | None = None,
-    target_action: bpy.types.Action | None = None,
-    **options,
+    **arguments: Any,
 ) -> AlignReport:
     """Aligns the target take to the reference take and makes the target play it in sync.
 
@@ -331,20 +325,7 @@ def align_armatures(
     canonical joints (options reference_map / target_map override the mapping). The original
     action gets a fake user and is otherwise untouched; actions.revert puts it back.
     """
-    prepared = prepare_align(
-        scene,
-        reference,
-        target,
-        method,
-        joints,
-        selected_only,
-        retime_mode,
-        reference_range,
-        target_range,
-        reference_action,
-        target_action,
-        **options,
-    )
+    prepared = prepare_align(scene, reference, target, **arguments)
     warp, seconds = compute_warp(prepared)
     return write_align(prepared, warp, seconds)
 
