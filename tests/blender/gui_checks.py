@@ -9,7 +9,8 @@
   screenshot of the 3D view shows the panel's correspondence plot, its white square and its blue
   warp curve, in the sidebar. With --screenshots, the sidebar at its default width is kept as
   DIR/panel_takes.png (Takes, Method, Retime, the Align buttons), DIR/panel_result.png and
-  DIR/panel_mapping.png (scrolled down), the README's pictures.
+  DIR/panel_mapping.png (scrolled down), and the Time Curve mode in the NLA editor as
+  DIR/nla_time_curve.png: the README's pictures.
 
 Prints "N passed, N failed" and exits with 1 if any check failed.
 """
@@ -144,6 +145,9 @@ def finish_screenshot(step: int = 0):
     checking."""
     win, area, _ = window_context()
     ui = next(r for r in area.regions if r.type == "UI")
+    if SCREENSHOTS and step == len(PICTURES):
+        bpy.app.timers.register(nla_picture, first_interval=0.1)
+        return None
     if SCREENSHOTS and step < len(PICTURES):
         name, scroll = PICTURES[step]
         if scroll:
@@ -160,6 +164,40 @@ def finish_screenshot(step: int = 0):
             bpy.ops.view2d.scroll_down(deltay=50)
     area.tag_redraw()
     bpy.app.timers.register(check_the_drawn_plot, first_interval=1.0)
+    return None
+
+
+def nla_picture():
+    """The Time Curve mode in the NLA editor (the 3D view turned into one for the picture, and
+    back): the target's strip on the "Motion Align" track, its animated strip time."""
+    scene = bpy.context.scene
+    s = scene.motion_align
+    assert bpy.ops.motion_align.align(
+        reference=s.reference.name, target=s.target.name, retime_mode="TIME_CURVE"
+    ) == {"FINISHED"}
+    win = bpy.context.window_manager.windows[0]
+    area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
+    area.type = "NLA_EDITOR"
+    s.target.select_set(True)
+    area.tag_redraw()
+
+    def shoot():
+        with bpy.context.temp_override(window=win, area=area):
+            region = next(r for r in area.regions if r.type == "WINDOW")
+            with bpy.context.temp_override(window=win, area=area, region=region):
+                bpy.ops.view2d.reset()
+                bpy.ops.nla.view_all()
+        area.tag_redraw()
+        bpy.app.timers.register(save, first_interval=0.7)
+
+    def save():
+        path = os.path.join(os.path.abspath(SCREENSHOTS), "nla_time_curve.png")
+        with bpy.context.temp_override(window=win, area=area):
+            bpy.ops.screen.screenshot_area(filepath=path)
+        area.type = "VIEW_3D"
+        bpy.app.timers.register(lambda: finish_screenshot(len(PICTURES) + 1), first_interval=0.3)
+
+    bpy.app.timers.register(shoot, first_interval=0.5)
     return None
 
 
