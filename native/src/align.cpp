@@ -394,6 +394,11 @@ AlignResult align_free(const Motion& reference, const Motion& target, const Alig
   if (options.anchored || !options.dp.anchors.empty()) {
     throw std::invalid_argument("ends other than 'pinned' do not go with anchors");
   }
+  if (options.coarse_to_fine == CoarseToFine::On) {
+    throw std::invalid_argument(
+        "ends other than 'pinned' run the full DP, not coarse-to-fine (find() searches long takes "
+        "coarse first)");
+  }
   require_motion(reference, "reference");
   require_motion(target, "target");
   const int n = reference.frames(), m = target.frames();

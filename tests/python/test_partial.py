@@ -89,6 +89,8 @@ def test_partial_options_are_checked(cases):
         ma.align(reference, target, ends="free", combine="median")
     with pytest.raises(ValueError, match="do not go with anchors"):
         ma.align(reference, target, ends="free", anchored=True)
+    with pytest.raises(ValueError, match="not coarse-to-fine"):
+        ma.align(reference, target, ends="free", coarse_to_fine="on")
     with pytest.raises(ValueError, match="unknown ends 'open'"):
         ma.align(reference, target, ends="open")
     with pytest.raises(ValueError, match="k must be an integer"):
