@@ -31,6 +31,7 @@ import bpy  # noqa: E402
 
 import motion_align  # noqa: E402
 from motion_align.blender import actions  # noqa: E402
+from motion_align.blender.jobs import PERFORMER_METHODS  # noqa: E402
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
@@ -112,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
     common = dict(
         reference=args.reference,
         reference_action=args.reference_action,
-        method=args.method or ("ctw" if args.performers == "DIFFERENT" else "srvt_r3"),
+        method=args.method or PERFORMER_METHODS[args.performers],
         anchored=args.anchored,
         performers=args.performers,
         ends=args.ends,

@@ -108,6 +108,18 @@ Eigen::MatrixX2d lateral(const Motion& m, const BodyJoints& b) {
   return out;
 }
 
+/// Unwrapped heading per frame from the unit left-minus-right vectors (see body_heading).
+Eigen::VectorXd heading_of(const Eigen::MatrixX2d& side) {
+  Eigen::VectorXd heading(side.rows());
+  // Facing +Y, the left side points to -X: heading = angle of the left vector minus pi.
+  for (int k = 0; k < static_cast<int>(side.rows()); ++k) {
+    double a = std::atan2(side(k, 1), side(k, 0)) - M_PI;
+    if (k > 0) a += 2 * M_PI * std::round((heading[k - 1] - a) / (2 * M_PI));
+    heading[k] = a;
+  }
+  return heading;
+}
+
 double mean_height(const Motion& m) {
   double sum = 0.0;
   for (int k = 0; k < m.frames(); ++k) {
@@ -196,17 +208,8 @@ std::string mirrored_name(const std::string& name) {
 }
 
 Eigen::VectorXd body_heading(const Motion& motion, const JointMapOverrides& overrides) {
-  const Eigen::MatrixX2d side = lateral(motion, body_joints(motion, overrides));
-  Eigen::VectorXd heading(motion.frames());
-  // Facing +Y, the left side points to -X: heading = angle of the left vector minus pi.
-  for (int k = 0; k < motion.frames(); ++k) {
-    double a = std::atan2(side(k, 1), side(k, 0)) - M_PI;
-    if (k > 0) a += 2 * M_PI * std::round((heading[k - 1] - a) / (2 * M_PI));
-    heading[k] = a;
-  }
-  return heading;
+  return heading_of(lateral(motion, body_joints(motion, overrides)));
 }
-
 Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
                        const JointMapOverrides& overrides) {
   if (frame == FeatureFrame::World) return motion;
@@ -220,8 +223,8 @@ Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
     out.positions /= h;
     return out;
   }
-  const BodyJoints b = body_joints(motion, overrides);
-  const Eigen::VectorXd heading = body_heading(motion, overrides);
+  const BodyJoints b = body_joints(motion, overrides);  // mapped once for hips and heading
+  const Eigen::VectorXd heading = heading_of(lateral(motion, b));
   for (int k = 0; k < motion.frames(); ++k) {
     const double c = std::cos(-heading[k]), s = std::sin(-heading[k]);
     const Eigen::Vector2d hips = motion.position(k, b.hips).head<2>();

@@ -21,6 +21,7 @@ from typing import Any
 import bpy
 
 from .. import core
+from ..core.align import PERFORMERS, performer_defaults
 from ..core.retime import TimeMap
 from . import compat
 from .actions import (
@@ -57,6 +58,8 @@ from .sampling import (
 MATCH_VALUES = {"AUTO": "auto", "NAMES": "names", "CANONICAL": "canonical"}
 #: Every retime mode: a new action (MODES of retime.py) or the NLA time curve.
 RETIME_MODES = (*MODES, "TIME_CURVE")
+#: The method each choice of performers takes by default (the panel's PERFORMER_ITEMS keys).
+PERFORMER_METHODS = {p.upper(): performer_defaults(None, p, {})[0] for p in PERFORMERS}
 #: What the result box calls each method.
 METHOD_LABELS = {
     "srvt_r3": "SRVT in R³",
@@ -164,29 +167,42 @@ def prepare_align(
     pair = sample_pair(
         scene, reference, target, reference_range, target_range, reference_action, target_action
     )
-    ref_motion, tgt_motion = pair.reference.motion, pair.target.motion
-    # One rule for every surface: the core's (every reference joint found in the target).
-    match = core.resolved_match(ref_motion, tgt_motion, joints, options.pop("match", "auto"))
+    joints, match = _joints_and_match(
+        pair, joints, options.pop("match", "auto"), selected_only, options.get("target_map")
+    )
+    return PreparedAlign(
+        scene,
+        pair,
+        method,
+        joints,
+        match,
+        retime_mode,
+        options,
+        time.perf_counter() - start,
+    )
+
+
+def _joints_and_match(
+    pair: SampledPair, joints, match: str, selected_only: bool = False, target_map=None
+) -> tuple[list[str] | None, str]:
+    """The joints an align of the sampled pair uses and how they correspond: one rule for every
+    surface, the core's (names when every reference joint is found in the target); by name the
+    bones both share (or the target's selected ones), across rigs the body joints (or those the
+    target's selected bones play)."""
+    reference, target = pair.reference_take.obj, pair.target_take.obj
+    tgt_motion = pair.target.motion
+    match = core.resolved_match(pair.reference.motion, tgt_motion, joints, match)
     if joints is None and match == "names":
         joints = shared_joints(reference, target, selected_only)
     elif joints is None and selected_only:
         chosen = {b.name for b in target.pose.bones if compat.pose_bone_selected(b)}
         if not chosen:
             raise ValueError(f"no bone of '{target.name}' is selected: select bones in Pose Mode")
-        tgt_map = core.map_joints(tgt_motion, options.get("target_map"))
+        tgt_map = core.map_joints(tgt_motion, target_map)
         joints = [c for c, bone in tgt_map.joints.items() if bone in chosen]
         if not joints:
             raise ValueError(f"no selected bone of '{target.name}' plays a body joint")
-    return PreparedAlign(
-        scene,
-        pair,
-        method,
-        None if joints is None else list(joints),
-        match,
-        retime_mode,
-        options,
-        time.perf_counter() - start,
-    )
+    return (None if joints is None else list(joints)), match
 
 
 def compute_warp(prepared: PreparedAlign) -> tuple[core.Warp, float]:
@@ -346,8 +362,7 @@ def find_in_target(
         scene, reference, target, reference_range, None, reference_action, target_action
     )
     t0 = pair.target_range[0]
-    match = core.resolved_match(pair.reference.motion, pair.target.motion, None, "auto")
-    joints = shared_joints(reference, target) if match == "names" else None
+    joints, match = _joints_and_match(pair, None, "auto")
     segments = core.find(
         pair.reference.motion, pair.target.motion, k=k, method=method, joints=joints, match=match
     )

@@ -76,6 +76,28 @@ def _action_property(role: str):
     )
 
 
+def _method_property():
+    return EnumProperty(
+        name="Method", items=METHOD_ITEMS, default="srvt_r3", description="The feature compared"
+    )
+
+
+def _anchored_property():
+    return BoolProperty(
+        name="Anchored", default=False, description="Anchor at checked elevation keyframes"
+    )
+
+
+def _tolerance_property():
+    return FloatProperty(
+        name="Tolerance",
+        default=0.1,
+        min=0.0,
+        max=1.0,
+        description="How far the anchored path may pass from each keyframe",
+    )
+
+
 def _names(text: str) -> list[str]:
     return [n.strip() for n in text.split(",") if n.strip()]
 
@@ -155,9 +177,7 @@ class _Aligning(_FromSettings):
 
     reference: _armature_property("reference")
     reference_action: _action_property("reference")
-    method: EnumProperty(
-        name="Method", items=METHOD_ITEMS, default="srvt_r3", description="The feature compared"
-    )
+    method: _method_property()
     performers: EnumProperty(
         name="Performers",
         items=PERFORMER_ITEMS,
@@ -170,16 +190,8 @@ class _Aligning(_FromSettings):
         default="PINNED",
         description="Which ends of the target take must match",
     )
-    anchored: BoolProperty(
-        name="Anchored", default=False, description="Anchor at checked elevation keyframes"
-    )
-    tolerance: FloatProperty(
-        name="Tolerance",
-        default=0.1,
-        min=0.0,
-        max=1.0,
-        description="How far the anchored path may pass from each keyframe",
-    )
+    anchored: _anchored_property()
+    tolerance: _tolerance_property()
     joints_mode: EnumProperty(
         name="Joints", items=JOINT_ITEMS, default="SHARED", description="Bones compared"
     )
@@ -641,19 +653,9 @@ class MOTIONALIGN_OT_consistency_check(_FromSettings, bpy.types.Operator):
 
     reference: _armature_property("reference")
     reference_action: _action_property("reference")
-    method: EnumProperty(
-        name="Method", items=METHOD_ITEMS, default="srvt_r3", description="The feature compared"
-    )
-    anchored: BoolProperty(
-        name="Anchored", default=False, description="Anchor at checked elevation keyframes"
-    )
-    tolerance: FloatProperty(
-        name="Tolerance",
-        default=0.1,
-        min=0.0,
-        max=1.0,
-        description="How far the anchored path may pass from each keyframe",
-    )
+    method: _method_property()
+    anchored: _anchored_property()
+    tolerance: _tolerance_property()
     seed: IntProperty(name="Seed", default=0, min=0, description="Seed of the random warp")
     strength: FloatProperty(
         name="Strength", default=0.5, min=0.0, max=3.0, description="How far the warp bends"

@@ -14,6 +14,7 @@ from bpy.props import (
 )
 
 from ..blender import actions
+from ..blender.jobs import PERFORMER_METHODS
 
 METHOD_ITEMS = [
     (
@@ -153,11 +154,10 @@ def _pair_changed(self, _context) -> None:
 
 
 def _performers_changed(self, _context) -> None:
-    """Different performers are best aligned by CTW (README, "Two performers")."""
-    if self.performers == "DIFFERENT" and self.method == "srvt_r3":
-        self.method = "ctw"
-    elif self.performers == "SAME" and self.method == "ctw":
-        self.method = "srvt_r3"
+    """Each choice of performers with its method (jobs.PERFORMER_METHODS: CTW for different
+    performers, README "Two performers"), where the method was the other choice's."""
+    if self.method in PERFORMER_METHODS.values():
+        self.method = PERFORMER_METHODS[self.performers]
 
 
 def _ranges_toggled(self, _context) -> None:
