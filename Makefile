@@ -166,6 +166,7 @@ bench: build
 	@echo; $(PY) bench/repeating.py
 	@echo; $(PY) bench/performers.py
 	@echo; $(PY) bench/partial.py
+	@echo; $(PY) bench/library.py 2>&1 | grep -v "^20[0-9][0-9]-\|distributed\.\|^INFO"
 	@echo; $(BLENDER) -b --python bench/blender_sampling.py 2>&1 | grep '^ \|^Blender [0-9]'
 	@.venv-bpy50/bin/python bench/blender_sampling.py 2>&1 | grep '^ \|^Blender [0-9]'
 	@echo; echo "Blender (headless), the 1247-frame CMU 131 take against the 994-frame one:"

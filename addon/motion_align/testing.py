@@ -7,8 +7,9 @@ Not part of the alignment API: the core does not import it.
 
 from __future__ import annotations
 
+import os
 import zlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -183,3 +184,36 @@ def cross_rig_check(
         transform=lambda t: other_rig(t, family, seed=family_seed, bone_change=bone_change),
         **options,
     )
+
+
+def make_library(
+    sources: Sequence[str | os.PathLike],
+    count: int,
+    out_dir: str | os.PathLike,
+    *,
+    seed: int = 0,
+    frames: tuple[int, int] = (120, 300),
+    speed: tuple[float, float] = (0.7, 1.4),
+    strength: float = 0.3,
+) -> list[str]:
+    """Writes `count` distinct BVH clips made from the source takes: clip n is a cut of a source
+    (a seeded start, `frames` long at most), resampled by a seeded factor of `speed` and played
+    through a seeded random warp of `strength`. Files are ``<source>_<n>.bvh`` in `out_dir`;
+    returns their paths, in order. The same arguments give the same files."""
+    from .core.bvh import load_bvh, save_retimed_bvh
+    from .core.warp import random_warp
+
+    takes = [(os.path.splitext(os.path.basename(p))[0], load_bvh(p)) for p in sources]
+    os.makedirs(out_dir, exist_ok=True)
+    rng = np.random.default_rng(seed)
+    paths = []
+    for n in range(int(count)):
+        stem, take = takes[int(rng.integers(len(takes)))]
+        length = min(take.frames, int(rng.integers(frames[0], frames[1] + 1)))
+        start = int(rng.integers(0, take.frames - length + 1))
+        played = max(8, round(length * rng.uniform(*speed)))
+        warp = random_warp(played, length, strength=strength, seed=seed * 100003 + n)
+        path = os.path.join(os.fspath(out_dir), f"{stem}_{n:05d}.bvh")
+        save_retimed_bvh(take, warp, path, target_start=start)
+        paths.append(path)
+    return paths

@@ -2,10 +2,11 @@
 I/O."""
 
 from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align, anchors_text, resolved_match
-from .batch import align_many
+from .batch import align_many, iter_align_many
 from .bvh import load_bvh, save_retimed_bvh
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
 from .find import Segment, find
+from .library import DistanceMatrix, Hit, SearchIndex, SearchResult, distance_matrix, search
 from .motion import Motion
 from .rig import (
     CANONICAL_JOINTS,
@@ -24,8 +25,12 @@ __all__ = [
     "METHODS",
     "ConsistencyResult",
     "ConsistencyRun",
+    "DistanceMatrix",
+    "Hit",
     "JointMap",
     "Motion",
+    "SearchIndex",
+    "SearchResult",
     "Segment",
     "Warp",
     "align",
@@ -33,7 +38,9 @@ __all__ = [
     "anchors_text",
     "canonical_motion",
     "consistency_check",
+    "distance_matrix",
     "find",
+    "iter_align_many",
     "l1_error",
     "load_bvh",
     "map_joints",
@@ -43,4 +50,5 @@ __all__ = [
     "reparameterize",
     "resolved_match",
     "save_retimed_bvh",
+    "search",
 ]

@@ -214,6 +214,27 @@ def performer_defaults(
     return method or DIFFERENT_PERFORMERS["method"], {**chosen, **options}
 
 
+def native_pair(reference: Motion, target: Motion, o: Any) -> tuple[Any, Any]:
+    """The two motions as the compiled align() takes them for options `o` (native_options):
+    unnamed motions with joints chosen by their generated names carry those names, the same
+    index on both sides (ValueError when their joint counts differ)."""
+    if (o.joints or o.keyframe_joints) and not (reference.named and target.named):
+        if reference.joints != target.joints:
+            raise ValueError(
+                f"reference has {reference.joints} joints and target {target.joints}: the joint "
+                "counts differ and the motions do not both name their joints, so `joints` cannot "
+                "say which joints correspond; give both motions joint names"
+            )
+        return reference.core(names=True), target.core(names=True)
+    return reference.core(), target.core()
+
+
+def alignment_energy(reference: Motion, target: Motion, o: Any) -> float:
+    """The energy align() reports, for options already made by native_options (no warp, no
+    info: the distance of library jobs, called for many pairs with one `o`)."""
+    return float(_native.align(*native_pair(reference, target, o), o).energy)
+
+
 def align(
     reference: Motion,
     target: Motion,
@@ -259,16 +280,7 @@ def align(
         raise ValueError("reference and target must be motion_align.Motion objects")
     method, options = performer_defaults(method, performers, options)
     o = native_options(method, joints, **options)
-    ref_core, tgt_core = reference.core(), target.core()
-    if (o.joints or o.keyframe_joints) and not (reference.named and target.named):
-        # Joints chosen by the generated names of unnamed motions: the same index on both sides.
-        if reference.joints != target.joints:
-            raise ValueError(
-                f"reference has {reference.joints} joints and target {target.joints}: the joint "
-                "counts differ and the motions do not both name their joints, so `joints` cannot "
-                "say which joints correspond; give both motions joint names"
-            )
-        ref_core, tgt_core = reference.core(names=True), target.core(names=True)
+    ref_core, tgt_core = native_pair(reference, target, o)
     start = time.perf_counter()
     out = _native.align(ref_core, tgt_core, o)
     seconds = time.perf_counter() - start

@@ -138,5 +138,25 @@ class Motion:
         linear = _native.Warp.linear(int(frames), self.frames)
         return self.with_positions(_native.reparameterize(self.core(), linear).positions)
 
+    def __reduce__(self) -> tuple:
+        """Pickles the positions, names, fps and hierarchy, nothing more (a Motion sent to a
+        worker costs its array; the parsed BVH stays behind, so an unpickled motion cannot be
+        written back retimed: read its file where it is needed)."""
+        return (
+            _restore_motion,
+            (self.positions, self.joint_names, self.fps, self.parents, self.named),
+        )
+
     def __repr__(self) -> str:
         return f"Motion(frames={self.frames}, joints={self.joints}, fps={self.fps:g})"
+
+
+def _restore_motion(
+    positions: np.ndarray,
+    joint_names: list[str],
+    fps: float,
+    parents: list[int] | None,
+    named: bool,
+) -> Motion:
+    """Motion.__reduce__'s inverse."""
+    return Motion(positions, joint_names, fps, parents=parents, _named=named)

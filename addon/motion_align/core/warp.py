@@ -146,11 +146,41 @@ class Warp:
             info=data.get("info"),
         )
 
+    def __reduce__(self) -> tuple:
+        """Pickles the samples, energy and info (and the per-joint warps and energy field when
+        present): what a worker sends back."""
+        return (
+            _restore_warp,
+            (
+                self.samples,
+                self.target_frames,
+                self.energy,
+                self.info,
+                self.joint_warps,
+                self.energy_field,
+            ),
+        )
+
     def __repr__(self) -> str:
         return (
             f"Warp(reference_frames={self.reference_frames}, "
             f"target_frames={self.target_frames}, energy={self.energy:.6g})"
         )
+
+
+def _restore_warp(
+    samples: np.ndarray,
+    target_frames: int,
+    energy: float,
+    info: dict[str, Any],
+    joint_warps: list[Warp],
+    energy_field: np.ndarray | None,
+) -> Warp:
+    """Warp.__reduce__'s inverse."""
+    warp = Warp(samples, target_frames, energy=energy, info=info)
+    warp.joint_warps = list(joint_warps)
+    warp.energy_field = energy_field
+    return warp
 
 
 def l1_error(gamma: Warp, eta: Warp) -> float:

@@ -1,0 +1,172 @@
+"""Running many independent tasks on the threads of this machine, on any
+``concurrent.futures.Executor``, or on a Dask cluster, with results as they finish.
+
+Library jobs (align_many, distance_matrix, search) cut their work into tasks here. A task is a
+module-level function of plain arguments: clips travel as BVH paths when the caller gave paths
+(the worker reads the file itself) and as pickled Motions otherwise.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import functools
+import math
+import os
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from typing import Any
+
+from .bvh import load_bvh
+from .motion import Motion
+
+#: A clip of a library: a Motion, or the path of a BVH file the worker reads.
+Clip = Motion | str | os.PathLike
+
+
+def available_cpus() -> int:
+    """The CPUs this process may run on."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+def check_clip(clip: Any, what: str) -> Clip:
+    """`clip` if it is a Motion or a path; ValueError naming `what` otherwise."""
+    if isinstance(clip, (Motion, str, os.PathLike)):
+        return clip
+    raise ValueError(
+        f"{what} must be a motion_align.Motion or the path of a BVH file, got {type(clip).__name__}"
+    )
+
+
+def clip_name(clip: Clip, index: int) -> str:
+    """What a clip is called in results: its file name without .bvh, or ``clip<index>``."""
+    if isinstance(clip, Motion):
+        return f"clip{index}"
+    base = os.path.basename(os.fspath(clip))
+    return base[:-4] if base.lower().endswith(".bvh") else base
+
+
+@functools.lru_cache(maxsize=4)
+def _cached_bvh(path: str, mtime_ns: int) -> Motion:
+    del mtime_ns  # part of the key only: a file rewritten is read again
+    return load_bvh(path)
+
+
+def load_clip(clip: Clip, *, cache: bool = False) -> Motion:
+    """The clip's motion: a Motion as it is, a path read (ValueError naming the file when it
+    cannot be read). `cache` keeps the last few files read (a template read by every task)."""
+    if isinstance(clip, Motion):
+        return clip
+    path = os.fspath(clip)
+    try:
+        if cache:
+            return _cached_bvh(path, os.stat(path).st_mtime_ns)
+        return load_bvh(path)
+    except OSError as exc:
+        raise ValueError(f"cannot read {path}: {exc.strerror or exc}") from None
+
+
+def chunks(count: int, slots: int, largest: int) -> list[range]:
+    """Splits 0..count-1 into consecutive ranges: about four per slot (so a slow one does not
+    leave the others idle), none longer than `largest`."""
+    if count == 0:
+        return []
+    size = max(1, min(largest, math.ceil(count / (4 * max(1, slots)))))
+    return [range(a, min(count, a + size)) for a in range(0, count, size)]
+
+
+def is_dask(executor: cf.Executor) -> bool:
+    """Whether `executor` runs its tasks on a Dask cluster (``Client.get_executor()``)."""
+    return type(executor).__module__.startswith("distributed")
+
+
+def slots_of(executor: cf.Executor) -> int:
+    """How many tasks `executor` runs at once (Dask: the cluster's threads), at least 1."""
+    if is_dask(executor):
+        return max(1, sum(executor._client.nthreads().values()))
+    return max(1, int(getattr(executor, "_max_workers", 0) or available_cpus()))
+
+
+@contextlib.contextmanager
+def executor_for(
+    executor: cf.Executor | None, client: Any, workers: int | None
+) -> Iterator[cf.Executor]:
+    """The executor a job runs on: `executor` as given, a Dask `client`'s (tasks not pure: the
+    same clip twice is aligned twice), or this machine's threads (`workers`, default every CPU;
+    the compiled core releases the GIL), shut down afterwards."""
+    if executor is not None and client is not None:
+        raise ValueError("give an executor or a Dask client, not both")
+    if executor is not None:
+        if not isinstance(executor, cf.Executor):
+            raise ValueError(
+                f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}"
+            )
+        yield executor
+        return
+    if client is not None:
+        if not hasattr(client, "get_executor"):
+            raise ValueError(
+                f"client must be a dask.distributed.Client, got {type(client).__name__}"
+            )
+        yield client.get_executor(pure=False)
+        return
+    if workers is None:
+        workers = available_cpus()
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    with cf.ThreadPoolExecutor(max_workers=workers) as pool:
+        yield pool
+
+
+def shared(executor: cf.Executor, value: Any) -> Any:
+    """`value` as tasks on `executor` should take it: on Dask a Motion is sent to every worker
+    once (the tasks get a reference to it), elsewhere as it is."""
+    if is_dask(executor) and isinstance(value, Motion):
+        return executor._client.scatter(value, broadcast=True, hash=False)
+    return value
+
+
+def stream(
+    executor: cf.Executor,
+    function: Callable[..., Any],
+    tasks: Iterable[tuple],
+    *,
+    total: int,
+    progress: bool = False,
+    desc: str = "",
+    unit: str = "clip",
+    size: Callable[[tuple], int] = lambda task: 1,
+) -> Iterator[Any]:
+    """Submits function(*task) for every task and yields the results as they finish; the
+    progress bar (stderr) counts `size(task)` units per finished task, out of `total`. When the
+    consumer stops early (or a task raises), the tasks not started are cancelled."""
+    futures: dict[cf.Future, tuple] = {}
+    bar = None
+    try:
+        for task in tasks:
+            futures[executor.submit(function, *task)] = task
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, unit=unit, desc=desc)
+        for future in cf.as_completed(futures):
+            result = future.result()
+            if bar is not None:
+                bar.update(size(futures[future]))
+            yield result
+    finally:
+        if bar is not None:
+            bar.close()
+        for future in futures:
+            future.cancel()
+
+
+def names_of(clips: Sequence[Clip], names: Sequence[str] | None) -> list[str]:
+    """The clips' names: `names` as given (as many as clips) or clip_name's."""
+    if names is None:
+        return [clip_name(c, i) for i, c in enumerate(clips)]
+    names = [str(n) for n in names]
+    if len(names) != len(clips):
+        raise ValueError(f"{len(names)} names for {len(clips)} clips")
+    return names
