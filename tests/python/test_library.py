@@ -155,6 +155,18 @@ def test_distance_matrix_saves_with_names(local_matrix, tmp_path):
         local_matrix.save(tmp_path / "d.txt")
 
 
+def test_distance_matrix_fills_a_file(library, local_matrix, tmp_path):
+    """out=: the matrix is memory-mapped in the .npy as blocks finish (larger than memory)."""
+    m = ma.distance_matrix(library, workers=2, block=4, out=tmp_path / "big.npy")
+    assert isinstance(m.values, np.memmap)
+    assert np.array_equal(np.asarray(m.values), local_matrix.values)
+    back = ma.DistanceMatrix.load(tmp_path / "big.npy")
+    assert back.names == local_matrix.names
+    assert np.array_equal(back.values, local_matrix.values)
+    with pytest.raises(ValueError, match="npy"):
+        ma.distance_matrix(library[:3], out=tmp_path / "big.csv")
+
+
 def test_distance_matrix_errors(library, tmp_path):
     bad = tmp_path / "bad.bvh"
     bad.write_text("HIERARCHY\nnot a bvh\n")
@@ -267,6 +279,25 @@ def test_a_worker_restarted_mid_run_loses_no_clip(client, library):
     assert any(n > 1 for n in runs.values()), "the restart hit no task in progress"
     assert sorted(results) == list(range(len(clips)))
     assert same_warps([results[i] for i in range(len(clips))], local * 4)
+
+
+def test_results_lost_with_a_worker_before_they_are_fetched_are_recomputed(client, library):
+    """Every task has finished but the results wait on the workers; one worker is restarted
+    with results on it: they are computed again and every clip still comes back."""
+    clips = library * 2
+    local = ma.align_many(library[0], library)
+    stream = ma.iter_align_many(library[0], clips, client=client)
+    results = dict([next(stream)])
+    for _ in range(2000):  # until nothing is left to run
+        if not any(client.processing().values()):
+            break
+        threading.Event().wait(0.01)
+    holding = [w for w, keys in client.has_what().items() if keys]
+    assert holding, "no results waiting on the workers"
+    client.restart_workers([holding[0]], timeout=60)
+    results.update(stream)
+    assert sorted(results) == list(range(len(clips)))
+    assert same_warps([results[i] for i in range(len(clips))], local * 2)
 
 
 # --- the command line -------------------------------------------------------------------------

@@ -19,7 +19,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("clips", nargs="+", metavar="CLIP", help="BVH clips, or folders of them")
     add_library_options(p)
-    p.add_argument("--out", required=True, help="the matrix (.npy); the names go beside (.json)")
+    p.add_argument(
+        "--out",
+        required=True,
+        help="the matrix (.npy, filled as blocks finish); the names go beside (.json)",
+    )
     p.add_argument("--block", type=int, default=None, help="clips a side of one task's block")
     p.set_defaults(func=run)
 
@@ -34,11 +38,11 @@ def run(args: argparse.Namespace) -> int:
     with where(args) as run_on:
         matrix = distance_matrix(
             paths, kwargs.pop("method"), kwargs.pop("joints"), block=args.block,
-            progress=show_progress(args), on_error="collect", **run_on, **kwargs,
+            progress=show_progress(args), on_error="collect", out=args.out, **run_on, **kwargs,
         )  # fmt: skip
         where_said = where_text(args, run_on)
     seconds = time.perf_counter() - start
-    sidecar = matrix.save(args.out)
+    sidecar = args.out[:-4] + ".json"
     for pair, message in matrix.info["errors"].items():
         print(f"motion_align: {pair}: {message}", file=sys.stderr)
     pairs = matrix.info["pairs"]

@@ -140,17 +140,31 @@ def stream(
 ) -> Iterator[Any]:
     """Submits function(*task) for every task and yields the results as they finish; the
     progress bar (stderr) counts `size(task)` units per finished task, out of `total`. When the
-    consumer stops early (or a task raises), the tasks not started are cancelled."""
-    futures: dict[cf.Future, tuple] = {}
+    consumer stops early (or a task raises), the tasks not started are cancelled.
+
+    On Dask the tasks go through the client itself (its futures and ``as_completed``), not the
+    ``concurrent.futures`` wrapper: a result lost with its worker before it was fetched is then
+    recomputed and waited for, where the wrapper fails."""
+    futures: dict[Any, tuple] = {}
+    client = executor._client if is_dask(executor) else None
     bar = None
     try:
         for task in tasks:
-            futures[executor.submit(function, *task)] = task
+            if client is not None:
+                futures[client.submit(function, *task, pure=False)] = task
+            else:
+                futures[executor.submit(function, *task)] = task
         if progress:
             from tqdm import tqdm
 
             bar = tqdm(total=total, unit=unit, desc=desc)
-        for future in cf.as_completed(futures):
+        if client is not None:
+            from distributed import as_completed
+
+            finished = as_completed(futures)
+        else:
+            finished = cf.as_completed(futures)
+        for future in finished:
             result = future.result()
             if bar is not None:
                 bar.update(size(futures[future]))
@@ -158,8 +172,11 @@ def stream(
     finally:
         if bar is not None:
             bar.close()
-        for future in futures:
-            future.cancel()
+        if client is not None:
+            client.cancel([f for f in futures if not f.done()])
+        else:
+            for future in futures:
+                future.cancel()
 
 
 def names_of(clips: Sequence[Clip], names: Sequence[str] | None) -> list[str]:

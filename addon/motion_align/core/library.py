@@ -113,12 +113,14 @@ class DistanceMatrix:
     info: dict[str, Any] = field(default_factory=dict)
 
     def save(self, path: str | os.PathLike) -> str:
-        """Writes the matrix as .npy at `path` and the names beside it (same stem, .json);
-        returns the .json path."""
-        path = os.fspath(path)
-        if not path.endswith(".npy"):
-            raise ValueError(f"the distance matrix is written as .npy, not {path!r}")
-        np.save(path, self.values)
+        """Writes the matrix as .npy at `path` (unless it is already the file the values are
+        mapped from) and the names beside it (same stem, .json); returns the .json path."""
+        path = _npy_path(path)
+        mapped = getattr(self.values, "filename", None)
+        if mapped is not None and os.path.abspath(mapped) == os.path.abspath(path):
+            self.values.flush()
+        else:
+            np.save(path, self.values)
         sidecar = path[:-4] + ".json"
         with open(sidecar, "w", encoding="utf-8") as f:
             json.dump(
@@ -155,6 +157,13 @@ class DistanceMatrix:
         return cls(values, list(meta["names"]), meta["method"], meta.get("info", {}))
 
 
+def _npy_path(path: str | os.PathLike) -> str:
+    path = os.fspath(path)
+    if not path.endswith(".npy"):
+        raise ValueError(f"the distance matrix is written as .npy, not {path!r}")
+    return path
+
+
 def _resolve(
     method: str | None, joints: Sequence[str] | None, options: dict[str, Any]
 ) -> tuple[str, dict[str, Any]]:
@@ -177,6 +186,7 @@ def distance_matrix(
     workers: int | None = None,
     progress: bool = False,
     on_error: str = "raise",
+    out: str | os.PathLike | None = None,
     **options: Any,
 ) -> DistanceMatrix:
     """The elastic distance between every pair of clips (Motions or BVH paths).
@@ -191,6 +201,8 @@ def distance_matrix(
             both ways).
         on_error: "raise" (a pair that cannot be aligned stops the job) or "collect" (its entry
             is inf and info["errors"] says why).
+        out: a .npy path: the matrix is filled there block by block (memory-mapped, so it may
+            exceed the memory), and the names are written beside it when done (as save()).
         **options: as for align().
     """
     if directions not in (1, 2):
@@ -202,7 +214,11 @@ def distance_matrix(
     method, options = _resolve(method, joints, dict(options))
     options.setdefault("threads", 1)
     n = len(clips)
-    values = np.zeros((n, n))
+    if out is None:
+        values = np.zeros((n, n))
+    else:
+        values = np.lib.format.open_memmap(_npy_path(out), mode="w+", shape=(n, n))
+        values[np.diag_indices(n)] = 0.0
     errors: dict[str, str] = {}
     start = time.perf_counter()
     with executor_for(executor, client, workers) as pool:
@@ -241,7 +257,10 @@ def distance_matrix(
         "seconds": time.perf_counter() - start,
         "errors": errors,
     }
-    return DistanceMatrix(values, labels, method, info)
+    matrix = DistanceMatrix(values, labels, method, info)
+    if out is not None:
+        matrix.save(out)
+    return matrix
 
 
 # ---------------------------------------------------------------------------------------------
