@@ -76,15 +76,19 @@ def chunks(count: int, slots: int, largest: int) -> list[range]:
     return [range(a, min(count, a + size)) for a in range(0, count, size)]
 
 
-def is_dask(executor: cf.Executor) -> bool:
-    """Whether `executor` runs its tasks on a Dask cluster (``Client.get_executor()``)."""
-    return type(executor).__module__.startswith("distributed")
+def dask_client(executor: cf.Executor) -> Any:
+    """The Dask client behind `executor` (``Client.get_executor()``), or None: Dask work goes
+    through the client itself (see stream)."""
+    if type(executor).__module__.startswith("distributed"):
+        return executor._client
+    return None
 
 
 def slots_of(executor: cf.Executor) -> int:
     """How many tasks `executor` runs at once (Dask: the cluster's threads), at least 1."""
-    if is_dask(executor):
-        return max(1, sum(executor._client.nthreads().values()))
+    client = dask_client(executor)
+    if client is not None:
+        return max(1, sum(client.nthreads().values()))
     return max(1, int(getattr(executor, "_max_workers", 0) or available_cpus()))
 
 
@@ -122,8 +126,9 @@ def executor_for(
 def shared(executor: cf.Executor, value: Any) -> Any:
     """`value` as tasks on `executor` should take it: on Dask a Motion is sent to every worker
     once (the tasks get a reference to it), elsewhere as it is."""
-    if is_dask(executor) and isinstance(value, Motion):
-        return executor._client.scatter(value, broadcast=True, hash=False)
+    client = dask_client(executor)
+    if client is not None and isinstance(value, Motion):
+        return client.scatter(value, broadcast=True, hash=False)
     return value
 
 
@@ -146,7 +151,7 @@ def stream(
     ``concurrent.futures`` wrapper: a result lost with its worker before it was fetched is then
     recomputed and waited for, where the wrapper fails."""
     futures: dict[Any, tuple] = {}
-    client = executor._client if is_dask(executor) else None
+    client = dask_client(executor)
     bar = None
     try:
         for task in tasks:

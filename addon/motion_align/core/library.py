@@ -27,8 +27,8 @@ from .distribute import (
     Clip,
     check_clip,
     chunks,
+    dask_client,
     executor_for,
-    is_dask,
     load_clip,
     names_of,
     slots_of,
@@ -350,8 +350,8 @@ class SearchIndex:
         with executor_for(executor, client, workers) as pool:
             parts = chunks(len(self.clips), slots_of(pool), LARGEST_INDEX_PART)
             tasks = [([(i, self.clips[i]) for i in part], factor) for part in parts]
-            if is_dask(pool):
-                self._client = pool._client
+            self._client = dask_client(pool)
+            if self._client is not None:
                 self._parts = [
                     self._client.submit(_coarse_index_task, *task, pure=False) for task in tasks
                 ]
@@ -373,7 +373,7 @@ class SearchIndex:
         holds them, the lists themselves elsewhere (fetched once from a cluster)."""
         if self._client is None:
             return self._parts
-        if is_dask(executor) and executor._client is self._client:
+        if dask_client(executor) is self._client:
             return self._parts
         self._parts = self._client.gather(self._parts)
         self._client = None

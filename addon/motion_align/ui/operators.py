@@ -121,6 +121,23 @@ class _FromSettings:
             self.reference_start, self.reference_end = s.reference_start, s.reference_end
             self.target_start, self.target_end = s.target_start, s.target_end
 
+    def armatures(self, context) -> tuple:
+        """The reference and target armatures: the operator's, else the panel's (ValueError
+        when either is missing)."""
+        s = context.scene.motion_align
+        reference = _object(self.reference, s.reference)
+        target = _object(self.target, s.target)
+        if reference is None or target is None:
+            raise ValueError("choose a reference and a target armature")
+        return reference, target
+
+    def target_armature(self, context):
+        """The target armature: the operator's, else the panel's (ValueError when missing)."""
+        target = _object(self.target, context.scene.motion_align.target)
+        if target is None:
+            raise ValueError("choose a target armature")
+        return target
+
     def give_settings(self, context) -> None:
         """What ran is what the panel shows (also after a change in the redo panel)."""
         s = context.scene.motion_align
@@ -373,11 +390,7 @@ class MOTIONALIGN_OT_align(_Aligning, bpy.types.Operator):
     target_action: _action_property("target")
 
     def takes(self, context):
-        s = context.scene.motion_align
-        target = _object(self.target, s.target)
-        if target is None:
-            raise ValueError("choose a target armature")
-        return [(target, _action(self.target_action))]
+        return [(self.target_armature(context), _action(self.target_action))]
 
 
 class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
@@ -455,10 +468,7 @@ class MOTIONALIGN_OT_find_in_target(_FromSettings, bpy.types.Operator):
     def execute(self, context):
         s = context.scene.motion_align
         try:
-            reference = _object(self.reference, s.reference)
-            target = _object(self.target, s.target)
-            if reference is None or target is None:
-                raise ValueError("choose a reference and a target armature")
+            reference, target = self.armatures(context)
             found = jobs.find_in_target(
                 context.scene,
                 reference,
@@ -539,11 +549,8 @@ class MOTIONALIGN_OT_toggle_original(_FromSettings, bpy.types.Operator):
     target: _armature_property("target")
 
     def execute(self, context):
-        s = context.scene.motion_align
         try:
-            target = _object(self.target, s.target)
-            if target is None:
-                raise ValueError("choose a target armature")
+            target = self.target_armature(context)
             original = actions.toggle_original(target)
             for follower in actions.followers(target):
                 if actions.showing_original(follower) != original:
@@ -602,10 +609,7 @@ class MOTIONALIGN_OT_map_joints(_FromSettings, bpy.types.Operator):
     def execute(self, context):
         s = context.scene.motion_align
         try:
-            reference = _object(self.reference, s.reference)
-            target = _object(self.target, s.target)
-            if reference is None or target is None:
-                raise ValueError("choose a reference and a target armature")
+            reference, target = self.armatures(context)
             rows = mapping.detect_mapping(
                 context.scene,
                 reference,
