@@ -10,6 +10,7 @@ import pytest
 import motion_align as ma
 from motion_align.blender import actions, compat, jobs
 from motion_align.blender.sampling import action_range, sample_armature
+from motion_align.ui.panels import _take_label
 
 from helpers import action_snapshot, duplicate
 
@@ -96,3 +97,77 @@ def test_align_listed_actions_of_one_rig(open_sample):
     found = jobs.rig_actions(ref)
     assert original in found and all(a in found for a, _ in copies)
     assert not any(actions.is_ours(a) for a in found)
+
+
+RETIME_MODES = ("REMAP", "RESAMPLE", "TIME_CURVE")
+
+
+def _save_and_reopen(tmp_path) -> None:
+    path = tmp_path / "saved.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+
+
+@pytest.mark.parametrize("mode", RETIME_MODES)
+def test_two_takes_on_one_rig_lose_no_take_after_save_and_reopen(open_sample, tmp_path, mode):
+    """The issue's case: reference and target both karate_1, target action karate_2_action (no
+    reference action given). The reference take, which the rig no longer plays, keeps a fake user
+    and survives save and reopen; every action that existed before does."""
+    _scene, ref, other = open_sample("karate_pair.blend")
+    reference_take, second = compat.object_action(ref)[0], compat.object_action(other)[0]
+    before = {a.name for a in bpy.data.actions}
+    snapshots = action_snapshot(reference_take), action_snapshot(second)
+    kwargs = dict(reference=ref.name, target=ref.name, target_action=second.name)
+    assert bpy.ops.motion_align.align(**kwargs, retime_mode=mode) == {"FINISHED"}
+    assert reference_take.users - int(reference_take.use_fake_user) == 0  # nothing plays it
+    assert reference_take.use_fake_user
+    name, names = ref.name, (reference_take.name, second.name)
+    _save_and_reopen(tmp_path)
+    assert before <= {a.name for a in bpy.data.actions}
+    reference_take, second = (bpy.data.actions[n] for n in names)
+    assert (action_snapshot(reference_take), action_snapshot(second)) == snapshots
+    assert bpy.ops.motion_align.revert(target=name) == {"FINISHED"}
+    assert compat.object_action(bpy.data.objects[name])[0] == reference_take
+    _save_and_reopen(tmp_path)
+    assert before <= {a.name for a in bpy.data.actions}
+
+
+@pytest.mark.parametrize("mode", RETIME_MODES)
+def test_align_twice_on_one_rig_gives_the_same_takes_and_warp(open_sample, mode):
+    """Align again with the same settings: the reference is still the rig's own take (not the
+    result it plays now), the panel's Reference line does not change, and the result is
+    replaced under its name; nothing raises."""
+    scene, ref, other = open_sample("karate_pair.blend")
+    reference_take, second = compat.object_action(ref)[0], compat.object_action(other)[0]
+    s = scene.motion_align
+    s.reference, s.target, s.target_action = ref, ref, second
+    shown = _take_label(ref, None)  # the panel's Reference line
+    assert shown.startswith("Frames {}-{}".format(*action_range(reference_take)))
+    kwargs = dict(reference=ref.name, target=ref.name, target_action=second.name)
+    assert bpy.ops.motion_align.align(**kwargs, retime_mode=mode) == {"FINISHED"}
+    first = actions.aligned_result(ref)
+    assert _take_label(ref, None) == shown
+    assert bpy.ops.motion_align.align(**kwargs, retime_mode=mode) == {"FINISHED"}
+    again = actions.aligned_result(ref)
+    assert again["reference_action"] == first["reference_action"] == reference_take.name
+    assert again["target_action"] == second.name
+    assert np.array_equal(again["warp"].samples, first["warp"].samples)
+    assert again["reference_range"] == first["reference_range"]
+    assert first["reference_range"] == list(action_range(reference_take))
+    results = [a for a in bpy.data.actions if actions.is_ours(a)]
+    assert len(results) == (0 if mode == "TIME_CURVE" else 1)
+
+
+def test_a_reference_aligned_earlier_is_its_original_take(open_sample):
+    """One rule for the reference too: a reference that was itself retimed stands for its
+    original take in the panel's line and in Align."""
+    _scene, ref, target = open_sample("karate_pair.blend")
+    original = compat.object_action(target)[0]
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    assert actions.is_ours(compat.object_action(target)[0])
+    # Now the retimed target is the reference of the first armature.
+    assert _take_label(target, None).startswith("Frames {}-{}".format(*action_range(original)))
+    assert bpy.ops.motion_align.align(reference=target.name, target=ref.name) == {"FINISHED"}
+    result = actions.aligned_result(ref)
+    assert result["reference_action"] == original.name
+    assert result["reference_range"] == list(action_range(original))

@@ -41,8 +41,8 @@ class Take:
     @property
     def label(self) -> str:
         """'armature' when the action is the one it plays, else 'armature / action'."""
-        playing = played_source(self.obj)[0]
-        return self.obj.name if playing is self.action else f"{self.obj.name} / {self.action.name}"
+        own = armature_take(self.obj)[0]
+        return self.obj.name if own is self.action else f"{self.obj.name} / {self.action.name}"
 
 
 def source_action(action: bpy.types.Action | None) -> bpy.types.Action | None:
@@ -77,22 +77,45 @@ def played_source(owner) -> tuple[bpy.types.Action | None, object | None]:
     return action, slot
 
 
-def original_action(obj: bpy.types.Object):
-    """The take (action, slot) `obj` plays as recorded (see played_source)."""
-    return played_source(obj)
+def armature_take(obj: bpy.types.Object) -> tuple[bpy.types.Action | None, object | None]:
+    """The take an armature stands for when no action is chosen (the one rule of what a take
+    is, for the reference and the target, the panel, the operators and the headless tool): while
+    it plays what this add-on put there (a result, the time curve, or the before/after toggle's
+    original), the take it played before its first align; otherwise what it plays, a result
+    standing for its source (played_source)."""
+    playing = compat.object_action(obj)[0]
+    managed = time_track(obj) is not None or is_ours(playing) or bool(obj.get(ALIGNED_ACTION))
+    original = recorded_original(obj) if managed else None
+    return original if original is not None and original[0] is not None else played_source(obj)
 
 
-def take_of(
-    obj: bpy.types.Object, action: bpy.types.Action | None, role: str, source: bool
-) -> Take:
-    """The take `action` on `obj` (default: the one it plays). With `source`, a result of this
-    add-on stands for the take it was made from (the target's original is what gets retimed).
-    ValueError when there is no action."""
+def recorded_original(owner) -> tuple[bpy.types.Action | None, object | None] | None:
+    """What `owner` played before its first align (action and slot; (None, None) when it played
+    nothing), or None when nothing is recorded or the recorded action no longer exists."""
+    if ORIGINAL_ACTION not in owner:
+        return None
+    name = owner[ORIGINAL_ACTION]
+    if not name:
+        return None, None
+    action = bpy.data.actions.get(name)
     if action is None:
-        action, slot = played_source(obj) if source else compat.object_action(obj)
+        return None
+    slot = None
+    if compat.SLOTTED:
+        ident = owner.get(ORIGINAL_SLOT)
+        slot = next((s for s in action.slots if s.identifier == ident), None)
+        slot = slot or compat.slot_for(action, owner, compat.id_type(owner))
+    return action, slot
+
+
+def take_of(obj: bpy.types.Object, action: bpy.types.Action | None, role: str) -> Take:
+    """The take `action` on `obj`: a result of this add-on stands for the take it was made from
+    (a result is never retimed again, nor aligned to); no action, the armature's own take
+    (armature_take). ValueError when there is none."""
+    if action is None:
+        action, slot = armature_take(obj)
     else:
-        if source:
-            action = source_action(action)
+        action = source_action(action)
         slot = compat.slot_for(action, obj)
     if action is None:
         raise ValueError(f"{role} '{obj.name}' has no action: choose one, or animate it first")
@@ -251,14 +274,10 @@ def _restore(owner) -> str:
     aligned = shown_results(owner)
     remove_time_curve(owner)
     name = owner.get(ORIGINAL_ACTION, "")
-    action = bpy.data.actions.get(name) if name else None
-    if name and action is None:
+    original = recorded_original(owner)
+    if original is None:
         raise ValueError(f"the original action '{name}' of '{owner.name}' no longer exists")
-    slot = None
-    if action is not None and compat.SLOTTED:
-        ident = owner.get(ORIGINAL_SLOT)
-        slot = next((s for s in action.slots if s.identifier == ident), None)
-        slot = slot or compat.slot_for(action, owner, compat.id_type(owner))
+    action, slot = original
     compat.assign_action(owner, action, slot)
     for key in (ORIGINAL_ACTION, ORIGINAL_SLOT, ALIGNED_ACTION, RESULT, FOLLOWS):
         if key in owner:

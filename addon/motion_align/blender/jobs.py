@@ -32,6 +32,7 @@ from .actions import (
     Take,
     action_range,
     aligned_result,
+    armature_take,
     is_ours,
     played_source,
     remember_original,
@@ -239,7 +240,11 @@ def _retime_owner(owner, take_action, take_slot, timemap: TimeMap, mode: str, re
         compat.assign_action(owner, new_action, writer.slot)
     # Written: from here on nothing fails midway.
     remember_original(owner, playing)
-    take_action.use_fake_user = True  # the original survives whatever plays
+    # Every original take survives whatever plays: the retimed one, and the one `owner` played
+    # until now (two takes on one rig: the reference take, which nothing plays any more).
+    take_action.use_fake_user = True
+    if playing[0] is not None and not is_ours(playing[0]):
+        playing[0].use_fake_user = True
     if ALIGNED_ACTION in owner:
         del owner[ALIGNED_ACTION]
     for name in earlier:
@@ -379,8 +384,8 @@ def batch_takes(
     """The (armature, action) targets of a batch: every armature of `targets` but the reference
     (each with the action it plays), then every action of `target_actions` on `target`. The
     reference take itself is left out. ValueError when nothing is left."""
-    ref_action = reference_action or (
-        compat.object_action(reference)[0] if reference is not None else None
+    ref_action = source_action(reference_action) or (
+        armature_take(reference)[0] if reference is not None else None
     )
     out: list[tuple[bpy.types.Object, bpy.types.Action | None]] = []
     for obj in targets:
@@ -480,7 +485,7 @@ def consistency_check(
     copy of itself and return the core ConsistencyResult (one run at the motion's own frame
     count)."""
     check_armature(reference, "reference", needs_action=reference_action is None)
-    take = take_of(reference, reference_action, "reference", source=False)
+    take = take_of(reference, reference_action, "reference")
     r = check_range(frame_range or action_range(take.action), "reference", take.action)
     motion = sample_take(scene, take, r).motion
     k = motion.frames

@@ -71,7 +71,7 @@ def detect_mapping(
     """How both armatures' bones map onto the canonical joints (by name, else hierarchy); an
     armature without animation is mapped in its current pose."""
     ref = sample_for_mapping(scene, reference, "reference", reference_action, reference_range)
-    tgt = sample_for_mapping(scene, target, "target", target_action, target_range, source=True)
+    tgt = sample_for_mapping(scene, target, "target", target_action, target_range)
     return mapping_rows(core.map_joints(ref), core.map_joints(tgt))
 
 

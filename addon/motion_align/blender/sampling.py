@@ -186,8 +186,8 @@ def resolve_takes(
     armatures, no action, or one take on both sides."""
     check_armature(reference, "reference", needs_action=reference_action is None)
     check_armature(target, "target", needs_action=target_action is None)
-    ref = take_of(reference, reference_action, "reference", source=False)
-    tgt = take_of(target, target_action, "target", source=True)
+    ref = take_of(reference, reference_action, "reference")
+    tgt = take_of(target, target_action, "target")
     if ref.obj == tgt.obj and ref.action == tgt.action:
         raise ValueError(
             f"the reference and the target are the same take ('{ref.label}'): choose another "
@@ -196,15 +196,13 @@ def resolve_takes(
     return ref, tgt
 
 
-def sample_for_mapping(
-    scene, obj, role: str, action=None, frame_range=None, source: bool = False
-) -> Motion:
+def sample_for_mapping(scene, obj, role: str, action=None, frame_range=None) -> Motion:
     """`obj`'s take (`action`, default what it plays) over its range, or its current pose when it
     plays nothing: enough to map its bones onto the body joints."""
     check_armature(obj, role, needs_action=False)
     if action is None and compat.object_action(obj)[0] is None and obj.get(TIME_TRACK) is None:
         return sample_pose(scene, obj)
-    take = take_of(obj, action, role, source=source)
+    take = take_of(obj, action, role)
     r = check_range(frame_range or action_range(take.action), role, take.action)
     return sample_take(scene, take, r).motion
 

@@ -17,7 +17,7 @@ def _take_label(obj, action) -> str:
     if obj is None:
         return "no armature"
     try:
-        take = actions.take_of(obj, action, "", source=True)
+        take = actions.take_of(obj, action, "")
     except ValueError:
         return "no animation: choose an action"
     start, end = actions.action_range(take.action)

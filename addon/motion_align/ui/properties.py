@@ -124,11 +124,11 @@ def _is_take(_self, action) -> bool:
     return not actions.is_ours(action)
 
 
-def _take_range(obj, action, source: bool) -> tuple[int, int] | None:
+def _take_range(obj, action) -> tuple[int, int] | None:
     if obj is None:
         return None
     try:
-        take = actions.take_of(obj, action, "", source=source)
+        take = actions.take_of(obj, action, "")
     except ValueError:
         return None
     return actions.action_range(take.action)
@@ -138,7 +138,7 @@ def fill_ranges(settings) -> None:
     """Sets the custom ranges to the chosen takes' frame ranges."""
     for side in ("reference", "target"):
         obj, action = getattr(settings, side), getattr(settings, f"{side}_action")
-        frames = _take_range(obj, action, source=side == "target")
+        frames = _take_range(obj, action)
         if frames is not None:
             setattr(settings, f"{side}_start", frames[0])
             setattr(settings, f"{side}_end", frames[1])
