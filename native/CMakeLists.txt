@@ -10,12 +10,16 @@ add_library(motion_align_core STATIC
   src/anchors.cpp
   src/coarse_to_fine.cpp
   src/align.cpp
+  src/prepare.cpp
+  src/solve.cpp
+  src/solver.cpp
   src/bvh.cpp
   src/keyframes.cpp
   src/names.cpp
   src/joint_sets.cpp
   src/map_names.cpp
   src/map_topology.cpp
+  src/map_markers.cpp
   src/skeleton.cpp
   src/normalize.cpp
   src/animation.cpp

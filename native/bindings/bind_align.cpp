@@ -6,6 +6,7 @@
 
 #include "convert.hpp"
 #include "motion_align/align.hpp"
+#include "motion_align/problem.hpp"
 
 namespace motion_align::bindings {
 namespace {
@@ -40,13 +41,28 @@ void bind_align(py::module_& m) {
                             {KeyframeEvents::Extrema, KeyframeEvents::Three}, &keyframe_events_name,
                             &parse_keyframe_events);
   bind_enum<FeatureFrame>(m, "FeatureFrame", "feature_frame",
-                          {FeatureFrame::World, FeatureFrame::Body, FeatureFrame::Height},
+                          {FeatureFrame::Auto, FeatureFrame::World, FeatureFrame::Floor,
+                           FeatureFrame::Body, FeatureFrame::Height},
                           &feature_frame_name, &parse_feature_frame);
   bind_enum<Ends>(m, "Ends", "ends", {Ends::Pinned, Ends::FreeStart, Ends::FreeEnd, Ends::Free},
                   &ends_name, &parse_ends);
   bind_enum<Mirror>(m, "Mirror", "mirror", {Mirror::Off, Mirror::On, Mirror::Auto}, &mirror_name,
                     &parse_mirror);
   m.def("method_names", &method_names);
+  py::class_<MethodTraits>(m, "MethodTraits")
+      .def_readonly("method", &MethodTraits::method)
+      .def_property_readonly("name", [](const MethodTraits& t) { return std::string(t.name); })
+      .def_property_readonly("label", [](const MethodTraits& t) { return std::string(t.label); })
+      .def_property_readonly("summary",
+                             [](const MethodTraits& t) { return std::string(t.summary); })
+      .def_property_readonly("paper", [](const MethodTraits& t) { return std::string(t.paper); })
+      .def_readonly("dp", &MethodTraits::dp)
+      .def_readonly("elastic", &MethodTraits::elastic)
+      .def_readonly("per_joint", &MethodTraits::per_joint)
+      .def_readonly("turn_matters", &MethodTraits::turn_matters)
+      .def_readonly("stiffness", &MethodTraits::stiffness);
+  m.def("method_traits", &method_traits, py::return_value_policy::reference);
+  m.def("stiffness_of", &stiffness_of, py::arg("options"));
 
   py::class_<CtwOptions>(m, "CtwOptions")
       .def(py::init<>())
@@ -99,6 +115,8 @@ void bind_align(py::module_& m) {
       .def_readwrite("coarse_to_fine_cells", &AlignOptions::coarse_to_fine_cells)
       .def_readwrite("band", &AlignOptions::band)
       .def_readwrite("max_memory_mb", &AlignOptions::max_memory_mb)
+      .def_readwrite("stiffness", &AlignOptions::stiffness)
+      .def_readwrite("estimate_cells", &AlignOptions::estimate_cells)
       .def("is_valid", [](const AlignOptions& o) {
         std::string error;
         const bool ok = o.IsValid(&error);
@@ -111,6 +129,11 @@ void bind_align(py::module_& m) {
       .def_readonly("confidence", &DroppedAnchor::confidence)
       .def_readonly("reason", &DroppedAnchor::reason)
       .def_readonly("energy_rise", &DroppedAnchor::energy_rise);
+  py::class_<Turn>(m, "Turn")
+      .def_readonly("frame", &Turn::frame)
+      .def_readonly("heading", &Turn::heading)
+      .def_readonly("translation", &Turn::translation)
+      .def_readonly("rounds", &Turn::rounds);
   py::class_<AlignResult>(m, "AlignResult")
       .def_readonly("warp", &AlignResult::warp)
       .def_readonly("energy", &AlignResult::energy)
@@ -135,7 +158,38 @@ void bind_align(py::module_& m) {
       .def_readonly("target_range", &AlignResult::target_range)
       .def_readonly("normalized_energy", &AlignResult::normalized_energy)
       .def_readonly("ctw_rounds", &AlignResult::ctw_rounds)
-      .def_readonly("ctw_correlations", &AlignResult::ctw_correlations);
+      .def_readonly("ctw_correlations", &AlignResult::ctw_correlations)
+      .def_readonly("frame", &AlignResult::frame)
+      .def_readonly("turn", &AlignResult::turn)
+      .def_readonly("mismatch", &AlignResult::mismatch)
+      .def_readonly("slope_penalty", &AlignResult::slope_penalty)
+      .def_readonly("regularization", &AlignResult::regularization)
+      .def_readonly("speed_range", &AlignResult::speed_range);
+
+  py::class_<Problem>(m, "Problem", "A pair of motions prepared once for solve(); problem.hpp")
+      .def_readonly("options", &Problem::options)
+      .def_readonly("reference_frames", &Problem::reference_frames)
+      .def_readonly("target_frames", &Problem::target_frames)
+      .def_readonly("match", &Problem::match)
+      .def_readonly("frame", &Problem::frame)
+      .def_readonly("mirrored", &Problem::mirrored)
+      .def_readonly("joints_used", &Problem::joints_used)
+      .def_readonly("reference_joints", &Problem::reference_joints)
+      .def_readonly("target_joints", &Problem::target_joints)
+      .def_readonly("turn", &Problem::turn)
+      .def_readonly("mismatch", &Problem::mismatch)
+      .def_readonly("cells", &Problem::cells)
+      .def_property_readonly("cached", [](const Problem& p) { return p.cross != nullptr; });
+  py::class_<Constraints>(m, "Constraints")
+      .def(py::init<>())
+      .def_readwrite("anchors", &Constraints::anchors)
+      .def_readwrite("window", &Constraints::window)
+      .def_readwrite("ends", &Constraints::ends)
+      .def_readwrite("reference_ends", &Constraints::reference_ends);
+  m.def("prepare", &prepare, py::arg("reference"), py::arg("target"),
+        py::arg("options") = AlignOptions{}, py::call_guard<py::gil_scoped_release>());
+  m.def("solve", &solve, py::arg("problem"), py::arg("constraints") = Constraints{},
+        py::call_guard<py::gil_scoped_release>());
 
   m.def("align", &align, py::arg("reference"), py::arg("target"),
         py::arg("options") = AlignOptions{}, py::call_guard<py::gil_scoped_release>());

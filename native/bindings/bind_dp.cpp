@@ -31,6 +31,8 @@ void bind_dp(py::module_& m) {
       .def_readwrite("free_reference_start", &DpOptions::free_reference_start)
       .def_readwrite("free_reference_end", &DpOptions::free_reference_end)
       .def_readwrite("free_end_weight", &DpOptions::free_end_weight)
+      .def_readwrite("slope_penalty", &DpOptions::slope_penalty)
+      .def_readwrite("slope_prior", &DpOptions::slope_prior)
       .def("is_valid", [](const DpOptions& o) {
         std::string error;
         const bool ok = o.IsValid(&error);
@@ -42,6 +44,7 @@ void bind_dp(py::module_& m) {
       .def_readonly("energy", &DpResult::energy)
       .def_readonly("energy_scale", &DpResult::energy_scale)
       .def_readonly("cells", &DpResult::cells)
+      .def_readonly("regularization", &DpResult::regularization)
       .def_readonly("energy_field", &DpResult::energy_field)
       .def_readonly("window", &DpResult::window)
       .def_readonly("reference_range", &DpResult::reference_range)

@@ -16,12 +16,14 @@ void bind_skeleton(py::module_& m) {
       .value("name", MapSource::Name)
       .value("hierarchy", MapSource::Hierarchy)
       .value("topology", MapSource::Topology)
-      .value("override", MapSource::Override);
+      .value("override", MapSource::Override)
+      .value("markers", MapSource::Markers);
   m.def("map_source_name", &map_source_name, py::arg("source"));
   py::class_<JointMap>(m, "JointMap")
       .def(py::init<>())
       .def_readwrite("joint", &JointMap::joint)
       .def_readwrite("source", &JointMap::source)
+      .def_readwrite("centre", &JointMap::centre)
       .def_readwrite("method", &JointMap::method)
       .def_readwrite("sides_guessed", &JointMap::sides_guessed)
       .def("mapped", &JointMap::mapped);

@@ -64,10 +64,49 @@ std::vector<std::pair<int, int>> integer_anchors(const DpOptions& options, int n
   return out;
 }
 
+// The prior's slope dgamma/dt (in unit time) on each of the n - 1 reference intervals: from its
+// samples (n fractional target frames, strictly increasing from 0 to m - 1), or 1 everywhere.
+Eigen::VectorXd prior_slopes(const std::vector<double>& prior, int n, int m) {
+  Eigen::VectorXd p = Eigen::VectorXd::Ones(n - 1);
+  if (prior.empty()) return p;
+  if (static_cast<int>(prior.size()) != n) {
+    throw std::invalid_argument("slope_prior needs one target frame per reference frame (" +
+                                std::to_string(n) + "), got " + std::to_string(prior.size()));
+  }
+  const double scale = (n - 1.0) / (m - 1.0);
+  for (int i = 0; i + 1 < n; ++i) {
+    const double d = prior[i + 1] - prior[i];
+    if (!(std::isfinite(d) && d > 0)) {
+      throw std::invalid_argument("slope_prior must increase strictly (at reference frame " +
+                                  std::to_string(i) + ")");
+    }
+    p[i] = d * scale;
+  }
+  return p;
+}
+
+// int (sqrt(gamma') - sqrt(p'))^2 dt along a path on an n x m grid, p the prior.
+double path_penalty(const std::vector<std::pair<int, int>>& path, int n, int m,
+                    const std::vector<double>& prior) {
+  const double h1 = 1.0 / (n - 1), h2 = 1.0 / (m - 1);
+  const Eigen::VectorXd p = prior_slopes(prior, n, m);
+  double total = 0.0;
+  for (std::size_t q = 1; q < path.size(); ++q) {
+    const int i0 = path[q - 1].first, i1 = path[q].first;
+    const double slope = (path[q].second - path[q - 1].second) * h2 / ((i1 - i0) * h1);
+    for (int i = i0; i < i1; ++i) {
+      const double d = std::sqrt(slope) - std::sqrt(p[i]);
+      total += h1 * d * d;
+    }
+  }
+  return total;
+}
+
 // `whole` views the (n-1) x (m-1) scores; `sub(i0, j0, sn, sm)` views a sub-grid of them.
+// `energy_scale` is the unit of the slope penalty.
 template <typename SubView>
 Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOptions& options,
-               const internal::FreeEnds& ends = {}) {
+               double energy_scale, const internal::FreeEnds& ends = {}) {
   const int n = whole.n;
   const int m = whole.m;
   const std::vector<Slope> slopes = slope_neighbourhood(options.neighbourhood);
@@ -80,6 +119,25 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
   const double h2 = 1.0 / (m - 1);
   std::vector<std::vector<StencilTerm>> stencils;
   for (const Slope& s : slopes) stencils.push_back(slope_stencil(s, h1, h2, cost));
+  // The slope penalty; the score is the cross term (elastic: energy = S - 2 cross) or minus the
+  // cost.
+  internal::SlopePenalty penalty;
+  Eigen::VectorXd r1, r2;
+  if (options.slope_penalty > 0) {
+    penalty.weight = (cost == DpCost::Frame ? 1.0 : 0.5) * options.slope_penalty * energy_scale;
+    for (const Slope& s : slopes) {
+      penalty.slope.push_back((s.b * h2) / (s.a * h1));
+      penalty.span.push_back(s.a * h1);
+    }
+    const Eigen::VectorXd p = prior_slopes(options.slope_prior, n, m);
+    r1 = r2 = Eigen::VectorXd::Zero(n);
+    for (int i = 1; i < n; ++i) {
+      r1[i] = r1[i - 1] + h1 * std::sqrt(p[i - 1]);
+      r2[i] = r2[i - 1] + h1 * p[i - 1];
+    }
+    penalty.r1 = r1.data();
+    penalty.r2 = r2.data();
+  }
   const auto anchors = integer_anchors(options, n, m);
 
   Solution out;
@@ -96,7 +154,8 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
         for (const auto& a : anchors) must_rows.push_back(a.first);
       }
     }
-    const Solution k = run_kernel(whole, slopes, stencils, window, field, m, must_rows, ends);
+    const Solution k =
+        run_kernel(whole, slopes, stencils, window, field, m, must_rows, ends, penalty);
     if (k.path.empty()) {
       throw std::invalid_argument(no_path_message(n, m, options.neighbourhood, ""));
     }
@@ -129,8 +188,13 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
                                     ") lies outside the window");
       }
     }
+    internal::SlopePenalty local = penalty;  // the sub-grid's rows count from i0
+    if (local.weight != 0.0) {
+      local.r1 += i0;
+      local.r2 += i0;
+    }
     parts[s] = run_kernel(sub(i0, j0, sn, sm), slopes, stencils, w,
-                          field ? field + i0 * m + j0 : nullptr, m);
+                          field ? field + i0 * m + j0 : nullptr, m, {}, {}, local);
     if (parts[s].path.empty()) {
       throw std::invalid_argument(
           no_path_message(sn, sm, options.neighbourhood,
@@ -231,8 +295,12 @@ DpResult finish_elastic(Solution s, const Eigen::VectorXd& q1_norm2,
   const double h2 = 1.0 / (m - 1);
   DpResult r;
   r.energy_scale = h1 * q1_norm2.sum() + h2 * q2_norm2.sum();
-  r.energy = std::max(0.0, r.energy_scale - 2.0 * s.best);
   r.path = std::move(s.path);
+  // The kernel's best is cross - penalty / 2: the cross term alone gives the data energy.
+  r.regularization =
+      options.slope_penalty * r.energy_scale * path_penalty(r.path, n, m, options.slope_prior);
+  s.best += 0.5 * r.regularization;
+  r.energy = std::max(0.0, r.energy_scale - 2.0 * s.best);
   r.reference_range = {r.path.front().first, r.path.back().first};
   r.target_range = {r.path.front().second, r.path.back().second};
   if (options.free_ends()) {
@@ -270,18 +338,58 @@ DpResult finish_elastic(Solution s, const Eigen::VectorXd& q1_norm2,
   return r;
 }
 
-DpResult finish_frame(Solution s, bool keep_field, double mean_cost) {
+DpResult finish_frame(Solution s, bool keep_field, double mean_cost, const DpOptions& options,
+                      int n, int m) {
   DpResult r;
   r.energy_scale = mean_cost;
-  r.energy = std::max(0.0, -s.best);
   r.path = std::move(s.path);
+  r.regularization =
+      options.slope_penalty * mean_cost * path_penalty(r.path, n, m, options.slope_prior);
+  s.best += r.regularization;  // the kernel's best is -(cost + penalty) (+ tau L)
   r.reference_range = {r.path.front().first, r.path.back().first};
   r.target_range = {r.path.front().second, r.path.back().second};
-  r.warp = warp_from_path(r.path);
+  if (options.free_ends()) {
+    // The matched parts only: their cost (best = tau L - cost) and length L.
+    const double length = 0.5 * ((r.reference_range.second - r.reference_range.first) / (n - 1.0) +
+                                 (r.target_range.second - r.target_range.first) / (m - 1.0));
+    r.energy = std::max(0.0, options.free_end_weight * length - s.best);
+    r.energy_scale = mean_cost * length;
+    std::vector<std::pair<int, int>> local = r.path;
+    for (auto& [a, b] : local) {
+      a -= r.reference_range.first;
+      b -= r.target_range.first;
+    }
+    r.warp = warp_from_path(local);
+  } else {
+    r.energy = std::max(0.0, -s.best);
+    r.warp = warp_from_path(r.path);
+  }
   r.cells = s.cells;
   r.window = std::move(s.window);
   if (keep_field) r.energy_field = -s.field;
   return r;
+}
+
+// Free ends of a frame-cost DP: the matched length (dt + dgamma) / 2 as prefix sums over the
+// nodes, rewarded at tau = free_end_weight (the kernel subtracts tau times the measure).
+internal::FreeEnds frame_free_ends(const DpOptions& options, Eigen::VectorXd& p1,
+                                   Eigen::VectorXd& p2, int n, int m) {
+  internal::FreeEnds e;
+  if (!options.free_ends()) return e;
+  if (!options.anchors.empty())
+    throw std::invalid_argument("frame_cost_dp: free ends do not go with anchors");
+  if (options.keep_energy_field)
+    throw std::invalid_argument("frame_cost_dp: free ends do not keep an energy field");
+  p1 = Eigen::VectorXd::LinSpaced(n, 0.0, 0.5);
+  p2 = Eigen::VectorXd::LinSpaced(m, 0.0, 0.5);
+  e.target_start = options.free_target_start;
+  e.target_end = options.free_target_end;
+  e.reference_start = options.free_reference_start;
+  e.reference_end = options.free_reference_end;
+  e.tau = -options.free_end_weight;
+  e.p1 = p1.data();
+  e.p2 = p2.data();
+  return e;
 }
 
 void check_features(const RowMatrix& q1, const RowMatrix& q2) {
@@ -318,7 +426,7 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
   Solution s = solve(
       full_view(gram.data(), gram.cols(), n, m),
       [&](int i0, int j0, int sn, int sm) { return full_gram_view(gram, i0, j0, sn, sm); },
-      DpCost::Elastic, options, free_ends_of(options, p1, p2));
+      DpCost::Elastic, options, p1[n - 1] + p2[m - 1], free_ends_of(options, p1, p2));
   return finish_elastic(std::move(s), q1_norm2, q2_norm2, n, m, options.keep_energy_field, options);
 }
 
@@ -362,7 +470,7 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
         [&](int i0, int j0, int sn, int sm) {
           return full_view(gram.data(), gram.cols(), sn, sm, i0, j0, on_frames);
         },
-        cost, options, ends);
+        cost, options, p1[n - 1] + p2[m - 1], ends);
     return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field, options);
   }
   // A narrow window: compute G = q1 q2^T only where the DP reads it (linear memory).
@@ -376,12 +484,11 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   Solution s = solve(
       band_view(band, on_frames),
       [&](int i0, int j0, int sn, int sm) { return band_view(band, on_frames, i0, j0, sn, sm); },
-      cost, options, ends);
+      cost, options, p1[n - 1] + p2[m - 1], ends);
   return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field, options);
 }
 
 DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
-  if (options.free_ends()) throw std::invalid_argument("frame_cost_dp: free ends need elastic_dp");
   if (cost.rows() < 1 || cost.cols() < 1) {
     throw std::invalid_argument("frame_cost_dp: needs at least 2 frames on each side");
   }
@@ -390,11 +497,13 @@ DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
   const RowMatrix score = -cost;
   const int n = static_cast<int>(cost.rows()) + 1;
   const int m = static_cast<int>(cost.cols()) + 1;
+  Eigen::VectorXd p1, p2;
+  const internal::FreeEnds ends = frame_free_ends(options, p1, p2, n, m);
   Solution s = solve(
       full_view(score.data(), score.cols(), n, m),
       [&](int i0, int j0, int sn, int sm) { return full_gram_view(score, i0, j0, sn, sm); },
-      DpCost::Frame, options);
-  return finish_frame(std::move(s), options.keep_energy_field, cost.mean());
+      DpCost::Frame, options, cost.mean(), ends);
+  return finish_frame(std::move(s), options.keep_energy_field, cost.mean(), options, n, m);
 }
 
 DpResult internal::frame_cost_dp(const BandedMatrix& cost, const DpOptions& options) {
@@ -410,12 +519,15 @@ DpResult internal::frame_cost_dp(const BandedMatrix& cost, const DpOptions& opti
     total += v;
     v = -v;
   }
+  const int n = cost.rows + 1, m = cost.cols + 1;
+  const double mean = score.data.empty() ? 0.0 : total / static_cast<double>(score.data.size());
+  Eigen::VectorXd p1, p2;
+  const internal::FreeEnds ends = frame_free_ends(options, p1, p2, n, m);
   Solution s = solve(
       band_view(score, false),
       [&](int i0, int j0, int sn, int sm) { return band_view(score, false, i0, j0, sn, sm); },
-      DpCost::Frame, options);
-  const double mean = score.data.empty() ? 0.0 : total / static_cast<double>(score.data.size());
-  return finish_frame(std::move(s), options.keep_energy_field, mean);
+      DpCost::Frame, options, mean, ends);
+  return finish_frame(std::move(s), options.keep_energy_field, mean, options, n, m);
 }
 
 }  // namespace motion_align

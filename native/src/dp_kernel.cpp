@@ -52,7 +52,7 @@ GridView full_gram_view(const RowMatrix& g, int i0, int j0, int sn, int sm) {
 Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
                     const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
                     double* field, Eigen::Index field_stride, const std::vector<int>& must_rows,
-                    const FreeEnds& ends) {
+                    const FreeEnds& ends, const SlopePenalty& penalty) {
   const int n = score.n;
   const int m = score.m;
   // barrier[i]: the last row a step into row i may start from no earlier than.
@@ -115,20 +115,21 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
         term_weights[t] = stencil[t].weight;
       }
       const std::uint8_t tag = static_cast<std::uint8_t>(s);
+      const double fixed = penalty.weight == 0.0 ? 0.0 : penalty.step(s, k, i);
       constexpr int kBlock = 8;
       using Block = Eigen::Array<double, kBlock, 1>;
       for (int j0 = j_begin; j0 <= j_end; j0 += kBlock) {
         const int width = std::min(kBlock, j_end - j0 + 1);
         double acc[kBlock];
         if (width == kBlock) {  // Eigen's packets: explicit SIMD with the sums in registers
-          Block sum = Eigen::Map<const Block>(prev + j0 - b);
+          Block sum = Eigen::Map<const Block>(prev + j0 - b) - fixed;
           for (std::size_t t = 0; t < nt; ++t) {
             sum += term_weights[t] * Eigen::Map<const Block>(term_rows[t] + (j0 + term_offsets[t]));
           }
           Eigen::Map<Block> out(acc);
           out = sum;
         } else {
-          for (int q = 0; q < width; ++q) acc[q] = prev[j0 + q - b];
+          for (int q = 0; q < width; ++q) acc[q] = prev[j0 + q - b] - fixed;
           for (std::size_t t = 0; t < nt; ++t) {
             const double* g = term_rows[t] + (j0 + term_offsets[t]);
             const double w = term_weights[t];

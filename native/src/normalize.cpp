@@ -12,16 +12,16 @@ using internal::median_in_place;
 
 namespace {
 
-// Index of canonical joint `name` in the map's motion, or -1.
+// Canonical index of `name`, when the map has it, else -1.
 int mapped(const JointMap& map, const char* name) {
   const auto& canon = canonical_joints();
-  const auto at = std::find(canon.begin(), canon.end(), name);
-  return map.joint.empty() ? -1 : map.joint[at - canon.begin()];
+  const auto at = static_cast<int>(std::find(canon.begin(), canon.end(), name) - canon.begin());
+  return map.joint.empty() || map.joint[at] < 0 ? -1 : at;
 }
 
 Eigen::Vector3d ground_pivot(const Motion& m, const JointMap& map) {
-  const int root = std::max(0, mapped(map, "hips"));
-  Eigen::Vector3d p = m.position(0, root);
+  const int hips = mapped(map, "hips");
+  Eigen::Vector3d p = hips >= 0 ? mapped_position(m, map, hips, 0) : m.position(0, 0);
   p.z() = 0;
   return p;
 }
@@ -66,7 +66,9 @@ std::optional<double> facing(const Motion& motion, const JointMap& map) {
     const int l = mapped(map, (std::string(part) + ".L").c_str());
     const int r = mapped(map, (std::string(part) + ".R").c_str());
     if (l < 0 || r < 0) continue;
-    for (int f = 0; f < motion.frames(); ++f) left += motion.position(f, l) - motion.position(f, r);
+    for (int f = 0; f < motion.frames(); ++f) {
+      left += mapped_position(motion, map, l, f) - mapped_position(motion, map, r, f);
+    }
     ++pairs;
   }
   left.z() = 0;

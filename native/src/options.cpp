@@ -120,6 +120,42 @@ std::vector<std::string> method_names() {
   return out;
 }
 
+const std::vector<MethodTraits>& method_traits() {
+  // Stiffness defaults measured (README, "Right on real pairs"): 8 keeps the consistency figures
+  // of srvt_r3, srvt_s2, gram and ctw and makes the real pairs' warps smooth; moving frames'
+  // energy is flat around its optimum even for a retimed copy (mismatch ~0.2), so any stiffness
+  // bends its warps (Table 1: 1.8 % -> 3.0 %): none.
+  static const std::vector<MethodTraits> table{
+      {Method::Keyframes, "keyframes", "Key poses",
+       "Matches the highs and lows of the most moving joints: quick, for one clear swing",
+       "elevation keyframes", false, false, false, false, 0.0},
+      {Method::SrvtR3, "srvt_r3", "Joint paths (default)",
+       "Follows every joint's path: the best all-round choice for two takes of one performer",
+       "SRVT in R^3", true, true, true, true, 8.0},
+      {Method::Gram, "gram", "Body shape",
+       "Compares whole-body poses frame by frame, blind to facing: robust when joints are noisy",
+       "Gram matrices", true, false, false, false, 8.0},
+      {Method::MovingFrames, "moving_frames", "Path bends",
+       "Follows how each joint's path bends and twists: blind to place and facing",
+       "moving frames in SO(3)", true, true, true, false, 0.0},
+      {Method::SrvtS2, "srvt_s2", "Joint directions",
+       "Follows each joint's direction from the body's centre: blind to size and place",
+       "SRVT on S^2", true, true, true, true, 8.0},
+      {Method::Ctw, "ctw", "Two performers",
+       "Finds what two different people's motions share, then aligns that (canonical time "
+       "warping)",
+       "canonical time warping (not in the paper)", true, true, false, true, 8.0},
+  };
+  return table;
+}
+
+const MethodTraits& traits_of(Method method) {
+  for (const MethodTraits& t : method_traits()) {
+    if (t.method == method) return t;
+  }
+  throw std::invalid_argument("unknown method");
+}
+
 bool DpOptions::IsValid(std::string* error) const {
   if (neighbourhood < 1 || neighbourhood > 16) {
     return fail(error, "neighbourhood must be in [1, 16], got " + std::to_string(neighbourhood));
@@ -129,8 +165,11 @@ bool DpOptions::IsValid(std::string* error) const {
   }
   if (!(std::isfinite(spread) && spread >= 0)) return fail(error, "spread must be finite and >= 0");
   if (threads < 0) return fail(error, "threads must be >= 0");
-  if (!(free_end_weight >= 0 && free_end_weight <= 0.5)) {
-    return fail(error, "free_end_weight must be in [0, 0.5]");
+  if (!(std::isfinite(free_end_weight) && free_end_weight >= 0)) {
+    return fail(error, "free_end_weight must be finite and >= 0");
+  }
+  if (!(std::isfinite(slope_penalty) && slope_penalty >= 0)) {
+    return fail(error, "slope_penalty must be finite and >= 0");
   }
   return true;
 }
@@ -166,7 +205,15 @@ bool AlignOptions::IsValid(std::string* error) const {
   if (band < 1) return fail(error, "band must be >= 1");
   if (coarse_to_fine_cells < 1) return fail(error, "coarse_to_fine_cells must be >= 1");
   if (!(max_memory_mb > 0)) return fail(error, "max_memory_mb must be > 0");
+  if (!(std::isfinite(stiffness) && (stiffness >= 0 || stiffness == -1.0))) {
+    return fail(error, "stiffness must be >= 0, or -1 for the method's default");
+  }
+  if (estimate_cells < 1000) return fail(error, "estimate_cells must be >= 1000");
   return true;
+}
+
+double stiffness_of(const AlignOptions& options) {
+  return options.stiffness >= 0 ? options.stiffness : traits_of(options.method).stiffness;
 }
 
 }  // namespace motion_align

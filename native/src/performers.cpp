@@ -16,7 +16,9 @@ namespace {
 
 const std::vector<std::pair<FeatureFrame, const char*>>& frames() {
   static const std::vector<std::pair<FeatureFrame, const char*>> table{
+      {FeatureFrame::Auto, "auto"},
       {FeatureFrame::World, "world"},
+      {FeatureFrame::Floor, "floor"},
       {FeatureFrame::Body, "body"},
       {FeatureFrame::Height, "height"}};
   return table;
@@ -62,27 +64,37 @@ std::string lower(std::string s) {
   return s;
 }
 
-/// Index of the canonical joint `name` in `map`, or -1.
-int mapped(const JointMap& map, const char* name) {
+/// Index of the canonical joint `name` in canonical_joints().
+int canonical_index(const char* name) {
   const auto& canon = canonical_joints();
-  const auto at = std::find(canon.begin(), canon.end(), name) - canon.begin();
-  return map.joint[static_cast<std::size_t>(at)];
+  return static_cast<int>(std::find(canon.begin(), canon.end(), name) - canon.begin());
 }
 
+/// Whether the canonical joint `name` is mapped in `map`.
+bool mapped(const JointMap& map, const char* name) {
+  return map.joint[static_cast<std::size_t>(canonical_index(name))] >= 0;
+}
+
+/// The body's hips and left / right pairs, as canonical joints of its map (marker clusters
+/// stand for their centres).
 struct BodyJoints {
-  int hips = -1;
-  std::vector<std::pair<int, int>> sides;  // (left, right) joint pairs
+  JointMap map;
+  int hips = -1;                           // canonical index
+  std::vector<std::pair<int, int>> sides;  // (left, right) canonical indices
+  Eigen::Vector3d position(const Motion& m, int canonical, int k) const {
+    return mapped_position(m, map, canonical, k);
+  }
 };
 
 BodyJoints body_joints(const Motion& m, const JointMapOverrides& overrides) {
-  const JointMap map = map_joints(m, overrides);
   BodyJoints b;
-  b.hips = mapped(map, "hips");
+  b.map = map_joints(m, overrides);
+  if (mapped(b.map, "hips")) b.hips = canonical_index("hips");
   for (const auto& [l, r] :
        {std::pair{"thigh.L", "thigh.R"}, std::pair{"upper_arm.L", "upper_arm.R"},
         std::pair{"shoulder.L", "shoulder.R"}}) {
-    const int a = mapped(map, l), c = mapped(map, r);
-    if (a >= 0 && c >= 0) b.sides.emplace_back(a, c);
+    if (mapped(b.map, l) && mapped(b.map, r))
+      b.sides.emplace_back(canonical_index(l), canonical_index(r));
   }
   if (b.hips < 0 || b.sides.empty())
     throw std::invalid_argument(
@@ -98,7 +110,7 @@ Eigen::MatrixX2d lateral(const Motion& m, const BodyJoints& b) {
   Eigen::MatrixX2d out(m.frames(), 2);
   for (int k = 0; k < m.frames(); ++k) {
     Eigen::Vector2d v = Eigen::Vector2d::Zero();
-    for (const auto& [l, r] : b.sides) v += (m.position(k, l) - m.position(k, r)).head<2>();
+    for (const auto& [l, r] : b.sides) v += (b.position(m, l, k) - b.position(m, r, k)).head<2>();
     const double n = v.norm();
     if (!(n > 1e-12))
       throw std::invalid_argument("the body's left and right joints coincide at frame " +
@@ -210,9 +222,30 @@ std::string mirrored_name(const std::string& name) {
 Eigen::VectorXd body_heading(const Motion& motion, const JointMapOverrides& overrides) {
   return heading_of(lateral(motion, body_joints(motion, overrides)));
 }
+bool has_body(const Motion& motion, const JointMapOverrides& overrides) {
+  const JointMap map = map_joints(motion, overrides);
+  if (!mapped(map, "hips")) return false;
+  for (const auto& [l, r] :
+       {std::pair{"thigh.L", "thigh.R"}, std::pair{"upper_arm.L", "upper_arm.R"},
+        std::pair{"shoulder.L", "shoulder.R"}}) {
+    if (mapped(map, l) && mapped(map, r)) return true;
+  }
+  return false;
+}
+
+Eigen::MatrixX2d body_hips(const Motion& motion, const JointMapOverrides& overrides) {
+  const BodyJoints b = body_joints(motion, overrides);
+  Eigen::MatrixX2d out(motion.frames(), 2);
+  for (int k = 0; k < motion.frames(); ++k) out.row(k) = b.position(motion, b.hips, k).head<2>();
+  return out;
+}
+
 Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
                        const JointMapOverrides& overrides) {
-  if (frame == FeatureFrame::World) return motion;
+  if (frame == FeatureFrame::World || frame == FeatureFrame::Floor) return motion;
+  if (frame == FeatureFrame::Auto) {
+    throw std::invalid_argument("motion_in_frame: frame 'auto' is resolved by align() per pair");
+  }
   const double h = mean_height(motion);
   Motion out = motion;
   if (frame == FeatureFrame::Height) {
@@ -227,7 +260,7 @@ Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
   const Eigen::VectorXd heading = heading_of(lateral(motion, b));
   for (int k = 0; k < motion.frames(); ++k) {
     const double c = std::cos(-heading[k]), s = std::sin(-heading[k]);
-    const Eigen::Vector2d hips = motion.position(k, b.hips).head<2>();
+    const Eigen::Vector2d hips = b.position(motion, b.hips, k).head<2>();
     for (int j = 0; j < motion.joints(); ++j) {
       const Eigen::Vector2d p = motion.position(k, j).head<2>() - hips;
       out.positions(k, 3 * j) = (c * p.x() - s * p.y()) / h;
@@ -251,7 +284,7 @@ Motion mirrored_motion(const Motion& motion, const JointMapOverrides& overrides)
   }
   for (int k = 0; k < motion.frames(); ++k) {
     const Eigen::Vector2d l = side.row(k).transpose();
-    const Eigen::Vector2d hips = motion.position(k, b.hips).head<2>();
+    const Eigen::Vector2d hips = b.position(motion, b.hips, k).head<2>();
     for (int j = 0; j < motion.joints(); ++j) {
       const Eigen::Vector2d p = motion.position(k, j).head<2>();
       const Eigen::Vector2d q = p - 2.0 * (p - hips).dot(l) * l;

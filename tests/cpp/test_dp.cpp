@@ -281,5 +281,17 @@ TEST(Dp, FreeTargetEndsFindTheSegment) {
   o.anchors = {{10.0, 40.0}};
   EXPECT_THROW(ma::elastic_dp(q1, q2, o), std::invalid_argument);
   o.anchors.clear();
-  EXPECT_THROW(ma::frame_cost_dp(ma::RowMatrix::Ones(5, 5), o), std::invalid_argument);
+  // A frame cost with free target ends: zero on the segment's diagonal, a small reward for the
+  // matched length: the path runs along the segment.
+  ma::RowMatrix cost(60, 149);
+  for (Eigen::Index k = 0; k < cost.rows(); ++k) {
+    for (Eigen::Index l = 0; l < cost.cols(); ++l) {
+      cost(k, l) = (q2.row(30 + k) - q2.row(l)).squaredNorm();
+    }
+  }
+  o.free_end_weight = 0.01 * cost.mean();
+  const ma::DpResult f = ma::frame_cost_dp(cost, o);
+  EXPECT_EQ(f.target_range, std::make_pair(30, 90));
+  EXPECT_EQ(f.reference_range, std::make_pair(0, 60));
+  EXPECT_LT(f.energy, 1e-12);
 }

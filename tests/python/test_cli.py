@@ -132,7 +132,7 @@ def test_map_and_align_across_rigs(tmp_path):
     assert retimed.joint_names == ma.load_bvh(tgt).joint_names
     assert retimed.frames == ma.load_bvh(ref).frames
     assert "canonical joints (different skeletons)" in r.stdout
-    info = json.loads(warp_out.read_text())["info"]
+    info = json.loads(warp_out.read_text())["result"]
     assert info["target_map"]["joints"]["spine"] == "LowerBack"
     assert info["target_map"]["sources"]["spine"] == "override"
 

@@ -14,8 +14,14 @@ from test_align import REFLEXIVITY_PERCENT, assert_valid_warp
 DP_METHODS = ("srvt_r3", "gram", "moving_frames", "srvt_s2")
 VARIANTS = [("keyframes", False)] + [(m, a) for m in DP_METHODS for a in (False, True)]
 #: align(T, R) against align(R, T)^-1 on the real take pairs: 0.002 % measured (keyframes on the
-#: two walkers), 0.000 for every DP method, anchored or not.
+#: two walkers), 0.000 for every DP method without anchors: the DP is symmetric.
 SYMMETRY_GAP_PERCENT = 0.01
+#: With keyframe anchors the checks decide per direction (the corridor is a band of target frames
+#: per reference frame, not the same band transposed): measured 0.00 on the walks and karate,
+#: on the CMU 131 pair (body frame) 0.06 gram, 0.71 srvt_s2, 9.5 moving frames, whose anchor
+#: sets differ by one kept anchor between the directions.
+ANCHORED_SYMMETRY_GAP_PERCENT = {"keyframes": 0.01, "srvt_r3": 0.01, "gram": 0.1, "srvt_s2": 1.1,
+                                 "moving_frames": 14.0}  # fmt: skip
 #: The consistency protocol's mean L1 error % over the six samples, measured (DP; anchored the
 #: same or lower), with a fifth more as the margin; the paper's figures are 4 to 80 times higher.
 CONSISTENCY_MEASURED = {
@@ -27,7 +33,9 @@ CONSISTENCY_MEASURED = {
 }
 CONSISTENCY_MARGIN = 1.2
 ANCHOR_SLACK_POINTS = 0.05  # anchored DP never worse than DP by more than this (L1 points)
-ANCHORED_CELLS_FRACTION = 0.5  # anchored DP's cells over the plain DP's, protocol total: 0.37
+#: Anchored DP's cells over the plain DP's, protocol total: 0.59-0.60 measured with the default
+#: stiffness (the corridor check's DPs without it, then one with it), 0.31 moving frames (none).
+ANCHORED_CELLS_FRACTION = 0.75
 
 
 @pytest.mark.parametrize("name", SAMPLES)
@@ -89,7 +97,9 @@ def test_anchored_is_as_accurate_and_visits_fewer_cells(consistency, method):
         for a, b in zip(r_dp.runs, r_an.runs, strict=True):
             total_dp += a.warp.info["cells"]
             total_anchored += b.warp.info["cells"]
-            if b.warp.info["keyframes"]:  # without a kept anchor it is the plain DP and its check
+            # Without a kept anchor it is the plain DP and its check; with stiffness the corridor
+            # check and the final DP are two DPs in the corridor.
+            if b.warp.info["keyframes"] and not b.warp.result.slope_penalty:
                 assert b.warp.info["cells"] < a.warp.info["cells"]
     assert total_anchored < ANCHORED_CELLS_FRACTION * total_dp
 
@@ -100,7 +110,8 @@ def test_symmetry_on_real_pairs(samples, ref, tgt, method, anchored):
     r, t = samples[ref], samples[tgt]
     forward = ma.align(r, t, method=method, anchored=anchored)
     backward = ma.align(t, r, method=method, anchored=anchored)
-    assert ma.l1_error(backward, forward.inverse()) < SYMMETRY_GAP_PERCENT
+    limit = ANCHORED_SYMMETRY_GAP_PERCENT[method] if anchored else SYMMETRY_GAP_PERCENT
+    assert ma.l1_error(backward, forward.inverse()) < limit
 
 
 def test_explicit_anchors_are_passed_exactly(karate):
@@ -185,6 +196,9 @@ def test_energy_field(karate):
     assert field.shape == (karate.frames, 100)
     inside = np.isfinite(field)
     assert inside.sum() < field.size  # cells outside the corridor are masked
-    assert field[0, 0] == 0 and field[-1, -1] == pytest.approx(w.energy, rel=1e-9, abs=1e-9)
+    # The field holds each cell's best energy with its slope penalty: the last cell's is the
+    # energy and the warp's regularization.
+    end = w.energy + w.result.regularization
+    assert field[0, 0] == 0 and field[-1, -1] == pytest.approx(end, rel=1e-9, abs=1e-9)
     assert np.all(field[inside] >= 0)
     assert ma.align(karate, target).energy_field is None

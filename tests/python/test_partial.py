@@ -81,16 +81,45 @@ def test_find_locates_clips_in_a_long_capture():
         assert len(segments) == 2 and (segments[1].end < best.start or segments[1].start > best.end)
 
 
+#: Free ends with every DP method on the 24 cases: the worst end error and warp L1 (% of the
+#: clip), measured (start / end / L1): srvt_r3, srvt_s2, ctw, the different-performers preset and
+#: combine median 0.00 / 0.00 / 0.11-0.16; gram 0.64 / 0.00 / 0.25; moving frames 3.07 / 9.77 /
+#: 1.58 (its features are the noisiest). Limits: 1.5x the measured, at least 0.5 points.
+FREE_ENDS_WORST = {
+    "srvt_r3": (0.5, 0.5, 0.2),
+    "srvt_s2": (0.5, 0.5, 0.2),
+    "ctw": (0.5, 0.5, 0.2),
+    "gram": (1.0, 0.5, 0.4),
+    "moving_frames": (4.6, 14.7, 2.4),
+}
+
+
+@pytest.mark.parametrize(("method", "options"), [
+    *((m, {}) for m in FREE_ENDS_WORST), ("srvt_r3", {"combine": "median"}),
+    ("ctw", {"performers": "different"}),
+])  # fmt: skip
+def test_free_ends_for_every_dp_method(cases, method, options):
+    limits = FREE_ENDS_WORST[method]
+    worst = np.zeros(3)
+    for _name, reference, target, first, last, truth in cases:
+        warp = ma.align(reference, target, method=method, ends="free", **options)
+        worst = np.maximum(worst, protocol.errors(warp, first, last, truth))
+    assert np.all(worst <= limits), worst
+
+
+def test_the_keyframe_method_extends_its_keyframes_with_free_ends(cases):
+    """Keyframes have no DP: with free ends the warp through the keyframes is extended at their
+    mean rate, a coarse guess (measured on the cases: ends 19 % / 33 % off on average)."""
+    _, reference, target, *_ = cases[0]
+    warp = ma.align(reference, target, method="keyframes", ends="free")
+    t0, t1 = warp.info["target_range"]
+    assert 0 <= t0 < t1 <= target.frames - 1 and warp.target_frames == t1 - t0 + 1
+
+
 def test_partial_options_are_checked(cases):
     _, reference, target, *_ = cases[0]
-    with pytest.raises(ValueError, match="need an elastic method"):
-        ma.align(reference, target, method="gram", ends="free")
-    with pytest.raises(ValueError, match="combine 'stacked'"):
-        ma.align(reference, target, ends="free", combine="median")
     with pytest.raises(ValueError, match="do not go with anchors"):
         ma.align(reference, target, ends="free", anchored=True)
-    with pytest.raises(ValueError, match="not coarse-to-fine"):
-        ma.align(reference, target, ends="free", coarse_to_fine="on")
     with pytest.raises(ValueError, match="unknown ends 'open'"):
         ma.align(reference, target, ends="open")
     with pytest.raises(ValueError, match="k must be an integer"):

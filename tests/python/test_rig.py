@@ -142,14 +142,19 @@ def test_cross_rig_alignment_recovers_the_warp(samples, name, method):
         assert info["target_map"].method == "names"
 
 
-def test_without_heading_normalisation_srvt_fails_across_a_turn(samples):
-    """The measurement behind the default: a turned rig defeats srvt_r3 unless normalised."""
+def test_without_heading_normalisation_srvt_fails_across_a_turn_in_the_world_frame(samples):
+    """The measurement behind the defaults: a turned rig defeats srvt_r3 in the world frame
+    unless normalised; the default frame (the body's own) is blind to the turn."""
     motion = samples["cmu_131_01_start_walk_stop.bvh"]
-    result = ma.consistency_check(
-        motion, runs=1, frames=(120, 120), seed=CROSS_RIG_SEED, normalize=False,
-        transform=lambda t: testing.other_rig(t, "bandai", seed=1, degrees=120.0),
-    )  # fmt: skip
-    assert result.mean_error > 5 * CROSS_RIG_PERCENT
+
+    def check(**options):
+        return ma.consistency_check(
+            motion, runs=1, frames=(120, 120), seed=CROSS_RIG_SEED, normalize=False,
+            transform=lambda t: testing.other_rig(t, "bandai", seed=1, degrees=120.0), **options,
+        ).mean_error  # fmt: skip
+
+    assert check(frame="world") > 5 * CROSS_RIG_PERCENT
+    assert check() <= CROSS_RIG_PERCENT
 
 
 def test_align_reports_the_joints_of_both_rigs(samples):
@@ -182,8 +187,10 @@ def test_unmappable_skeletons_are_refused_with_the_mappings(samples):
 
 
 #: Pose distance drop through the canonical joints on real pairs (measured: CMU 07/08 65 %, CMU
-#: 131 about 30 %, karate 3 %: its takes differ in stance more than in timing).
-POSE_DROP = {"cmu_07_01_walk.bvh": 0.5, "cmu_131_01_start_walk_stop.bvh": 0.2,
+#: 131 13 % (30 % without stiffness: its takes step differently, and a warp whose speed stays
+#: steady matches fewer poses than one that freezes and skips), karate 3 %: its takes differ in
+#: stance more than in timing).
+POSE_DROP = {"cmu_07_01_walk.bvh": 0.5, "cmu_131_01_start_walk_stop.bvh": 0.09,
              "karate_right_arm_1.bvh": 0.0}  # fmt: skip
 
 

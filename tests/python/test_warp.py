@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -70,15 +72,32 @@ def test_reparameterize_keeps_the_motion_and_checks_the_warp(karate):
         ma.reparameterize(karate, ma.Warp.identity(10))
 
 
-def test_json_round_trip(tmp_path):
+def test_json_round_trip(tmp_path, karate):
     w = ma.random_warp(50, 70, seed=2)
     w.energy = 1.5
-    w.info["method"] = "srvt_r3"
+    w.metadata["source"] = "a.bvh"
     path = tmp_path / "w.json"
     w.save(path)
     back = ma.Warp.load(path)
     assert np.array_equal(back.samples, w.samples)
-    assert back.target_frames == 70 and back.energy == 1.5 and back.info["method"] == "srvt_r3"
+    assert back.target_frames == 70 and back.energy == 1.5 and back.info["source"] == "a.bvh"
+    assert back.result is None
+    # An alignment's result comes back typed, equal field by field.
+    aligned = ma.align(karate, ma.reparameterize(karate, ma.random_warp(90, karate.frames)))
+    aligned.save(path)
+    again = ma.Warp.load(path)
+    assert again.result == aligned.result and again.result.turn.how == "body"
+    assert again.info["target_range"] == [0, 89]
+    with pytest.raises(TypeError):
+        again.info["method"] = "gram"  # a read-only view
+    # A file of the first format (a plain "info" dict) still reads.
+    old = {"format": "motion_align.warp", "version": 1, "reference_frames": 3,
+           "target_frames": 3, "energy": 0.5, "samples": [0, 1, 2],
+           "info": {"method": "gram", "target_range": [0, 2], "source": "b.bvh"}}  # fmt: skip
+    (tmp_path / "old.json").write_text(json.dumps(old))
+    first = ma.Warp.load(tmp_path / "old.json")
+    assert first.result.method == "gram" and first.result.target_range == (0, 2)
+    assert first.metadata == {"source": "b.bvh"} and first.info["source"] == "b.bvh"
     (tmp_path / "bad.json").write_text("{}")
     with pytest.raises(ValueError, match="not a motion_align.warp"):
         ma.Warp.load(tmp_path / "bad.json")

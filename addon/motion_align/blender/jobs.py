@@ -21,7 +21,7 @@ from typing import Any
 import bpy
 
 from .. import core
-from ..core.align import PERFORMERS, performer_defaults
+from ..core.options import PERFORMERS, with_performers
 from ..core.retime import TimeMap
 from . import compat
 from .actions import (
@@ -60,7 +60,7 @@ MATCH_VALUES = {"AUTO": "auto", "NAMES": "names", "CANONICAL": "canonical"}
 #: Every retime mode: a new action (MODES of retime.py) or the NLA time curve.
 RETIME_MODES = (*MODES, "TIME_CURVE")
 #: The method each choice of performers takes by default (the panel's PERFORMER_ITEMS keys).
-PERFORMER_METHODS = {p.upper(): performer_defaults(None, p, {})[0] for p in PERFORMERS}
+PERFORMER_METHODS = {p.upper(): with_performers(None, p, {})[0] for p in PERFORMERS}
 #: What the result box calls each method.
 METHOD_LABELS = {
     "srvt_r3": "SRVT in R³",

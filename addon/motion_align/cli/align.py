@@ -10,8 +10,8 @@ from . import options
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("align", help="align TARGET to REFERENCE; write the warp and retimed BVH")
-    p.add_argument("reference", help="reference BVH (its timing is kept)")
-    p.add_argument("target", help="target BVH (retimed)")
+    p.add_argument("reference", help="reference motion file, BVH or C3D (its timing is kept)")
+    p.add_argument("target", help="target motion file, BVH or C3D (retimed)")
     options.add_align_options(p)
     p.add_argument("--warp-out", help="write the warp as JSON here")
     p.add_argument("--bvh-out", help="write the target retimed onto the reference timeline here")

@@ -9,7 +9,7 @@ import sys
 import time
 
 from ..core.batch import iter_align_many
-from ..core.bvh import load_bvh, save_retimed_bvh
+from ..core.bvh import load_motion, save_retimed_bvh
 from . import options
 from .library import add_library_options, clip_paths, show_progress, where, where_text
 
@@ -27,7 +27,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Aligns every clip, writes each one's warp and retimed BVH; 1 when any failed."""
-    template = load_bvh(args.template)  # read here too: a bad template stops before the work
+    template = load_motion(args.template)  # read here too: a bad template stops before the work
     paths = clip_paths(args.clips)
     os.makedirs(args.out, exist_ok=True)
     kwargs = options.align_kwargs(args)
@@ -48,12 +48,12 @@ def run(args: argparse.Namespace) -> int:
                 failed += 1
                 continue
             stem = os.path.splitext(os.path.basename(path))[0]
-            warp.info.update(
+            warp.metadata.update(
                 reference=os.path.basename(args.template), target=os.path.basename(path)
             )
             warp.save(os.path.join(args.out, f"{stem}_warp.json"))
             save_retimed_bvh(
-                load_bvh(path), warp, os.path.join(args.out, f"{stem}_aligned.bvh"),
+                load_motion(path), warp, os.path.join(args.out, f"{stem}_aligned.bvh"),
                 frame_time=1.0 / template.fps,
             )  # fmt: skip
         where_said = where_text(args, run_on)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from ..core.bvh import load_bvh
+from ..core.bvh import load_motion
 from ..core.consistency import consistency_check
 from . import options
 
@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     if joints:
         kwargs["joints"] = joints
     for path in args.files:
-        motion = load_bvh(path)
+        motion = load_motion(path)
         result = consistency_check(
             motion,
             method=method,

@@ -6,7 +6,7 @@ import argparse
 import os
 import time
 
-from ..core.bvh import load_bvh
+from ..core.bvh import load_motion
 from ..core.find import find
 
 
@@ -26,7 +26,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Prints a table of the segments found, best first."""
-    reference, take = load_bvh(args.reference), load_bvh(args.take)
+    reference, take = load_motion(args.reference), load_motion(args.take)
     start = time.perf_counter()
     segments = find(reference, take, k=args.k, method=args.method)
     seconds = time.perf_counter() - start

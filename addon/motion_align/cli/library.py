@@ -10,6 +10,7 @@ import sys
 from collections.abc import Iterator
 from typing import Any
 
+from ..core.bvh import MOTION_EXTENSIONS
 from . import options
 
 
@@ -38,8 +39,8 @@ def add_library_options(p: argparse.ArgumentParser) -> None:
 
 
 def clip_paths(items: list[str]) -> list[str]:
-    """BVH files given, with the .bvh files under each folder given (recursively, sorted);
-    ValueError for a path that does not exist or a folder without BVH files."""
+    """Motion files given (BVH, C3D), with those under each folder given (recursively, sorted);
+    ValueError for a path that does not exist or a folder without motion files."""
     out: list[str] = []
     for item in items:
         if os.path.isdir(item):
@@ -47,10 +48,10 @@ def clip_paths(items: list[str]) -> list[str]:
                 os.path.join(root, name)
                 for root, _, names in os.walk(item)
                 for name in names
-                if name.lower().endswith(".bvh")
+                if name.lower().endswith(MOTION_EXTENSIONS)
             )
             if not found:
-                raise ValueError(f"no .bvh files under {item}")
+                raise ValueError(f"no .bvh or .c3d files under {item}")
             out.extend(found)
         elif os.path.exists(item):
             out.append(item)

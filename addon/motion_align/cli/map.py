@@ -6,7 +6,7 @@ import argparse
 import json
 import os
 
-from ..core.bvh import load_bvh
+from ..core.bvh import load_motion
 from ..core.rig import map_joints
 
 
@@ -26,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     for side, path in (("reference", args.reference), ("target", args.target)):
         if path is None:
             continue
-        motion = load_bvh(path)
+        motion = load_motion(path)
         mapping = map_joints(motion)
         print(f"{os.path.basename(path)}: mapped {len(mapping)} of 21 joints by {mapping.method}")
         print(mapping.table())

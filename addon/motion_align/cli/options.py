@@ -6,7 +6,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..core.align import COMBINES, DEFAULT_OPTIONS, METHODS, PERFORMERS, performer_defaults
+from ..core.align import COMBINES, DEFAULT_OPTIONS, METHODS
+from ..core.options import PERFORMERS, with_performers
 from ..core.rig import NORMALIZE_STEPS
 
 
@@ -207,5 +208,5 @@ def align_kwargs(args: argparse.Namespace) -> dict:
     if args.map:
         kwargs.update(read_map(args.map))
     # --performers fills method, frame and mirror where they were not given.
-    method, kwargs = performer_defaults(args.method, args.performers, kwargs)
+    method, kwargs = with_performers(args.method, args.performers, kwargs)
     return {"method": method, **kwargs}

@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from ..core.bvh import load_bvh
+from ..core.bvh import load_motion
 from ..experiments.report import write_report
 from . import options
 
@@ -24,7 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Writes the report and prints its table."""
-    motions = {os.path.basename(p): load_bvh(p) for p in args.files}
+    motions = {os.path.basename(p): load_motion(p) for p in args.files}
     start = time.perf_counter()
     paths = write_report(
         motions,

@@ -1,13 +1,25 @@
 """bpy-free core of motion_align: motions, warps, alignment, search, consistency checks, BVH
 I/O."""
 
-from .align import COMBINES, DEFAULT_OPTIONS, METHODS, align, anchors_text, resolved_match
+from .align import (
+    COMBINES,
+    DEFAULT_OPTIONS,
+    METHOD_TRAITS,
+    METHODS,
+    Problem,
+    align,
+    anchors_text,
+    prepare,
+    resolved_match,
+)
 from .batch import align_many, iter_align_many
 from .bvh import load_bvh, save_retimed_bvh
+from .c3d import load_c3d
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
 from .find import Segment, find
 from .library import DistanceMatrix, Hit, SearchIndex, SearchResult, distance_matrix, search
-from .motion import Motion
+from .motion import Event, Motion
+from .result import AlignResult, DroppedAnchor, Turn
 from .rig import (
     CANONICAL_JOINTS,
     JointMap,
@@ -23,15 +35,21 @@ __all__ = [
     "COMBINES",
     "DEFAULT_OPTIONS",
     "METHODS",
+    "METHOD_TRAITS",
+    "AlignResult",
     "ConsistencyResult",
     "ConsistencyRun",
     "DistanceMatrix",
+    "DroppedAnchor",
+    "Event",
     "Hit",
     "JointMap",
     "Motion",
+    "Problem",
     "SearchIndex",
     "SearchResult",
     "Segment",
+    "Turn",
     "Warp",
     "align",
     "align_many",
@@ -43,9 +61,11 @@ __all__ = [
     "iter_align_many",
     "l1_error",
     "load_bvh",
+    "load_c3d",
     "map_joints",
     "normalize",
     "pose_distance",
+    "prepare",
     "random_warp",
     "reparameterize",
     "resolved_match",

@@ -16,7 +16,7 @@ import os
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any
 
-from .bvh import load_bvh
+from .bvh import MOTION_EXTENSIONS, load_motion
 from .motion import Motion
 
 #: A clip of a library: a Motion, or the path of a BVH file the worker reads.
@@ -44,13 +44,14 @@ def clip_name(clip: Clip, index: int) -> str:
     if isinstance(clip, Motion):
         return f"clip{index}"
     base = os.path.basename(os.fspath(clip))
-    return base[:-4] if base.lower().endswith(".bvh") else base
+    stem, ext = os.path.splitext(base)
+    return stem if ext.lower() in MOTION_EXTENSIONS else base
 
 
 @functools.lru_cache(maxsize=4)
 def _cached_bvh(path: str, mtime_ns: int) -> Motion:
     del mtime_ns  # part of the key only: a file rewritten is read again
-    return load_bvh(path)
+    return load_motion(path)
 
 
 def load_clip(clip: Clip, *, cache: bool = False) -> Motion:
@@ -62,7 +63,7 @@ def load_clip(clip: Clip, *, cache: bool = False) -> Motion:
     try:
         if cache:
             return _cached_bvh(path, os.stat(path).st_mtime_ns)
-        return load_bvh(path)
+        return load_motion(path)
     except OSError as exc:
         raise ValueError(f"cannot read {path}: {exc.strerror or exc}") from None
 

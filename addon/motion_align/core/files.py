@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 
 from .align import align, anchors_text
-from .bvh import load_bvh, save_retimed_bvh
+from .bvh import load_motion, save_retimed_bvh
 from .motion import Motion
 from .warp import Warp
 
@@ -40,11 +40,12 @@ def align_files(
     bvh_out: str | None,
     **kwargs,
 ) -> str:
-    """Aligns two BVH files, writes the outputs asked for and returns the summary line."""
-    reference = load_bvh(reference_path)
-    target = load_bvh(target_path)
+    """Aligns two motion files (BVH or C3D), writes the outputs asked for and returns the
+    summary line."""
+    reference = load_motion(reference_path)
+    target = load_motion(target_path)
     warp = align(reference, target, **kwargs)
-    warp.info.update(
+    warp.metadata.update(
         reference=os.path.basename(reference_path), target=os.path.basename(target_path)
     )
     for out in (warp_out, bvh_out):

@@ -1,11 +1,10 @@
 """find(): the segments of a long take that move like a reference (a move inside a capture day).
 
-Each search is align() with free target ends (the elastic DP may start and end anywhere in the
-take, its energy normalised by the matched parts), so one search costs time linear in the take's
-length for a fixed reference. k segments: the best one, then the best in what is left on either
-side of it, and so on (non-overlapping). Long takes are searched coarse first (both motions
-resampled so that the grid has at most `coarse_cells` cells), then each coarse segment is
-aligned again at full resolution in a margin around it.
+Each search is align() with free target ends (the DP may start and end anywhere in the take,
+its energy normalised by the matched parts), so one search costs time linear in the take's length
+for a fixed reference. k segments: the best one, then the best in what is left on either side of
+it, and so on (non-overlapping). Long takes are searched coarse first by the core's
+multiresolution strategy, as every alignment above `coarse_to_fine_cells` grid cells is.
 """
 
 from __future__ import annotations
@@ -18,9 +17,6 @@ from typing import Any
 from .align import align
 from .motion import Motion
 from .warp import Warp
-
-#: Grid cells (reference x take frames) above which find() searches a coarse copy first.
-COARSE_CELLS = 250_000
 
 
 @dataclass
@@ -74,7 +70,6 @@ def find(
     method: str = "srvt_r3",
     joints: Sequence[str] | None = None,
     shortest: float = 0.5,
-    coarse_cells: int = COARSE_CELLS,
     **options: Any,
 ) -> list[Segment]:
     """The k segments of `take` that best match `reference`, best first, non-overlapping.
@@ -83,11 +78,11 @@ def find(
         reference: the motion to look for.
         take: the long motion to search (same joints, or a rig align() maps).
         k: how many segments, >= 1 (fewer when the take has no room left for another).
-        method: an elastic method of align() (srvt_r3, srvt_s2, moving_frames).
+        method: a method of align().
         shortest: a piece of the take shorter than this fraction of the reference is not
             searched, in (0, 1].
-        coarse_cells: above this many grid cells, search a resampled copy first.
-        **options: align()'s options (not ends).
+        **options: align()'s options (not ends); coarse_to_fine_cells decides where a search
+            runs coarse first.
 
     Raises:
         ValueError: bad arguments or motions (the message names the problem).
@@ -102,20 +97,4 @@ def find(
         raise ValueError("reference and take must be motion_align.Motion objects")
     opts = {"method": method, "joints": joints, **options}
     least = max(3, math.ceil(shortest * reference.frames))
-    cells = reference.frames * take.frames
-    if cells <= coarse_cells:
-        return _greedy(reference, take, k, least, **opts)
-    factor = math.sqrt(cells / coarse_cells)
-    coarse_ref = reference.resampled(max(8, round(reference.frames / factor)))
-    coarse_take = take.resampled(max(8, round(take.frames / factor)))
-    scale = (take.frames - 1) / (coarse_take.frames - 1)
-    coarse = _greedy(
-        coarse_ref, coarse_take, k, max(3, math.ceil(shortest * coarse_ref.frames)), **opts
-    )
-    out = []
-    for segment in coarse:
-        start, end = round(segment.start * scale), round(segment.end * scale)
-        margin = max(8, round(0.25 * (end - start)))
-        first, last = max(0, start - margin), min(take.frames - 1, end + margin)
-        out.append(_search(reference, take, first, last, **opts))
-    return sorted(out, key=lambda s: s.energy)
+    return _greedy(reference, take, k, least, **opts)

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .align import alignment_energy, native_options, performer_defaults
+from .align import alignment_energy
 from .distribute import (
     Clip,
     check_clip,
@@ -35,6 +35,7 @@ from .distribute import (
     stream,
 )
 from .motion import Motion
+from .options import native_options, with_performers
 
 DISTANCES_FORMAT = "motion_align.distances"
 #: Largest side of a distance_matrix block (a block is one task).
@@ -168,7 +169,7 @@ def _resolve(
     method: str | None, joints: Sequence[str] | None, options: dict[str, Any]
 ) -> tuple[str, dict[str, Any]]:
     """The method and options align() will run (performers resolved), validated once here."""
-    method, options = performer_defaults(method, options.pop("performers", "same"), options)
+    method, options = with_performers(method, options.pop("performers", "same"), options)
     native_options(method, joints, **options)
     return method, options
 

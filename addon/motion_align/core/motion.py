@@ -6,10 +6,22 @@ The leaf of the core: it imports nothing of the package but the compiled module.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from .native import _native
+
+
+@dataclass(frozen=True)
+class Event:
+    """A labelled moment of a motion (a gait event of a C3D file): what happened ("Foot
+    Strike", "Foot Off"), its context ("Left", "Right", "General") and the fractional frame, in
+    the motion's own numbering (0 = its first frame)."""
+
+    label: str
+    context: str
+    frame: float
 
 
 class Motion:
@@ -23,6 +35,8 @@ class Motion:
         fps: frames per second of the recording.
         parents: N parent indices (-1 for a root), or None when the hierarchy is unknown; lets
             map_joints read skeletons whose names say little.
+        events: labelled moments (Event), in time order: a C3D file's gait events; else empty.
+        notes: what reading the file changed (markers dropped, gaps filled), one line each.
     """
 
     def __init__(
@@ -32,6 +46,7 @@ class Motion:
         fps: float = 30.0,
         *,
         parents: Sequence[int] | None = None,
+        events: Sequence[Event] = (),
         _bvh: object | None = None,
         _named: bool | None = None,
     ) -> None:
@@ -63,6 +78,8 @@ class Motion:
         self.fps: float = fps
         self.parents: list[int] | None = parents
         self.named: bool = joint_names is not None if _named is None else bool(_named)
+        self.events: list[Event] = sorted(events, key=lambda e: e.frame)
+        self.notes: list[str] = []
         self._bvh = _bvh
         _native.validate_motion(self.core(), "motion", 0)
 
@@ -144,7 +161,7 @@ class Motion:
         written back retimed: read its file where it is needed)."""
         return (
             _restore_motion,
-            (self.positions, self.joint_names, self.fps, self.parents, self.named),
+            (self.positions, self.joint_names, self.fps, self.parents, self.named, self.events),
         )
 
     def __repr__(self) -> str:
@@ -157,6 +174,7 @@ def _restore_motion(
     fps: float,
     parents: list[int] | None,
     named: bool,
+    events: list[Event] = (),
 ) -> Motion:
     """Motion.__reduce__'s inverse."""
-    return Motion(positions, joint_names, fps, parents=parents, _named=named)
+    return Motion(positions, joint_names, fps, parents=parents, events=events, _named=named)

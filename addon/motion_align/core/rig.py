@@ -41,9 +41,17 @@ class JointMap:
     def _from_native(cls, raw: Any, motion_names: list[str]) -> JointMap:
         """From the compiled core's JointMap, labelled with the motion's joint names."""
         joints, sources = {}, {}
-        for canon, j, source in zip(CANONICAL_JOINTS, raw.joint, raw.source, strict=True):
+        centres = list(raw.centre) or [[] for _ in CANONICAL_JOINTS]
+
+        def label(j: int) -> str:
+            return motion_names[j] if motion_names else f"#{j}"
+
+        for canon, j, source, centre in zip(
+            CANONICAL_JOINTS, raw.joint, raw.source, centres, strict=True
+        ):
             if j >= 0:
-                joints[canon] = motion_names[j] if motion_names else f"#{j}"
+                # A marker cluster's centre: its markers joined by "+" (an override takes it).
+                joints[canon] = "+".join(label(m) for m in centre) if centre else label(j)
                 sources[canon] = _native.map_source_name(source)
         return cls(joints, sources, raw.method, bool(raw.sides_guessed))
 
@@ -116,9 +124,15 @@ def canonical_motion(motion: Motion, mapping: JointMap | None = None) -> Motion:
     if not mapping.joints:
         raise ValueError("canonical_motion: no canonical joint is mapped")
     native_map = _native.JointMap()
-    native_map.joint = [
-        motion.index(mapping.joints[c]) if c in mapping else -1 for c in CANONICAL_JOINTS
-    ]
+    joints, centres = [], []
+    for c in CANONICAL_JOINTS:
+        name = mapping.joints.get(c)
+        members = [] if name is None else [name] if name in motion.joint_names else name.split("+")
+        indices = [motion.index(m) for m in members]
+        joints.append(indices[0] if indices else -1)
+        centres.append(indices if len(indices) > 1 else [])
+    native_map.joint = joints
+    native_map.centre = centres
     native_map.source = [_native.MapSource.name] * len(CANONICAL_JOINTS)
     return Motion.from_core(_native.canonical_motion(motion.core(names=True), native_map))
 

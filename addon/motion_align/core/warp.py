@@ -13,7 +13,9 @@ from .motion import Motion
 from .native import _native
 
 WARP_FORMAT = "motion_align.warp"
-WARP_FORMAT_VERSION = 1
+#: 2: the alignment's result under "result" (AlignResult.to_dict, with its own version) and free
+#: metadata under "metadata"; 1 kept a plain "info" dict, still read.
+WARP_FORMAT_VERSION = 2
 
 
 class Warp:
@@ -25,7 +27,11 @@ class Warp:
 
     Attributes:
         energy: energy of the alignment that produced it (``nan`` if not aligned).
-        info: what produced it (method, joints, keyframes, cells, seconds, ...).
+        result: the AlignResult of the alignment that produced it (None for a warp made
+            otherwise): method, joints, keyframes, ranges, turn, speeds, cells, seconds ...
+        metadata: free JSON-ready fields a caller attaches (the files a batch aligned).
+        info: a read-only view of the result's fields and the metadata, as earlier versions
+            kept them (``warp.info["target_range"]``).
     """
 
     def __init__(
@@ -34,6 +40,8 @@ class Warp:
         target_frames: int | None = None,
         *,
         energy: float = float("nan"),
+        result: Any = None,
+        metadata: dict[str, Any] | None = None,
         info: dict[str, Any] | None = None,
     ) -> None:
         if isinstance(samples, _native.Warp):
@@ -49,11 +57,29 @@ class Warp:
             native = _native.Warp(array, int(target_frames))
         self._native = native
         self.energy = float(energy)
-        self.info: dict[str, Any] = dict(info or {})
+        if result is None and info:  # an older warp's info (version 1): its result and the rest
+            import dataclasses
+
+            from .result import AlignResult
+
+            fields = {f.name for f in dataclasses.fields(AlignResult)}
+            if info.get("method") is not None:
+                result = AlignResult.from_dict(info)
+            rest = {k: v for k, v in info.items() if result is None or k not in fields}
+            metadata = {**rest, **(metadata or {})}
+        self.result = result
+        self.metadata: dict[str, Any] = dict(metadata or {})
         #: Per-joint warps of a median / mean combination (else empty).
         self.joint_warps: list[Warp] = []
         #: With align(..., keep_energy_field=True): the DP's (K_ref, K_tgt) energy field.
         self.energy_field: np.ndarray | None = None
+
+    @property
+    def info(self) -> Any:
+        """Read-only: the result's fields (as plain values) and the metadata."""
+        from .result import info_view
+
+        return info_view(self.result, self.metadata)
 
     @classmethod
     def identity(cls, frames: int) -> Warp:
@@ -111,16 +137,35 @@ class Warp:
         return reparameterize(motion, self)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description (format ``motion_align.warp`` version 1)."""
+        """JSON-ready description (format ``motion_align.warp``, WARP_FORMAT_VERSION)."""
         return {
             "format": WARP_FORMAT,
             "version": WARP_FORMAT_VERSION,
             "reference_frames": self.reference_frames,
             "target_frames": self.target_frames,
             "energy": None if np.isnan(self.energy) else self.energy,
-            "info": self.info,
+            "result": None if self.result is None else self.result.to_dict(),
+            "metadata": self.metadata,
             "samples": [float(v) for v in self.samples],
         }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], where: str = "warp") -> Warp:
+        """The warp of to_dict's dict (either version; ValueError naming `where` otherwise)."""
+        from .result import AlignResult
+
+        if not isinstance(data, dict) or data.get("format") != WARP_FORMAT:
+            raise ValueError(f"{where}: not a {WARP_FORMAT} file")
+        energy = data.get("energy")
+        result = data.get("result")
+        return cls(
+            data["samples"],
+            data["target_frames"],
+            energy=float("nan") if energy is None else energy,
+            result=AlignResult.from_dict(result) if result else None,
+            metadata=data.get("metadata"),
+            info=data.get("info"),
+        )
 
     def save(self, path: str | os.PathLike) -> None:
         """Writes the warp as JSON."""
@@ -136,26 +181,19 @@ class Warp:
                 data = json.load(f)
             except json.JSONDecodeError as exc:
                 raise ValueError(f"{path}: not a warp JSON file ({exc})") from None
-        if not isinstance(data, dict) or data.get("format") != WARP_FORMAT:
-            raise ValueError(f"{path}: not a {WARP_FORMAT} file")
-        energy = data.get("energy")
-        return cls(
-            data["samples"],
-            data["target_frames"],
-            energy=float("nan") if energy is None else energy,
-            info=data.get("info"),
-        )
+        return cls.from_dict(data, str(path))
 
     def __reduce__(self) -> tuple:
-        """Pickles the samples, energy and info (and the per-joint warps and energy field when
-        present): what a worker sends back."""
+        """Pickles the samples, energy, result and metadata (and the per-joint warps and energy
+        field when present): what a worker sends back."""
         return (
             _restore_warp,
             (
                 self.samples,
                 self.target_frames,
                 self.energy,
-                self.info,
+                self.result,
+                self.metadata,
                 self.joint_warps,
                 self.energy_field,
             ),
@@ -172,12 +210,13 @@ def _restore_warp(
     samples: np.ndarray,
     target_frames: int,
     energy: float,
-    info: dict[str, Any],
+    result: Any,
+    metadata: dict[str, Any],
     joint_warps: list[Warp],
     energy_field: np.ndarray | None,
 ) -> Warp:
     """Warp.__reduce__'s inverse."""
-    warp = Warp(samples, target_frames, energy=energy, info=info)
+    warp = Warp(samples, target_frames, energy=energy, result=result, metadata=metadata)
     warp.joint_warps = list(joint_warps)
     warp.energy_field = energy_field
     return warp

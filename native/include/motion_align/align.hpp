@@ -82,8 +82,30 @@ CoarseToFine parse_coarse_to_fine(const std::string& name);
 const char* keyframe_events_name(KeyframeEvents events);
 KeyframeEvents parse_keyframe_events(const std::string& name);
 
-/// The alignment procedures' names: "keyframes", "srvt_r3", "gram", "moving_frames", "srvt_s2".
+/// The alignment procedures' names: "keyframes", "srvt_r3", "gram", "moving_frames", "srvt_s2",
+/// "ctw".
 std::vector<std::string> method_names();
+
+/// What each method is and which options apply to it: the one table every surface reads (the
+/// Python API, the command line, the Blender panel).
+struct MethodTraits {
+  Method method;
+  const char* name;     ///< method_name()
+  const char* label;    ///< a short label in an animator's words
+  const char* summary;  ///< what it is good for, one sentence
+  const char* paper;    ///< its name in the paper (docs)
+  bool dp;              ///< runs a dynamic program (all but keyframes)
+  bool elastic;         ///< elastic features (SRVT-type); gram's DP is a frame cost instead
+  bool per_joint;       ///< combine "median" / "mean" apply (one DP per joint)
+  bool turn_matters;    ///< its features change with a turn about the vertical (frame "floor"
+                        ///< fits one; gram and moving frames are blind to it, keyframes read
+                        ///< heights)
+  double stiffness;     ///< the default of AlignOptions::stiffness (-1 there)
+};
+/// Every method's traits, in Method order.
+const std::vector<MethodTraits>& method_traits();
+/// One method's traits.
+const MethodTraits& traits_of(Method method);
 
 /// Options of align(). Defaults are the measured best on the project's samples (README).
 /// Which ends of a motion the warp must match (AlignOptions::ends, reference_ends).
@@ -111,17 +133,32 @@ struct AlignOptions {
   /// as many joints (otherwise std::invalid_argument). For "gram" the default is instead
   /// default_gram_joints(reference).
   std::vector<std::string> joints;
-  /// The coordinates the features read (FeatureFrame): "body" and "height" make the features
-  /// blind to place and facing (and size); they replace the canonical normalisation.
-  FeatureFrame frame = FeatureFrame::World;
+  /// The coordinates the features read (FeatureFrame): every frame but "world" compares the
+  /// motions up to a shift on the floor and a turn about the vertical; "body" and "height" are
+  /// also blind to size and replace the canonical normalisation's scale, heading and place.
+  FeatureFrame frame = FeatureFrame::Auto;
+  /// How much the timing may bend, >= 0, or -1 for the method's default (MethodTraits::
+  /// stiffness): a penalty on the warp's local slope away from 1, lambda int (sqrt(gamma') - 1)^2
+  /// dt (DpOptions::slope_penalty = stiffness x mismatch^2, in units of the energy scale), where
+  /// the mismatch is the normalised energy an unconstrained alignment leaves without it
+  /// (Problem::mismatch; on at most estimate_cells cells). A take and a retimed copy of itself
+  /// leave 0.01-0.1, two takes or two people 0.45-0.6 (measured, README): the former keep the
+  /// exact warp, the latter get one whose speed changes smoothly instead of freezing and
+  /// skipping. 0: the paper's DP.
+  double stiffness = -1.0;
+  /// Grid cells of the coarse alignments prepare() runs for its own estimates (the stiffness'
+  /// mismatch, the floor's turn, mirror "auto"): the motions are resampled onto at most this many
+  /// cells, >= 1000.
+  std::int64_t estimate_cells = 250'000;
   /// The target's ends: with any but Pinned the warp may match only part of the target (a take
-  /// with a T-pose before, a longer hold after, a move inside a long capture). The elastic
-  /// methods (srvt_r3, srvt_s2, moving_frames) with combine stacked, no anchors. The energy
-  /// is then normalised by the matched parts (E / S, S = int |q1|^2 + int |q2|^2 over them),
-  /// minimised exactly by Dinkelbach's iteration over DPs, so that a shorter match is not
-  /// preferred for having less motion to explain. AlignResult::target_range says what matched.
-  /// Automatic smoothing (-1) means none with free ends (smoothing across the join with the
-  /// material around a match moves its ends).
+  /// with a T-pose before, a longer hold after, a move inside a long capture). Every method, no
+  /// anchors. The energy is then normalised by the matched parts (elastic: E / S, S = int |q1|^2
+  /// + int |q2|^2 over them; gram: the mean cost along the path over the grid's), minimised
+  /// exactly by Dinkelbach's iteration over DPs, so that a shorter match is not preferred for
+  /// having less motion to explain (keyframes: the warp through the matched keyframes, extended
+  /// at their mean rate). AlignResult::target_range says what matched. Automatic smoothing (-1)
+  /// means none with free ends (smoothing across the join with the material around a match moves
+  /// its ends).
   Ends ends = Ends::Pinned;
   /// The same for the reference (it may leave unmatched frames at its ends); default pinned.
   Ends reference_ends = Ends::Pinned;
@@ -199,6 +236,20 @@ struct DroppedAnchor {
   double energy_rise = 0.0;
 };
 
+/// How the target was turned and moved onto the reference on the floor (AlignResult::turn).
+struct Turn {
+  /// How: Floor (one turn and shift for the whole take, fitted with the warp), Body (the body's
+  /// own heading at every frame; heading and translation are their mean over the aligned
+  /// frames), World or Height (none: every value 0).
+  FeatureFrame frame = FeatureFrame::World;
+  /// Radians counter-clockwise about +Z that turn the target's facing onto the reference's.
+  double heading = 0.0;
+  /// Where the turned target's centre (Floor: of its joints over the aligned frames; Body: its
+  /// hips) goes on the floor, relative to where it was (the unit of the positions).
+  Eigen::Vector2d translation = Eigen::Vector2d::Zero();
+  int rounds = 0;  ///< Floor: Procrustes + DP rounds until the turn settled.
+};
+
 /// What align() computed.
 struct AlignResult {
   Warp warp = Warp::identity(2);  ///< reference frames -> fractional target frames.
@@ -207,7 +258,8 @@ struct AlignResult {
   double energy = 0.0;
   /// The scale of `energy` (DpResult::energy_scale, summed over per-joint DPs; 0 for keyframes).
   double energy_scale = 0.0;
-  std::int64_t cells = 0;                ///< DP cells computed, over all DPs.
+  /// DP cells computed, over all the DPs of the solve (prepare()'s estimates: Problem::cells).
+  std::int64_t cells = 0;
   std::vector<std::string> joints_used;  ///< reference joint names (or "#j") in order.
   std::vector<Warp> joint_warps;         ///< per-joint warps (median / mean only).
   /// Keyframe correspondences (reference frame, target frame): the keyframe warp's knots, or
@@ -218,7 +270,9 @@ struct AlignResult {
   /// Anchored DP: the keyframes left out as anchors, and why.
   std::vector<DroppedAnchor> dropped_anchors;
   std::vector<std::string> keyframe_joints;  ///< joints the keyframes were read from.
-  /// With dp.keep_energy_field and a single DP (stacked or gram): its N x M energy field.
+  /// With dp.keep_energy_field and a single DP (stacked or gram): its N x M energy field (with
+  /// stiffness, each cell's best energy includes the slope penalty of its path: the last cell
+  /// holds energy + regularization).
   RowMatrix energy_field;
   /// Coarse-to-fine levels above the final one (0: a single DP on the full grid or window).
   int coarse_levels = 0;
@@ -244,12 +298,30 @@ struct AlignResult {
   /// canonical correlations of the last round kept.
   int ctw_rounds = 0;
   Eigen::VectorXd ctw_correlations;
+  /// The frame the features read (AlignOptions::frame, Auto resolved), and the turn and shift
+  /// that brought the target onto the reference.
+  FeatureFrame frame = FeatureFrame::World;
+  Turn turn;
+  /// Stiffness: the mismatch it was scaled by (Problem::mismatch) and the slope penalty the DP
+  /// ran with (stiffness x mismatch; 0 without stiffness), and the penalty of the warp, in the
+  /// unit of `energy` (not part of it).
+  double mismatch = 0.0;
+  double slope_penalty = 0.0;
+  double regularization = 0.0;
+  /// The smallest and largest local speed of the target as the warp plays it: target seconds
+  /// per reference second over windows of max(1, round(reference fps / 24)) reference frames
+  /// (1: the target plays at its own speed).
+  std::pair<double, double> speed_range{1.0, 1.0};
 };
 
 /// Aligns `target` to `reference`: returns gamma with target o gamma ~ reference. Both motions
 /// are validated (std::invalid_argument names the problem; a motion in which no joint moves is
 /// refused, having no timing to align); the result is strictly increasing with exact endpoints.
+/// The same as solve(prepare(reference, target, options)) (problem.hpp).
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options = {});
+
+/// The stiffness align() runs with: options.stiffness, or the method's default for -1.
+double stiffness_of(const AlignOptions& options);
 
 /// How align() pairs the joints of these two motions: options.match, with Auto resolved (see
 /// Match). The Blender add-on asks it too, so that every surface has one rule.

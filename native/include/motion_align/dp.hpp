@@ -78,8 +78,23 @@ struct DpOptions {
   bool free_target_end = false;
   bool free_reference_start = false;
   bool free_reference_end = false;
-  /// tau above, in [0, 0.5] (cross <= S / 2: 0.5 makes every match worth nothing).
+  /// tau above, in [0, 0.5] (cross <= S / 2: 0.5 makes every match worth nothing). For
+  /// frame_cost_dp the free ends maximise tau * L - cost over the matched parts instead, L their
+  /// length (dt + dgamma) / 2, tau in [0, the largest cost]: align() finds the tau of the
+  /// smallest mean cost the same way.
   double free_end_weight = 0.0;
+  /// A penalty on each step's slope away from the prior's, lambda int (sqrt(gamma') -
+  /// sqrt(p'))^2 dt added to what the DP minimises (the squared Fisher-Rao distance of the warps
+  /// over the step; with the identity prior, fdasrsf's `lam`; no extra DP state), with lambda =
+  /// slope_penalty x the energy scale (DpResult::energy_scale: int |q1|^2 + int |q2|^2, or the
+  /// mean cost), so that it is dimensionless. >= 0 and finite; 0: none (the paper's DP).
+  /// AlignOptions::stiffness sets it. DpResult::energy stays the data term;
+  /// DpResult::regularization is the penalty.
+  double slope_penalty = 0.0;
+  /// The prior warp p of the slope penalty: N fractional target frames, strictly increasing from
+  /// 0 to M - 1 (a Warp's samples; its slope is constant on each reference interval). Empty: the
+  /// linear warp (an even speed). align() uses the warp through the anchors when there are any.
+  std::vector<double> slope_prior;
   /// Whether any end is free.
   bool free_ends() const {
     return free_target_start || free_target_end || free_reference_start || free_reference_end;
@@ -107,6 +122,10 @@ struct DpResult {
   double energy_scale = 0.0;
   /// Cells whose optimal predecessor was computed (the DP's work).
   std::int64_t cells = 0;
+  /// The slope penalty of the path, lambda int (sqrt(gamma') - sqrt(p'))^2 dt
+  /// (DpOptions::slope_penalty; 0 without one), in the unit of `energy`, which does not include
+  /// it.
+  double regularization = 0.0;
   /// With keep_energy_field: N x M, the energy of the best path from (0, 0) to each cell (same
   /// unit as `energy`), NaN at cells outside the window or unreachable. Else empty.
   RowMatrix energy_field;
@@ -135,7 +154,9 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
 
 /// Frame-cost DP: `cost` is (N-1) x (M-1), finite and >= 0, the cost between reference interval
 /// k and target interval l; the path minimises int C(t, gamma(t)) (dt + dgamma) / 2 with the same
-/// slope neighbourhood (so the warp stays strictly increasing).
+/// slope neighbourhood (so the warp stays strictly increasing). Free ends as for elastic_dp, with
+/// the length reward of DpOptions::free_end_weight; `energy` and `energy_scale` are then those
+/// of the matched parts (the cost integral and its length).
 DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options = {});
 /// The warp through increasing path nodes, linear in between.
 Warp warp_from_path(const std::vector<std::pair<int, int>>& path);

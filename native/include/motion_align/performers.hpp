@@ -12,11 +12,22 @@
 
 namespace motion_align {
 
-/// The coordinates the features of align() read (AlignOptions::frame).
+/// The coordinates the features of align() read (AlignOptions::frame). Motions are compared up
+/// to a shift on the floor and a turn about the vertical (the paper's R x SO(2)) in every frame
+/// but World.
 enum class FeatureFrame {
-  World,   ///< "world": the positions as recorded (Z up).
+  /// "auto": Body when the body (the hips and a left and right thigh, upper arm or shoulder) is
+  /// found on both motions, else Floor; World for the keyframe method (heights only, already
+  /// blind to place and facing). README "Right on real pairs" has the measurements behind it.
+  Auto,
+  World,  ///< "world": the positions as recorded (Z up).
+  /// "floor": the target turned about the vertical and shifted on the floor onto the reference,
+  /// one turn for the whole take, fitted with the warp: a 2-D Procrustes fit of the horizontal
+  /// positions of the frames the warp pairs and a DP in turn (AlignResult::turn).
+  Floor,
   Body,    ///< "body": horizontal positions relative to the hips, turned so that the body faces
-           ///< +Y at every frame; heights as recorded; divided by the body's mean height.
+           ///< +Y at every frame; heights as recorded; divided by the body's mean height (blind
+           ///< to turns on the way, a walk with a corner).
   Height,  ///< "height": heights only (x = y = 0), divided by the body's mean height: blind to
            ///< place, facing, turns and mirror images.
 };
@@ -45,8 +56,16 @@ std::string mirrored_name(const std::string& name);
 /// neither pair is found or the vector vanishes.
 Eigen::VectorXd body_heading(const Motion& motion, const JointMapOverrides& overrides = {});
 
+/// Whether body_heading() and the body frame can read `motion`: map_joints (with `overrides`)
+/// finds the hips and a left and right thigh, upper arm or shoulder.
+bool has_body(const Motion& motion, const JointMapOverrides& overrides = {});
+
+/// The horizontal position of the body's hips at each frame (F x 2; see body_heading).
+Eigen::MatrixX2d body_hips(const Motion& motion, const JointMapOverrides& overrides = {});
+
 /// `motion` in the coordinates features read in `frame` (see FeatureFrame); joint names,
-/// parents and fps kept. World returns it as is.
+/// parents and fps kept. World and Floor return it as is (the floor's turn is fitted per pair by
+/// align()); Auto, resolved per pair, is refused (std::invalid_argument).
 Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
                        const JointMapOverrides& overrides = {});
 

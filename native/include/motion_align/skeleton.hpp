@@ -2,6 +2,7 @@
 // onto them.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,6 +30,7 @@ enum class MapSource {
               ///< clavicles meet, hips = where the thighs meet).
   Topology,   ///< from the hierarchy and the mean pose alone (names said too little).
   Override,   ///< given by the caller.
+  Markers,    ///< from an optical marker set's labels (LASI, LKNE, C7 ...), see map_joints().
 };
 const char* map_source_name(MapSource source);
 
@@ -36,6 +38,11 @@ const char* map_source_name(MapSource source);
 struct JointMap {
   std::vector<int> joint;         ///< 21: index into the motion's joints, or -1 when unmapped.
   std::vector<MapSource> source;  ///< 21: how each was found.
+  /// 21: the joints whose mean position stands for the canonical joint (a marker cluster: the
+  /// pelvis from its ASIS and PSIS markers, a wrist between its two markers; a joint listed
+  /// twice counts twice), or empty where `joint` alone does; joint[c] is then the first of them.
+  /// May be empty altogether (no centres).
+  std::vector<std::vector<int>> centre;
   /// "names" when names identified the limbs, "topology" when the hierarchy and the mean pose
   /// did because names said too little, "none" when neither could.
   std::string method = "none";
@@ -46,7 +53,7 @@ struct JointMap {
 
 /// (canonical joint, joint name) pairs that replace what map_joints() finds (source Override; a
 /// pair naming the joint already found confirms it and keeps its source); an empty joint name
-/// unmaps the canonical joint.
+/// unmaps the canonical joint; names joined by '+' ("LASI+RASI+SACR") make it their centre.
 using JointMapOverrides = std::vector<std::pair<std::string, std::string>>;
 
 /// Maps a skeleton's joints onto canonical_joints().
@@ -62,15 +69,29 @@ using JointMapOverrides = std::vector<std::pair<std::string, std::string>>;
 /// uses the hierarchy where motion.parents is known: chest = lowest common ancestor of the
 /// shoulders (or upper arms), hips = named hips / pelvis, else that of the thighs, spine = the
 /// joint between them nearest their midpoint, neck and head = named, else the chain above chest.
-/// When names find fewer than 8 of the 16 limb joints and parents are known, the topology is
-/// used instead: legs = the two lowest branches, spine = the path to the highest leaf, arms = the
-/// two longest other branches off it, each limb's joints chosen by its two longest segments, and
-/// left / right from the feet's pointing (or the travel) direction.
+/// When names find fewer than 8 of the 16 limb joints, an optical marker set's labels are read
+/// (after any "Subject:" prefix, case, '.', '_' and '-' dropped; L / R or Left / Right first):
+/// Vicon Plug-in Gait (LASI, LPSI or SACR, LTHI, LKNE, LANK, LHEE, LTOE, LSHO, LELB, LWRA /
+/// LWRB, LFHD ... C7, CLAV, STRN, T10), Helen Hayes (L.ASIS, V.Sacral or VSAC, L.Knee, L.TO,
+/// THEA / FHEA / RHEA), the CAST and ISB clusters (LIAS, LIPS, LFLE / LFME, LFAL / LTAM, LFM1 /
+/// LFM5, LSAE, LHLE / LHME, LUSP / LRSP) and Motion Analysis's (R.Shoulder, R.Elbow, R.Wrist):
+/// the hips are the centre of the ASIS and PSIS markers (or the sacrum), each joint its marker or
+/// the centre of the markers on either side of it (source Markers, method "markers"). When
+/// neither finds 8 limb joints and parents are known, the topology is used instead: legs = the
+/// two lowest branches, spine = the path to the highest leaf, arms = the two longest other
+/// branches off it, each limb's joints chosen by its two longest segments, and left / right from
+/// the feet's pointing (or the travel) direction.
 /// `overrides` are applied last; std::invalid_argument names an unknown canonical joint or joint.
 JointMap map_joints(const Motion& motion, const JointMapOverrides& overrides = {});
 
 /// The motion on its mapped canonical joints only, in canonical order, named canonically, with
-/// canonical parents (nearest mapped canonical ancestor). Frames and fps unchanged.
+/// canonical parents (nearest mapped canonical ancestor); a centre's position is the mean of its
+/// joints'. Frames and fps unchanged.
 Motion canonical_motion(const Motion& motion, const JointMap& map);
+
+/// The position of canonical joint `canonical` (an index into canonical_joints()) at `frame`:
+/// its joint's, or the mean of its centre's joints. Requires it mapped.
+Eigen::Vector3d mapped_position(const Motion& motion, const JointMap& map, int canonical,
+                                int frame);
 
 }  // namespace motion_align

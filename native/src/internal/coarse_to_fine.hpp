@@ -1,4 +1,4 @@
-// Long clips: the band of the coarse-to-fine DP, and the memory guard of the full DP.
+// The memory guard of the full DP (the multiresolution strategy is solver.hpp's).
 #pragma once
 
 #include <cstdint>
@@ -6,12 +6,6 @@
 #include "motion_align/align.hpp"
 
 namespace motion_align::internal {
-
-/// The band of the coarse-to-fine DP: aligns both motions at half resolution (recursively) with
-/// `options` and returns the window of +-options.band target frames around the projected path.
-/// Adds the coarse levels' cells and count to `result`.
-Window coarse_window(const Motion& reference, const Motion& target, const AlignOptions& options,
-                     AlignResult* result);
 
 /// Bytes a DP over `cells` cells of an n x m grid allocates (scores, back-pointers, rows).
 double dp_bytes(int n, int m, std::int64_t cells, const AlignOptions& options);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <utility>
@@ -44,8 +45,9 @@ struct Solution {
 };
 
 /// Free ends of a kernel pass (DpOptions::free_*): where the path may start and end, and the
-/// cost tau of the matched features' squared norms, as prefix sums over the nodes (p1: n values,
-/// p2: m values; p[0] = 0).
+/// cost tau of the matched parts' measure, as prefix sums over the nodes (p1: n values, p2: m
+/// values; p[0] = 0): the features' squared norms (elastic, tau >= 0), or minus the length (frame
+/// cost: a reward for length).
 struct FreeEnds {
   bool target_start = false, target_end = false, reference_start = false, reference_end = false;
   double tau = 0.0;
@@ -54,12 +56,30 @@ struct FreeEnds {
   bool any() const { return target_start || target_end || reference_start || reference_end; }
 };
 
-/// Maximises the sum over path edges of sum_t weight_t * score[k + u_t][l + v_t] from (0, 0) to
-/// (n-1, m-1) inside `window`, with a node on every row of `must_rows` (no step jumps over one).
-/// Writes each window cell's best score to `field` (row stride `field_stride`) when not null.
+/// The slope penalty of a kernel pass (DpOptions::slope_penalty): a step from row k to row i of
+/// slope m (in unit time) costs weight * int_{t_k}^{t_i} (sqrt(m) - sqrt(p(t)))^2 dt, p the prior's
+/// slope, constant on each reference interval: weight * (m (t_i - t_k) - 2 sqrt(m) (r1[i] - r1[k])
+/// + (r2[i] - r2[k])), with r1, r2 the prefix sums over the nodes of h1 sqrt(p) and h1 p.
+struct SlopePenalty {
+  double weight = 0.0;        ///< 0: none
+  std::vector<double> slope;  ///< per slope of the neighbourhood: m
+  std::vector<double> span;   ///< per slope: t_i - t_k = a h1
+  const double* r1 = nullptr;
+  const double* r2 = nullptr;
+  double step(std::size_t s, int k, int i) const {
+    return weight *
+           (slope[s] * span[s] - 2.0 * std::sqrt(slope[s]) * (r1[i] - r1[k]) + (r2[i] - r2[k]));
+  }
+};
+
+/// Maximises the sum over path edges of sum_t weight_t * score[k + u_t][l + v_t], less each
+/// step's slope penalty, from (0, 0) to (n-1, m-1) inside `window`, with a node on every row of
+/// `must_rows` (no step jumps over one). Writes each window cell's best score to `field` (row
+/// stride `field_stride`) when not null.
 Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
                     const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
                     double* field, Eigen::Index field_stride,
-                    const std::vector<int>& must_rows = {}, const FreeEnds& ends = {});
+                    const std::vector<int>& must_rows = {}, const FreeEnds& ends = {},
+                    const SlopePenalty& penalty = {});
 
 }  // namespace motion_align::internal

@@ -130,4 +130,8 @@ JointMap map_by_names(const Motion& m, const Pose& pose);
 /// Topology: the hierarchy and the mean pose, without names.
 JointMap map_by_topology(const Motion& m, const Pose& pose);
 
+/// Canonical joints from an optical marker set's labels (map_joints()); every joint unmapped when
+/// the labels are not a marker set's.
+JointMap map_by_markers(const Motion& m);
+
 }  // namespace motion_align::internal

@@ -1,0 +1,93 @@
+// What solve() and prepare()'s estimates run: the DPs of a problem at one resolution (a grid),
+// the coarser grids of the multiresolution strategy, and free ends by Dinkelbach's iteration.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "motion_align/align.hpp"
+#include "motion_align/problem.hpp"
+
+namespace motion_align::internal {
+
+/// What the DPs of one problem read at one resolution: elastic features on frame intervals, or
+/// (frame_cost) the active joints of gram, on an n x m node grid.
+struct Grid {
+  bool frame_cost = false;
+  int n = 0;
+  int m = 0;
+  std::shared_ptr<const RowMatrix> q1, q2;  ///< elastic: (n-1) x d, (m-1) x d
+  std::shared_ptr<const Motion> a, b;       ///< frame cost: n and m frames
+  /// Optional: q1 q2^T (elastic) or the (n-1) x (m-1) frame costs, over the full grid.
+  std::shared_ptr<const RowMatrix> cross;
+  std::int64_t cells() const { return static_cast<std::int64_t>(n) * m; }
+};
+
+/// A grid of elastic features (not copied: `q1` and `q2` must outlive it) or of gram motions.
+Grid elastic_grid(const RowMatrix& q1, const RowMatrix& q2,
+                  std::shared_ptr<const RowMatrix> cross = nullptr);
+Grid frame_cost_grid(const Motion& a, const Motion& b,
+                     std::shared_ptr<const RowMatrix> cross = nullptr);
+
+/// The same problem on nc x mc nodes: block means of the features (their L2 projection on the
+/// coarser intervals), or the motions resampled.
+Grid coarse_grid(const Grid& grid, int nc, int mc);
+
+/// The node counts of the coarse grid with at most `cells` cells (each side scaled alike, at
+/// least 16 nodes, never more than the grid's).
+std::pair<int, int> coarse_size(const Grid& grid, std::int64_t cells);
+
+/// One solve of a grid: the DP (or per-joint DPs, combined) with `dp`'s window, anchors and slope
+/// penalty, and the ends (Dinkelbach's iteration over DPs when any is free; per-joint methods
+/// first find the matched ranges on all joints stacked, then align each joint inside them).
+struct LevelResult {
+  Warp warp = Warp::identity(2);
+  double energy = 0.0;
+  double energy_scale = 0.0;
+  double normalized_energy = 0.0;  ///< free ends: energy / energy_scale of the match
+  double regularization = 0.0;
+  std::int64_t cells = 0;
+  std::vector<Warp> joint_warps;  ///< per-joint combine
+  RowMatrix energy_field;         ///< single DP with keep_energy_field
+  Window window;                  ///< the window the (single) DP ran on
+  std::vector<std::pair<int, int>> path;
+  std::pair<int, int> reference_range{0, 0};
+  std::pair<int, int> target_range{0, 0};
+};
+LevelResult solve_grid(const Grid& grid, const DpOptions& dp, Combine combine, Ends ends,
+                       Ends reference_ends);
+
+/// The band of the multiresolution strategy: the grid solved on grids halved while
+/// `too_big(n, m)` (dp's anchors scaled, free ends kept; at least one halving), each finer one
+/// inside +-`band` target frames of the coarser path; returns the finest grid's window and adds
+/// the coarse levels and their cells to `levels` and `cells_done`.
+Window multiresolution_window(const Grid& grid, const DpOptions& dp, Ends ends, Ends reference_ends,
+                              const std::function<bool(int, int)>& too_big, int band, int* levels,
+                              std::int64_t* cells_done);
+
+/// The piecewise-linear warp through (0, 0), the anchors and (n-1, m-1), on n reference frames:
+/// the slope penalty's prior when there are anchors (their timing, not an even speed).
+std::vector<double> anchor_prior(const std::vector<std::pair<double, double>>& anchors, int n,
+                                 int m);
+
+/// An unconstrained alignment of the grid on at most `cells` cells without slope penalty (the
+/// estimates of prepare()): its warp resampled to the grid's frames (free ends: over the matched
+/// ranges, scaled), and its normalised energy.
+struct Estimate {
+  Warp warp = Warp::identity(2);
+  double normalized_energy = 0.0;
+  std::int64_t cells = 0;
+  std::pair<int, int> reference_range{0, 0};
+  std::pair<int, int> target_range{0, 0};
+};
+Estimate estimate(const Grid& grid, const AlignOptions& options, std::int64_t cells);
+
+/// The normalised energy of a pinned solve: energy / energy_scale.
+inline double ratio(double energy, double scale) {
+  return scale > 0 ? energy / scale : 0.0;
+}
+
+}  // namespace motion_align::internal
