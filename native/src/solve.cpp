@@ -246,7 +246,8 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
     result.joints_used = result.reference_joints = result.target_joints = problem.keyframe_joints;
   } else {
     const Grid grid = grid_of(problem);
-    dp.slope_penalty = stiffness_of(o) * problem.mismatch * problem.mismatch;
+    // The stiffness' penalty, on top of any fixed one of the DP options.
+    dp.slope_penalty += stiffness_of(o) * problem.mismatch * problem.mismatch;
     result.slope_penalty = dp.slope_penalty;
     // Anchors: explicit ones as given (nodes of the path); keyframes checked (bounding the
     // corridor only) or, without anchor_checks, every reachable one a node (the paper's).
