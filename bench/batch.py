@@ -17,8 +17,8 @@ def main() -> int:
     template = ma.load_bvh(DATA / "cmu_131_01_start_walk_stop.bvh").resampled(600)
     clips = [ma.reparameterize(template, ma.random_warp(600, 600, seed=s)) for s in range(16)]
     cores = len(os.sched_getaffinity(0))
-    one = median_ms(timed(lambda: ma.align_many(template, clips, workers=1), 3))
-    every = median_ms(timed(lambda: ma.align_many(template, clips, workers=cores), 3))
+    one = median_ms(timed(lambda: ma.align_many(template, clips, runner=1), 3))
+    every = median_ms(timed(lambda: ma.align_many(template, clips, runner=cores), 3))
     print(f"CPU: {cpu_name()}")
     print(f"| clips | 1 worker ms | {cores} workers ms | speed-up |")
     print("|---:|---:|---:|---:|")

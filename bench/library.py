@@ -113,10 +113,10 @@ def main() -> int:
         with LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         ) as cluster, Client(cluster) as client:  # fmt: skip
-            ma.align_many(template, paths[:20], client=client)  # workers warm
-            one = seconds(lambda: ma.align_many(template, paths, workers=1))
-            every = seconds(lambda: ma.align_many(template, paths, workers=cores))
-            dask = seconds(lambda: ma.align_many(template, paths, client=client))
+            ma.align_many(template, paths[:20], runner=client)  # workers warm
+            one = seconds(lambda: ma.align_many(template, paths, runner=1))
+            every = seconds(lambda: ma.align_many(template, paths, runner=cores))
+            dask = seconds(lambda: ma.align_many(template, paths, runner=client))
             print()
             print(f"align_many, {CLIPS} clips (BVH paths) to one template, median of {REPEATS}:")
             print("| where | s | clips/s | vs 1 thread |")
@@ -131,13 +131,13 @@ def main() -> int:
             subset = paths[:DISTANCE_CLIPS]
             pairs = DISTANCE_CLIPS * (DISTANCE_CLIPS - 1) // 2
             start = time.perf_counter()
-            local = ma.distance_matrix(subset, workers=1)
+            local = ma.distance_matrix(subset, runner=1)
             t1 = time.perf_counter() - start
             start = time.perf_counter()
-            ma.distance_matrix(subset, workers=cores)
+            ma.distance_matrix(subset, runner=cores)
             tn = time.perf_counter() - start
             start = time.perf_counter()
-            remote = ma.distance_matrix(subset, client=client)
+            remote = ma.distance_matrix(subset, runner=client)
             td = time.perf_counter() - start
             assert np.array_equal(local.values, remote.values)
             print()
@@ -155,10 +155,10 @@ def main() -> int:
             salsa_queries = [int(q) for q in rng.choice(CLIPS, QUERIES, replace=False)]
             walk_queries = [int(q) for q in rng.choice(300, QUERIES, replace=False)]
             rows = [
-                search_row("salsa library", paths, salsa_queries, True, workers=cores),
+                search_row("salsa library", paths, salsa_queries, True, runner=cores),
                 search_row("the same, on the LocalCluster", paths, salsa_queries, False,
-                           client=client),
-                search_row("held-out walks", held_out, walk_queries, True, workers=cores),
+                           runner=client),
+                search_row("held-out walks", held_out, walk_queries, True, runner=cores),
             ]  # fmt: skip
             print()
             print(

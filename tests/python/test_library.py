@@ -48,7 +48,7 @@ def motions(library) -> list[ma.Motion]:
 
 @pytest.fixture(scope="module")
 def local_matrix(library) -> ma.DistanceMatrix:
-    return ma.distance_matrix(library, workers=2)
+    return ma.distance_matrix(library, runner=2)
 
 
 @pytest.fixture(scope="module")
@@ -94,18 +94,18 @@ def test_motion_and_warp_pickle_compactly(motions):
 
 
 def test_align_many_takes_paths_and_any_executor(library, motions):
-    local = ma.align_many(motions[0], motions, workers=1)
+    local = ma.align_many(motions[0], motions, runner=1)
     assert same_warps(local, [ma.align(motions[0], m) for m in motions])
-    assert same_warps(ma.align_many(library[0], library, workers=2), local)
+    assert same_warps(ma.align_many(library[0], library, runner=2), local)
     with cf.ThreadPoolExecutor(3) as pool:
-        assert same_warps(ma.align_many(motions[0], motions, executor=pool), local)
+        assert same_warps(ma.align_many(motions[0], motions, runner=pool), local)
     context = multiprocessing.get_context("spawn")  # the Motions pickled to other processes
     with cf.ProcessPoolExecutor(2, mp_context=context) as pool:
-        assert same_warps(ma.align_many(motions[0], motions[:6], executor=pool), local[:6])
+        assert same_warps(ma.align_many(motions[0], motions[:6], runner=pool), local[:6])
 
 
 def test_iter_align_many_streams_every_clip_once(library):
-    seen = [i for i, _ in ma.iter_align_many(library[0], library, workers=2)]
+    seen = [i for i, _ in ma.iter_align_many(library[0], library, runner=2)]
     assert sorted(seen) == list(range(len(library)))
 
 
@@ -116,10 +116,12 @@ def test_align_many_errors(library, motions, tmp_path):
     assert isinstance(out[1], ValueError) and "missing.bvh" in str(out[1])
     with pytest.raises(ValueError, match="missing.bvh"):
         ma.align_many(library[0], [library[1], missing])
-    with pytest.raises(ValueError, match="not both"), cf.ThreadPoolExecutor(1) as pool:
-        ma.align_many(motions[0], motions, executor=pool, client=object())
+    with pytest.raises(ValueError, match="give runner= instead"):
+        ma.align_many(motions[0], motions, workers=2)
     with pytest.raises(ValueError, match="Executor"):
-        ma.align_many(motions[0], motions, executor="threads")
+        ma.align_many(motions[0], motions, runner="threads")
+    with pytest.raises(ValueError, match="number of threads >= 1"):
+        ma.align_many(motions[0], motions, runner=0)
     with pytest.raises(ValueError, match="path of a BVH"):
         ma.align_many(motions[0], [motions[1], 3])
 
@@ -138,7 +140,7 @@ def test_distance_matrix_is_the_alignment_energy(library, motions, local_matrix)
         ba = ma.align(motions[j], motions[i]).energy
         assert d[i, j] == ab
         assert abs(ab - ba) <= SYMMETRY * ab  # one direction suffices (measured: 3e-16)
-    both = ma.distance_matrix(motions[:6], directions=2, workers=2)
+    both = ma.distance_matrix(motions[:6], directions=2, runner=2)
     assert np.allclose(both.values, d[:6, :6], rtol=SYMMETRY, atol=0)
     for block in (1, 4, 64):  # any blocking, the same matrix
         assert np.array_equal(ma.distance_matrix(library[:9], block=block).values, d[:9, :9])
@@ -157,7 +159,7 @@ def test_distance_matrix_saves_with_names(local_matrix, tmp_path):
 
 def test_distance_matrix_fills_a_file(library, local_matrix, tmp_path):
     """out=: the matrix is memory-mapped in the .npy as blocks finish (larger than memory)."""
-    m = ma.distance_matrix(library, workers=2, block=4, out=tmp_path / "big.npy")
+    m = ma.distance_matrix(library, runner=2, block=4, out=tmp_path / "big.npy")
     assert isinstance(m.values, np.memmap)
     assert np.array_equal(np.asarray(m.values), local_matrix.values)
     back = ma.DistanceMatrix.load(tmp_path / "big.npy")
@@ -183,7 +185,7 @@ def test_distance_matrix_errors(library, tmp_path):
 
 def test_exhaustive_search_is_the_matrix_ranking(library, local_matrix):
     for q in (0, 7, 21):
-        result = ma.search(library[q], library, k=5, prune=False, workers=2)
+        result = ma.search(library[q], library, k=5, prune=False, runner=2)
         order = sorted(range(len(library)), key=lambda j: (local_matrix.values[q, j], j))
         assert [h.index for h in result.hits] == order[:5]
         assert result.evaluated == len(library) and result.pruning_rate == 0
@@ -194,10 +196,10 @@ def test_exhaustive_search_is_the_matrix_ranking(library, local_matrix):
 
 def test_coarse_search_recall(library, local_matrix):
     """Held-out queries (clips of other walks than the tuning's salsa), k = 5."""
-    index = ma.SearchIndex(library, workers=2)
+    index = ma.SearchIndex(library, runner=2)
     recalls = []
     for q in range(0, LIBRARY_CLIPS, 3):
-        result = ma.search(library[q], index, k=5, workers=2)
+        result = ma.search(library[q], index, k=5, runner=2)
         truth = sorted(range(len(library)), key=lambda j: (local_matrix.values[q, j], j))[:5]
         recalls.append(len({h.index for h in result.hits} & set(truth)) / 5)
         assert result.evaluated == 15 and result.pruning_rate == pytest.approx(0.5)
@@ -224,25 +226,25 @@ def test_search_errors(library, tmp_path):
 
 def test_dask_gives_the_local_results(client, library, motions, local_matrix):
     local = ma.align_many(library[0], library)
-    assert same_warps(ma.align_many(library[0], library, client=client), local)
-    assert same_warps(ma.align_many(motions[0], motions, client=client), local)  # scattered
-    assert same_warps(ma.align_many(library[0], library, executor=client.get_executor()), local)
-    assert np.array_equal(ma.distance_matrix(library, client=client).values, local_matrix.values)
+    assert same_warps(ma.align_many(library[0], library, runner=client), local)
+    assert same_warps(ma.align_many(motions[0], motions, runner=client), local)  # scattered
+    assert same_warps(ma.align_many(library[0], library, runner=client.get_executor()), local)
+    assert np.array_equal(ma.distance_matrix(library, runner=client).values, local_matrix.values)
     for prune in (True, False):
-        on_cluster = ma.search(library[4], library, k=5, prune=prune, client=client)
+        on_cluster = ma.search(library[4], library, k=5, prune=prune, runner=client)
         here = ma.search(library[4], library, k=5, prune=prune)
         assert on_cluster.hits == here.hits and on_cluster.evaluated == here.evaluated
     # An index built on the cluster keeps its coarse clips there; searched from threads, it
     # fetches them once.
-    index = ma.SearchIndex(library, client=client)
+    index = ma.SearchIndex(library, runner=client)
     here = ma.search(library[9], library, k=5)
-    assert ma.search(library[9], index, k=5, client=client).hits == here.hits
-    assert ma.search(library[9], index, k=5, workers=2).hits == here.hits
+    assert ma.search(library[9], index, k=5, runner=client).hits == here.hits
+    assert ma.search(library[9], index, k=5, runner=2).hits == here.hits
 
 
 def test_dask_collects_a_failing_clip(client, library, tmp_path):
     missing = str(tmp_path / "missing.bvh")
-    out = ma.align_many(library[0], [library[1], missing], client=client, on_error="collect")
+    out = ma.align_many(library[0], [library[1], missing], runner=client, on_error="collect")
     assert isinstance(out[0], ma.Warp) and "missing.bvh" in str(out[1])
 
 
@@ -268,7 +270,7 @@ def test_a_worker_restarted_mid_run_loses_no_clip(client, library):
 
     thread = threading.Thread(target=restart_when_busy)
     thread.start()
-    for index, warp in ma.iter_align_many(library[0], clips, client=client):
+    for index, warp in ma.iter_align_many(library[0], clips, runner=client):
         results[index] = warp
     thread.join()
     assert restarted, "no worker was busy to restart"
@@ -286,7 +288,7 @@ def test_results_lost_with_a_worker_before_they_are_fetched_are_recomputed(clien
     with results on it: they are computed again and every clip still comes back."""
     clips = library * 2
     local = ma.align_many(library[0], library)
-    stream = ma.iter_align_many(library[0], clips, client=client)
+    stream = ma.iter_align_many(library[0], clips, runner=client)
     results = dict([next(stream)])
     for _ in range(2000):  # until nothing is left to run
         if not any(client.processing().values()):

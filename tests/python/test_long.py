@@ -68,7 +68,7 @@ def test_align_many_matches_align(samples):
         ma.reparameterize(template, ma.random_warp(n, template.frames, seed=n))
         for n in (150, 180, 210, 240)
     ]
-    warps = ma.align_many(template, clips, workers=2)
+    warps = ma.align_many(template, clips, runner=2)
     for clip, warp in zip(clips, warps, strict=True):
         assert np.array_equal(warp.samples, ma.align(template, clip).samples)
     bad = ma.Motion(np.random.default_rng(0).normal(size=(10, 2, 3)), ["a", "b"])
@@ -76,8 +76,8 @@ def test_align_many_matches_align(samples):
         ma.align_many(template, [clips[0], bad])
     mixed = ma.align_many(template, [clips[0], bad], on_error="collect")
     assert isinstance(mixed[0], ma.Warp) and isinstance(mixed[1], ValueError)
-    with pytest.raises(ValueError, match="workers"):
-        ma.align_many(template, clips, workers=0)
+    with pytest.raises(ValueError, match="runner"):
+        ma.align_many(template, clips, runner=0)
 
 
 def test_batch_command(tmp_path):

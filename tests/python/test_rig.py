@@ -233,7 +233,7 @@ def test_align_many_across_rigs(samples):
         testing.other_rig(samples["karate_right_arm_2.bvh"], family, seed=n)
         for n, family in enumerate(("mixamo", "bandai", "rigify"))
     ]
-    warps = ma.align_many(template, clips, workers=2)
+    warps = ma.align_many(template, clips, runner=2)
     same = ma.align(template, samples["karate_right_arm_2.bvh"])
     for warp in warps:
         assert warp.info["match"] == "canonical"

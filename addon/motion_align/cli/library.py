@@ -67,11 +67,11 @@ def show_progress(args: argparse.Namespace) -> bool:
 @contextlib.contextmanager
 def where(args: argparse.Namespace) -> Iterator[dict[str, Any]]:
     """The keyword arguments that send a library job where --scheduler / --workers say:
-    {"workers": N} for this machine's threads, {"client": a Dask client} for a cluster."""
+    {"runner": N} for this machine's threads, {"runner": a Dask client} for a cluster."""
     if args.workers is not None and args.workers < 1:
         raise ValueError("--workers must be >= 1")
     if args.scheduler is None:
-        yield {"workers": args.workers}
+        yield {"runner": args.workers}
         return
     try:
         from distributed import Client, LocalCluster
@@ -84,7 +84,7 @@ def where(args: argparse.Namespace) -> Iterator[dict[str, Any]]:
             n_workers=args.workers or available_cpus(), threads_per_worker=1,
             processes=True, dashboard_address=None,
         ) as cluster, Client(cluster) as client:  # fmt: skip
-            yield {"client": client}
+            yield {"runner": client}
         return
     try:
         client = Client(args.scheduler, timeout="10s")
@@ -93,14 +93,15 @@ def where(args: argparse.Namespace) -> Iterator[dict[str, Any]]:
     with client:
         if args.workers:
             client.wait_for_workers(args.workers, timeout=120)
-        yield {"client": client}
+        yield {"runner": client}
 
 
 def where_text(args: argparse.Namespace, run: dict[str, Any]) -> str:
     """How the summary line says where the job ran."""
-    if "client" in run:
-        threads = sum(run["client"].nthreads().values())
-        workers = len(run["client"].nthreads())
+    runner = run["runner"]
+    if runner is not None and hasattr(runner, "nthreads"):
+        threads = sum(runner.nthreads().values())
+        workers = len(runner.nthreads())
         return f"on a Dask cluster of {workers} workers ({threads} threads)"
     from ..core.distribute import available_cpus
 

@@ -3,12 +3,22 @@ the GIL), on any concurrent.futures executor, or on a Dask cluster."""
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 from collections.abc import Iterator, Sequence
 from typing import Any
 
 from .align import align
-from .distribute import Clip, check_clip, chunks, executor_for, load_clip, shared, slots_of, stream
+from .distribute import (
+    Clip,
+    Runner,
+    check_clip,
+    chunks,
+    executor_for,
+    load_clip,
+    runner_of,
+    shared,
+    slots_of,
+    stream,
+)
 from .warp import Warp
 
 #: Most clips one task aligns (tasks stream back as they finish).
@@ -43,9 +53,7 @@ def iter_align_many(
     method: str | None = None,
     joints: Sequence[str] | None = None,
     *,
-    executor: cf.Executor | None = None,
-    client: Any = None,
-    workers: int | None = None,
+    runner: Runner = None,
     progress: bool = False,
     on_error: str = "raise",
     **options: Any,
@@ -56,8 +64,9 @@ def iter_align_many(
         raise ValueError("on_error must be 'raise' or 'collect'")
     template = check_clip(template, "template")
     motions = [check_clip(m, f"motions[{i}]") for i, m in enumerate(motions)]
+    runner = runner_of(runner, options)
     options.setdefault("threads", 1)  # parallel over clips instead
-    with executor_for(executor, client, workers) as pool:
+    with executor_for(runner) as pool:
         tasks = [
             (shared(pool, template), [(i, motions[i]) for i in part], method, joints,
              on_error == "collect", options)
@@ -75,12 +84,10 @@ def align_many(
     motions: Sequence[Clip],
     method: str | None = None,
     joints: Sequence[str] | None = None,
-    workers: int | None = None,
+    *,
+    runner: Runner = None,
     progress: bool = False,
     on_error: str = "raise",
-    *,
-    executor: cf.Executor | None = None,
-    client: Any = None,
     **options: Any,
 ) -> list[Warp | ValueError]:
     """Aligns every motion to `template` (the reference): result n is align(template, motions[n]).
@@ -89,12 +96,9 @@ def align_many(
     on a cluster only the paths travel (the files must be readable there).
 
     Args:
-        workers: threads of this machine (default: the CPUs this process may use), when neither
-            `executor` nor `client` is given.
-        executor: any concurrent.futures.Executor to run on (threads, processes, a Dask
-            ``client.get_executor()``).
-        client: a ``dask.distributed.Client``: the work runs on its cluster; a worker lost
-            mid-run has its tasks redone by Dask.
+        runner: what the work runs on (distribute.Runner): None (every CPU of this machine), a
+            number of threads, a concurrent.futures.Executor, or a ``dask.distributed.Client``
+            (its cluster; a worker lost mid-run has its tasks redone by Dask).
         progress: show a progress bar on the terminal (stderr), counting finished clips.
         on_error: "raise" (the first ValueError stops the batch) or "collect" (the failing
             clip's entry is its ValueError, the others go on).
@@ -102,8 +106,8 @@ def align_many(
     """
     results: list[Warp | ValueError | None] = [None] * len(motions)
     for index, result in iter_align_many(
-        template, motions, method, joints, executor=executor, client=client, workers=workers,
-        progress=progress, on_error=on_error, **options,
+        template, motions, method, joints, runner=runner, progress=progress, on_error=on_error,
+        **options,
     ):  # fmt: skip
         results[index] = result
     return results  # type: ignore[return-value]

@@ -93,33 +93,46 @@ def slots_of(executor: cf.Executor) -> int:
     return max(1, int(getattr(executor, "_max_workers", 0) or available_cpus()))
 
 
+#: What a library job runs on: None (this machine's threads, one per CPU), a number of threads,
+#: any concurrent.futures.Executor (threads, processes, a Dask ``client.get_executor()``) or a
+#: ``dask.distributed.Client`` (its cluster: a worker lost mid-run has its tasks redone).
+Runner = Any
+
+#: What runner= was called before it was one argument.
+_OLD_NAMES = ("executor", "client", "workers")
+
+
+def runner_of(runner: Runner, options: dict[str, Any]) -> Runner:
+    """The runner, with the earlier keywords (executor=, client=, workers=) taken out of
+    `options` and refused with a message that names runner=."""
+    old = [name for name in _OLD_NAMES if name in options]
+    if old:
+        raise ValueError(
+            f"{', '.join(f'{n}=' for n in old)}: give runner= instead (threads, an executor or a "
+            "Dask client)"
+        )
+    return runner
+
+
 @contextlib.contextmanager
-def executor_for(
-    executor: cf.Executor | None, client: Any, workers: int | None
-) -> Iterator[cf.Executor]:
-    """The executor a job runs on: `executor` as given, a Dask `client`'s (tasks not pure: the
-    same clip twice is aligned twice), or this machine's threads (`workers`, default every CPU;
+def executor_for(runner: Runner) -> Iterator[cf.Executor]:
+    """The executor a job runs on (Runner): an executor as given, a Dask client's (tasks not
+    pure: the same clip twice is aligned twice), or this machine's threads (default every CPU;
     the compiled core releases the GIL), shut down afterwards."""
-    if executor is not None and client is not None:
-        raise ValueError("give an executor or a Dask client, not both")
-    if executor is not None:
-        if not isinstance(executor, cf.Executor):
-            raise ValueError(
-                f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}"
-            )
-        yield executor
+    if isinstance(runner, cf.Executor):
+        yield runner
         return
-    if client is not None:
-        if not hasattr(client, "get_executor"):
+    if runner is not None and not isinstance(runner, (int, bool)):
+        if not hasattr(runner, "get_executor"):
             raise ValueError(
-                f"client must be a dask.distributed.Client, got {type(client).__name__}"
+                "runner must be a number of threads, a concurrent.futures.Executor or a "
+                f"dask.distributed.Client, got {type(runner).__name__}"
             )
-        yield client.get_executor(pure=False)
+        yield runner.get_executor(pure=False)
         return
-    if workers is None:
-        workers = available_cpus()
+    workers = available_cpus() if runner is None else runner
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+        raise ValueError(f"runner must be a number of threads >= 1, got {workers!r}")
     with cf.ThreadPoolExecutor(max_workers=workers) as pool:
         yield pool
 

@@ -1,5 +1,5 @@
 """A mocap library: the elastic distance between every pair of clips, and the clips closest to a
-query, on every core or on a Dask cluster (README, "Scaling").
+query, on every core or on a Dask cluster (docs/python.md, "Libraries").
 
 The distance between two clips is the energy of their alignment (the DP's optimum,
 ``align(a, b).energy``): for the elastic methods, ``int |q_a - sqrt(gamma') q_b o gamma|^2`` over
@@ -25,12 +25,14 @@ import numpy as np
 from .align import alignment_energy
 from .distribute import (
     Clip,
+    Runner,
     check_clip,
     chunks,
     dask_client,
     executor_for,
     load_clip,
     names_of,
+    runner_of,
     slots_of,
     stream,
 )
@@ -182,9 +184,7 @@ def distance_matrix(
     names: Sequence[str] | None = None,
     directions: int = 1,
     block: int | None = None,
-    executor: cf.Executor | None = None,
-    client: Any = None,
-    workers: int | None = None,
+    runner: Runner = None,
     progress: bool = False,
     on_error: str = "raise",
     out: str | os.PathLike | None = None,
@@ -194,7 +194,7 @@ def distance_matrix(
 
     The pairs are cut into blocks of up to `block` x `block` clips (default: enough blocks to
     keep every worker busy, at most LARGEST_BLOCK a side), one task each, run on this machine's
-    threads, on `executor`, or on a Dask `client`'s cluster (workers read the files).
+    threads, or on the `runner` (an executor, or a Dask client: the workers read the files).
 
     Args:
         method: as for align() (default srvt_r3).
@@ -210,6 +210,7 @@ def distance_matrix(
         raise ValueError("directions must be 1 or 2")
     if on_error not in ("raise", "collect"):
         raise ValueError("on_error must be 'raise' or 'collect'")
+    runner = runner_of(runner, options)
     clips = [check_clip(m, f"motions[{i}]") for i, m in enumerate(motions)]
     labels = names_of(clips, names)
     method, options = _resolve(method, joints, dict(options))
@@ -222,7 +223,7 @@ def distance_matrix(
         values[np.diag_indices(n)] = 0.0
     errors: dict[str, str] = {}
     start = time.perf_counter()
-    with executor_for(executor, client, workers) as pool:
+    with executor_for(runner) as pool:
         if block is None:
             block = max(1, min(LARGEST_BLOCK, int(n / math.sqrt(8 * slots_of(pool)))))
         if isinstance(block, bool) or not isinstance(block, int) or block < 1:
@@ -313,9 +314,9 @@ def _distances_task(
 
 class SearchIndex:
     """A library ready to search: its clips, their names, and each clip's coarse version
-    (1/factor of its frames), made once for many queries. Built on a Dask cluster (`client`),
-    the coarse clips stay on the workers that made them and the searches run there: only the
-    query and the distances travel.
+    (1/factor of its frames), made once for many queries. Built on a Dask cluster
+    (`runner=client`), the coarse clips stay on the workers that made them and the searches run
+    there: only the query and the distances travel.
 
     Build it with the method and options the searches use; search() takes them from here.
     """
@@ -328,11 +329,10 @@ class SearchIndex:
         *,
         names: Sequence[str] | None = None,
         factor: int = COARSE_FACTOR,
-        executor: cf.Executor | None = None,
-        client: Any = None,
-        workers: int | None = None,
+        runner: Runner = None,
         **options: Any,
     ) -> None:
+        runner = runner_of(runner, options)
         if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
             raise ValueError(f"factor must be an integer >= 1, got {factor!r}")
         self.clips: list[Clip] = [check_clip(c, f"library[{i}]") for i, c in enumerate(clips)]
@@ -348,7 +348,7 @@ class SearchIndex:
         self._parts: list[Any] = []
         self._client: Any = None
         start = time.perf_counter()
-        with executor_for(executor, client, workers) as pool:
+        with executor_for(runner) as pool:
             parts = chunks(len(self.clips), slots_of(pool), LARGEST_INDEX_PART)
             tasks = [([(i, self.clips[i]) for i in part], factor) for part in parts]
             self._client = dask_client(pool)
@@ -443,9 +443,7 @@ def search(
     *,
     candidates: int | None = None,
     prune: bool = True,
-    executor: cf.Executor | None = None,
-    client: Any = None,
-    workers: int | None = None,
+    runner: Runner = None,
     **options: Any,
 ) -> SearchResult:
     """The k clips of `library` closest to `query` (distance as in distance_matrix, the query
@@ -454,7 +452,7 @@ def search(
     Two levels: every clip's coarse version (SearchIndex) is aligned to the query's, and only
     the `candidates` closest there are aligned in full and ranked. The coarse ranking is an
     approximation: recall@k against the brute force (prune=False, every clip aligned in full)
-    is measured in bench/library.py and the README ("Scaling"); the distances returned are the
+    is measured in bench/library.py and docs/measurements.md; the distances returned are the
     full ones.
 
     Args:
@@ -470,6 +468,7 @@ def search(
         isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < k
     ):
         raise ValueError(f"candidates must be an integer >= k ({k}), got {candidates!r}")
+    runner = runner_of(runner, options)
     query = check_clip(query, "query")
     if isinstance(library, SearchIndex):
         if method is not None or joints is not None or options:
@@ -478,16 +477,13 @@ def search(
             )
         index = library
     else:
-        index = SearchIndex(
-            library, method, joints, executor=executor, client=client, workers=workers,
-            **options,
-        )  # fmt: skip
+        index = SearchIndex(library, method, joints, runner=runner, **options)
     start = time.perf_counter()
     errors = dict(index.errors)
     usable = [i for i in range(len(index)) if i not in errors]
     if candidates is None:
         candidates = CANDIDATES_PER_HIT * k
-    with executor_for(executor, client, workers) as pool:
+    with executor_for(runner) as pool:
         reference = load_clip(query)
         chosen = usable
         coarse_start = time.perf_counter()
