@@ -3,8 +3,8 @@
     blender -b FILE.blend --python-exit-code 1 --python tools/blender_align.py -- \\
         --reference A --target B [--reference-action X] [--target-action Y] \\
         [--targets B,C,D | --target-actions Y1,Y2] [--apply-to PROP,CAMERA] \\
-        [--method srvt_r3] [--anchored] [--tolerance 0.1] [--retime REMAP|RESAMPLE|TIME_CURVE] \\
-        [--save OUT.blend] [--plot OUT.png]
+        [--method srvt_r3] [--frame auto] [--stiffness 8] [--anchored] [--tolerance 0.1] \\
+        [--retime remap|resample|time_curve] [--save OUT.blend] [--plot OUT.png]
 
 or with the bpy module from PyPI (which has no command line of its own to open a file):
 
@@ -31,10 +31,24 @@ import bpy  # noqa: E402
 
 import motion_align  # noqa: E402
 from motion_align.blender import actions  # noqa: E402
-from motion_align.blender.jobs import PERFORMER_METHODS  # noqa: E402
+from motion_align.blender.vocabulary import (  # noqa: E402
+    BY_NAME,
+    OPTIONS,
+    blender_identifier,
+)
+from motion_align.ui.align_settings import RETIME_ITEMS  # noqa: E402
+
+#: The operator's retime modes, spelled as every flag is (lower case).
+RETIME_MODES = tuple(identifier.lower() for identifier, _, _ in RETIME_ITEMS)
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
+    """The tool's arguments."""
+    return parser().parse_args(argv)
+
+
+def parser() -> argparse.ArgumentParser:
+    """The tool's flags (the alignment options generated from the options table)."""
     p = argparse.ArgumentParser(
         prog="blender -b FILE --python tools/blender_align.py --",
         description=__doc__.split("\n\n")[0],
@@ -50,37 +64,28 @@ def parse(argv: list[str]) -> argparse.Namespace:
     p.add_argument(
         "--apply-to", default="", help="comma-separated objects retimed through the target's warp"
     )
+    # The alignment options, generated from the options table (core/options.py) as the command
+    # line's are: one spelling (lower case), the operator's upper-case identifiers made from it.
+    for opt in OPTIONS:
+        if "headless" not in opt.surfaces:
+            continue
+        kwargs = {"default": None, "help": opt.help}
+        if opt.choices:
+            kwargs["choices"] = opt.choices
+        if opt.kind == "float":
+            kwargs["type"] = float
+        elif opt.kind == "bool":
+            kwargs["action"] = argparse.BooleanOptionalAction
+        p.add_argument(opt.flag, **kwargs)
     p.add_argument(
-        "--method",
-        default=None,
-        choices=motion_align.METHODS,
-        help="default: srvt_r3, or ctw with --performers DIFFERENT",
-    )
-    p.add_argument("--anchored", action="store_true", help="anchor at elevation keyframes")
-    p.add_argument(
-        "--ends",
-        default="PINNED",
-        choices=("PINNED", "FREE_START", "FREE_END", "FREE"),
-        help="which ends of the target must match (FREE: a move inside a longer take)",
-    )
-    p.add_argument(
-        "--performers",
-        default="SAME",
-        choices=("SAME", "DIFFERENT"),
-        help="DIFFERENT: two people (CTW on the joints' heights, mirror images tried)",
-    )
-    p.add_argument("--tolerance", type=float, default=0.1)
-    p.add_argument("--retime", default="REMAP", choices=("REMAP", "RESAMPLE", "TIME_CURVE"))
-    p.add_argument(
-        "--match",
-        default="AUTO",
-        choices=("AUTO", "NAMES", "CANONICAL"),
-        help="joints by bone name, or through the canonical body joints (other rigs)",
-    )
+        "--retime", default=None, choices=RETIME_MODES,
+        help="how the target plays in sync: remap (keys moved), resample (a key per frame) or "
+        "time_curve (an NLA strip whose time follows the warp)",
+    )  # fmt: skip
     p.add_argument("--file", help="open this .blend first (for the bpy module)")
     p.add_argument("--save", help="save the .blend here afterwards")
     p.add_argument("--plot", help="save the warp plot (PNG) here")
-    return p.parse_args(argv)
+    return p
 
 
 def arguments() -> list[str]:
@@ -110,17 +115,8 @@ def main() -> int:
 def run(args: argparse.Namespace) -> int:
     """Aligns as the Align button does, prints the summary, saves what was asked for."""
     print(f"motion_align in Blender {bpy.app.version_string} (Python {sys.version.split()[0]})")
-    common = dict(
-        reference=args.reference,
-        reference_action=args.reference_action,
-        method=args.method or PERFORMER_METHODS[args.performers],
-        anchored=args.anchored,
-        performers=args.performers,
-        ends=args.ends,
-        tolerance=args.tolerance,
-        retime_mode=args.retime,
-        match=args.match,
-    )
+    common = dict(reference=args.reference, reference_action=args.reference_action)
+    common.update(operator_options(args))
     settings = bpy.context.scene.motion_align
     try:
         if args.targets or args.target_actions:
@@ -136,8 +132,9 @@ def run(args: argparse.Namespace) -> int:
             )
         if result == {"FINISHED"} and args.apply_to:
             result = bpy.ops.motion_align.apply_warp(
-                target=_last_target(args), objects=args.apply_to, retime_mode=args.retime
-            )
+                target=_last_target(args), objects=args.apply_to,
+                retime_mode=common.get("retime_mode", "REMAP"),
+            )  # fmt: skip
     except RuntimeError as exc:  # the operator's error report
         print(f"motion_align: {str(exc).strip()}", file=sys.stderr)
         return 1
@@ -163,6 +160,24 @@ def run(args: argparse.Namespace) -> int:
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save), compress=True)
         print(f"  saved: {args.save}")
     return 0
+
+
+def operator_options(args: argparse.Namespace) -> dict:
+    """The Align operator's properties for the flags given (the others keep its defaults, the
+    core's): enum values as Blender identifiers; --performers different brings its method."""
+    out = {}
+    for opt in OPTIONS:
+        value = getattr(args, opt.name, None) if "headless" in opt.surfaces else None
+        if value is None:
+            continue
+        out[opt.name] = blender_identifier(value) if BY_NAME[opt.name].choices else value
+    if args.performers == "different" and args.method is None:
+        from motion_align.ui.align_settings import performer_method
+
+        out["method"] = performer_method("DIFFERENT")
+    if args.retime:
+        out["retime_mode"] = blender_identifier(args.retime)
+    return out
 
 
 def _last_target(args: argparse.Namespace) -> str:

@@ -335,3 +335,28 @@ def test_selected_bones_of_one_rig(open_sample):
     ) == {"FINISHED"}
     assert actions.aligned_result(target)["match"] == "names"
     assert actions.aligned_result(target)["joints"] == len(chosen)
+
+
+#: A turned and moved armature object gives the warp of the unturned one: measured 0.0000 %
+#: (the body frame reads each take in its own heading; the sampled positions differ by rounding).
+TURNED_WARP_PERCENT = 1e-3
+
+
+@pytest.mark.parametrize("blend", ["cmu_131_pair.blend", "karate_rigify_pair.blend"])
+def test_a_turned_and_moved_target_gives_the_same_warp(open_sample, blend):
+    """The issue's case: the target armature turned by 90 degrees about Z and moved 2 m aside
+    (to see both side by side) changed the warp by 214 frames on average before."""
+    import math
+
+    _, ref, target = open_sample(blend)
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    first = actions.aligned_result(target)["warp"]
+    assert bpy.ops.motion_align.revert(target=target.name) == {"FINISHED"}
+    target.rotation_euler.z += math.radians(90.0)
+    target.location.x += 2.0
+    bpy.context.view_layer.update()
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    second = actions.aligned_result(target)["warp"]
+    assert ma.l1_error(first, second) < TURNED_WARP_PERCENT
+    frames = np.abs(first.samples - second.samples)
+    print(f"{blend}: warps differ by {frames.mean():.4f} frames on average, {frames.max():.4f} max")

@@ -19,7 +19,7 @@ def test_the_headless_tool_aligns_saves_and_plots(tmp_path):
         TOOL,
         "--file", str(SAMPLES / "karate_pair.blend"),
         "--method", "gram",
-        "--retime", "RESAMPLE",
+        "--retime", "resample",
         "--save", str(saved),
         "--plot", str(plot),
     )  # fmt: skip
@@ -65,7 +65,7 @@ def test_the_headless_tool_batches_takes_in_time_curve_mode(tmp_path):
     _setup_takes(setup)
     r = run_in_new_blender(
         tmp_path, TOOL, "--file", str(setup), "--reference", "karate_1", "--targets", "B,C",
-        "--retime", "TIME_CURVE", "--save", str(saved),
+        "--retime", "time_curve", "--save", str(saved),
     )  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr
     assert "take 1 of 2: aligned B " in r.stdout and "take 2 of 2: aligned C " in r.stdout
@@ -89,7 +89,7 @@ def test_the_headless_tool_aligns_two_takes_of_one_rig_and_a_prop(tmp_path):
     assert "wrote action 'karate_1_action_reparam_aligned'" in r.stdout
     r = run_in_new_blender(
         tmp_path, TOOL, "--file", str(setup), "--target-actions", "karate_2_action",
-        "--target", "karate_2", "--apply-to", "Sword", "--retime", "RESAMPLE",
+        "--target", "karate_2", "--apply-to", "Sword", "--retime", "resample",
         "--save", str(saved),
     )  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr

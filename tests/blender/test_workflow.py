@@ -77,9 +77,9 @@ def test_what_ran_is_what_the_panel_shows(open_sample):
     s = scene.motion_align
     assert s.retime_mode == "REMAP"
     assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, retime_mode="RESAMPLE", method="gram"
+        reference=ref.name, target=target.name, retime_mode="RESAMPLE", method="GRAM"
     ) == {"FINISHED"}  # fmt: skip
-    assert (s.retime_mode, s.method) == ("RESAMPLE", "gram")
+    assert (s.retime_mode, s.method) == ("RESAMPLE", "GRAM")
 
 
 def test_the_operators_are_in_the_object_animation_menu():
@@ -147,14 +147,14 @@ def test_different_performers_from_the_panel(open_sample):
     scene, ref, target = open_sample("karate_pair.blend")
     s = scene.motion_align
     s.performers = "DIFFERENT"
-    assert s.method == "ctw"
+    assert s.method == "CTW"
     assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, method="ctw", performers="DIFFERENT"
+        reference=ref.name, target=target.name, method="CTW", performers="DIFFERENT"
     ) == {"FINISHED"}  # fmt: skip
     result = actions.aligned_result(target)
     assert result["method"] == "ctw"
     s.performers = "SAME"
-    assert s.method == "srvt_r3"
+    assert s.method == "SRVT_R3"
 
 
 def test_find_in_target_sets_the_range_and_aligns(open_sample):

@@ -191,24 +191,58 @@ def remember_original(owner, playing=None) -> None:
         owner[ORIGINAL_SLOT] = slot.identifier
 
 
+#: The schema of the result kept on what an align wrote: the warp as Warp.to_dict writes it (its
+#: AlignResult and format version inside) and the Blender side of the align under "blender".
+RESULT_FORMAT = "motion_align.blender_result"
+RESULT_VERSION = 2
+
+
 def result_record(warp: core.Warp, summary: str, **fields) -> str:
-    """An align's result as JSON: the warp (samples, frame counts, energy), the one-line summary
-    and `fields` (method, ranges, match ...)."""
+    """An align's result as JSON (RESULT_FORMAT): the warp with its result (Warp.to_dict), the
+    one-line summary and `fields` (the takes, their scene frame ranges, the retime mode ...)."""
     return json.dumps(
         {
-            "samples": [float(v) for v in warp.samples],
-            "target_frames": warp.target_frames,
-            "energy": float(warp.energy),
-            "energy_scale": float(warp.info.get("energy_scale", 0.0)),
-            "summary": summary,
-            **fields,
-        }
+            "format": RESULT_FORMAT,
+            "version": RESULT_VERSION,
+            "warp": warp.to_dict(),
+            "blender": {"summary": summary, **fields},
+        },
+        default=_plain,
     )
+
+
+def _plain(value):
+    import dataclasses
+
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return dataclasses.asdict(value)
+    raise TypeError(f"{type(value).__name__} is not JSON serializable")
+
+
+def read_record(text: str) -> dict:
+    """A stored result as one dict: the alignment's result fields (AlignResult, plain values),
+    the Blender fields over them (scene frame ranges, takes, summary), its joints' count under
+    "joints", and the Warp under "warp". Reads the first schema too (a flat dict of the warp's
+    samples and the align's fields, without a version)."""
+    record = json.loads(text)
+    if record.get("format") != RESULT_FORMAT:  # version 1: flat
+        warp = core.Warp(
+            record["samples"], record["target_frames"], energy=record["energy"],
+            result=core.AlignResult.from_dict(record),
+        )  # fmt: skip
+        return {**record, "warp": warp}
+    warp = core.Warp.from_dict(record["warp"], "stored result")
+    out = warp.result.as_info() if warp.result is not None else {}
+    out.update(record["blender"])
+    out["joints"] = len(warp.result.joints) if warp.result is not None else 0
+    out["energy"] = warp.energy
+    out["warp"] = warp
+    return out
 
 
 def stored_result(obj_or_action) -> dict | None:
     """The result kept on the action `obj_or_action` is (or plays), or on the object in the
-    time-curve mode, with its warp as core.Warp under "warp"; None when there is none."""
+    time-curve mode (read_record's dict, its warp under "warp"); None when there is none."""
     holders = [obj_or_action]
     if not isinstance(obj_or_action, bpy.types.Action):
         holders = [compat.object_action(obj_or_action)[0]]
@@ -216,11 +250,7 @@ def stored_result(obj_or_action) -> dict | None:
             holders.insert(0, obj_or_action)
     for holder in holders:
         if holder is not None and RESULT in holder:
-            record = json.loads(holder[RESULT])
-            record["warp"] = core.Warp(
-                record["samples"], record["target_frames"], energy=record["energy"]
-            )
-            return record
+            return read_record(holder[RESULT])
     return None
 
 

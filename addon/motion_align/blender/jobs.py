@@ -13,6 +13,7 @@ assigned.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -21,7 +22,6 @@ from typing import Any
 import bpy
 
 from .. import core
-from ..core.options import PERFORMERS, with_performers
 from ..core.retime import TimeMap
 from . import compat
 from .actions import (
@@ -49,27 +49,15 @@ from .nla import write_time_curve
 from .retime import MODES, build_retimed_action
 from .sampling import (
     SampledPair,
+    TakePair,
     check_armature,
     check_range,
     sample_pair,
     sample_take,
 )
 
-#: Blender-side names of align's ``match`` values.
-MATCH_VALUES = {"AUTO": "auto", "NAMES": "names", "CANONICAL": "canonical"}
 #: Every retime mode: a new action (MODES of retime.py) or the NLA time curve.
 RETIME_MODES = (*MODES, "TIME_CURVE")
-#: The method each choice of performers takes by default (the panel's PERFORMER_ITEMS keys).
-PERFORMER_METHODS = {p.upper(): with_performers(None, p, {})[0] for p in PERFORMERS}
-#: What the result box calls each method.
-METHOD_LABELS = {
-    "srvt_r3": "SRVT in R³",
-    "srvt_s2": "SRVT on S²",
-    "gram": "Gram matrices",
-    "moving_frames": "Moving frames",
-    "keyframes": "Keyframes",
-    "ctw": "CTW",
-}
 
 
 def _check_mode(mode: str) -> None:
@@ -149,25 +137,18 @@ class PreparedAlign:
 
 def prepare_align(
     scene: bpy.types.Scene,
-    reference: bpy.types.Object,
-    target: bpy.types.Object,
+    takes: TakePair,
     method: str = "srvt_r3",
     joints: Sequence[str] | None = None,
     selected_only: bool = False,
     retime_mode: str = "REMAP",
-    reference_range: tuple[int, int] | None = None,
-    target_range: tuple[int, int] | None = None,
-    reference_action: bpy.types.Action | None = None,
-    target_action: bpy.types.Action | None = None,
     **options,
 ) -> PreparedAlign:
     """Checks the set-up and samples both takes: the first step of align_armatures (whose
     arguments these are; `options` go to core.align)."""
     _check_mode(retime_mode)
     start = time.perf_counter()
-    pair = sample_pair(
-        scene, reference, target, reference_range, target_range, reference_action, target_action
-    )
+    pair = sample_pair(scene, takes)
     joints, match = _joints_and_match(
         pair, joints, options.pop("match", "auto"), selected_only, options.get("target_map")
     )
@@ -299,20 +280,15 @@ def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) 
         return result_record(
             warp,
             report.summary(),
-            method=prepared.method,
             reference=ref.obj.name,
             reference_action=ref.action.name,
             target=tgt.obj.name,
             target_action=tgt.action.name,
             reference_range=list(report.reference_range),
             target_range=list(report.target_range),
-            match=report.match,
-            joints=len(report.joints),
             seconds=report.seconds_total,
             retime_mode=prepared.retime_mode,
             sampling=report.sampling,
-            anchored=bool(warp.info.get("anchored")),
-            keyframes=[[float(a), float(b)] for a, b in report.keyframes],
             mapping=[[r.canonical, r.reference, r.target, r.source] for r in report.mapping],
         )
 
@@ -329,12 +305,7 @@ def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) 
     return report
 
 
-def align_armatures(
-    scene: bpy.types.Scene,
-    reference: bpy.types.Object,
-    target: bpy.types.Object,
-    **arguments: Any,
-) -> AlignReport:
+def align_armatures(scene: bpy.types.Scene, takes: TakePair, **arguments: Any) -> AlignReport:
     """Aligns the target take to the reference take and makes the target play it in sync.
 
     A take is an armature and an action (default: the one it plays; for the target, its original
@@ -346,31 +317,31 @@ def align_armatures(
     canonical joints (options reference_map / target_map override the mapping). The original
     action gets a fake user and is otherwise untouched; actions.revert puts it back.
     """
-    prepared = prepare_align(scene, reference, target, **arguments)
+    prepared = prepare_align(scene, takes, **arguments)
     warp, seconds = compute_warp(prepared)
     return write_align(prepared, warp, seconds)
 
 
 def find_in_target(
     scene: bpy.types.Scene,
-    reference: bpy.types.Object,
-    target: bpy.types.Object,
+    takes: TakePair,
     k: int = 3,
-    reference_action: bpy.types.Action | None = None,
-    target_action: bpy.types.Action | None = None,
-    reference_range: tuple[int, int] | None = None,
     method: str = "srvt_r3",
+    selected_only: bool = False,
+    **options,
 ) -> list[tuple[int, int, float]]:
     """Where in the target take the reference take's motion happens: up to k segments (first
-    and last scene frame, normalised energy), best first (core.find on the sampled takes)."""
-    pair = sample_pair(
-        scene, reference, target, reference_range, None, reference_action, target_action
-    )
+    and last scene frame, normalised energy), best first (core.find on the sampled takes, with
+    align()'s `method` and `options`)."""
+    pair = sample_pair(scene, dataclasses.replace(takes, target_range=None))
     t0 = pair.target_range[0]
-    joints, match = _joints_and_match(pair, None, "auto")
-    segments = core.find(
-        pair.reference.motion, pair.target.motion, k=k, method=method, joints=joints, match=match
+    joints, match = _joints_and_match(
+        pair, None, options.pop("match", "auto"), selected_only, options.get("target_map")
     )
+    segments = core.find(
+        pair.reference.motion, pair.target.motion, k=k, method=method, joints=joints,
+        match=match, **options,
+    )  # fmt: skip
     return [(t0 + s.start, t0 + s.end, s.energy) for s in segments]
 
 

@@ -9,7 +9,7 @@ import bpy
 
 from .. import core
 from . import compat
-from .sampling import joint_names, sample_for_mapping
+from .sampling import TakePair, joint_names, sample_for_mapping
 
 #: The canonical body joints, for the panel's list.
 CANONICAL_JOINTS = core.CANONICAL_JOINTS
@@ -59,19 +59,13 @@ def mapping_rows(ref_map: core.JointMap, tgt_map: core.JointMap) -> list[JointPa
     return rows
 
 
-def detect_mapping(
-    scene,
-    reference,
-    target,
-    reference_range=None,
-    target_range=None,
-    reference_action=None,
-    target_action=None,
-) -> list[JointPair]:
+def detect_mapping(scene, pair: TakePair) -> list[JointPair]:
     """How both armatures' bones map onto the canonical joints (by name, else hierarchy); an
     armature without animation is mapped in its current pose."""
-    ref = sample_for_mapping(scene, reference, "reference", reference_action, reference_range)
-    tgt = sample_for_mapping(scene, target, "target", target_action, target_range)
+    ref = sample_for_mapping(
+        scene, pair.reference, "reference", pair.reference_action, pair.reference_range
+    )
+    tgt = sample_for_mapping(scene, pair.target, "target", pair.target_action, pair.target_range)
     return mapping_rows(core.map_joints(ref), core.map_joints(tgt))
 
 

@@ -8,7 +8,7 @@ import numpy as np
 from ..core.retime import TimeMap, remap_keys, resample_frames
 from . import compat
 
-#: Modes that write a new action (see the README): keys moved through the warp, or one key per
+#: Modes that write a new action (see docs/blender.md): keys moved through the warp, or one key per
 #: reference frame. The third retime mode, TIME_CURVE, writes no action (nla.py).
 MODES = ("REMAP", "RESAMPLE")
 _FLOAT_PAIRS = ("co", "handle_left", "handle_right")

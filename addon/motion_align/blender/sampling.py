@@ -207,17 +207,23 @@ def sample_for_mapping(scene, obj, role: str, action=None, frame_range=None) -> 
     return sample_take(scene, take, r).motion
 
 
-def sample_pair(
-    scene,
-    reference,
-    target,
-    reference_range=None,
-    target_range=None,
-    reference_action=None,
-    target_action=None,
-) -> SampledPair:
+@dataclass(frozen=True)
+class TakePair:
+    """The two takes of an align, as the panel and the operators choose them: each an armature,
+    its action (None: the armature's own take, actions.armature_take) and its frame range (None:
+    the action's)."""
+
+    reference: bpy.types.Object | None
+    target: bpy.types.Object | None
+    reference_action: bpy.types.Action | None = None
+    target_action: bpy.types.Action | None = None
+    reference_range: tuple[int, int] | None = None
+    target_range: tuple[int, int] | None = None
+
+
+def sample_pair(scene, pair: TakePair) -> SampledPair:
     """Checks both takes and their ranges (ValueError), then samples them."""
-    ref, tgt = resolve_takes(reference, target, reference_action, target_action)
-    r = check_range(reference_range or action_range(ref.action), "reference", ref.action)
-    t = check_range(target_range or action_range(tgt.action), "target", tgt.action)
+    ref, tgt = resolve_takes(pair.reference, pair.target, pair.reference_action, pair.target_action)
+    r = check_range(pair.reference_range or action_range(ref.action), "reference", ref.action)
+    t = check_range(pair.target_range or action_range(tgt.action), "target", tgt.action)
     return SampledPair(sample_take(scene, ref, r), sample_take(scene, tgt, t), ref, tgt)

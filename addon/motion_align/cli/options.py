@@ -6,9 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..core.align import COMBINES, DEFAULT_OPTIONS, METHODS
-from ..core.options import PERFORMERS, with_performers
-from ..core.rig import NORMALIZE_STEPS
+from ..core.options import DEFAULTS, OPTIONS, with_performers
 
 
 def frames_range(text: str) -> tuple[int, int]:
@@ -20,112 +18,40 @@ def frames_range(text: str) -> tuple[int, int]:
 
 
 def add_align_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--method",
-        default=None,
-        choices=METHODS,
-        help="alignment procedure (default: srvt_r3; ctw with --performers different)",
-    )
-    p.add_argument(
-        "--performers",
-        default="same",
-        choices=PERFORMERS,
-        help="different: two people (a double, a dance partner): CTW on the joints' heights, "
-        "mirror images tried, where --method / --frame / --mirror do not say otherwise",
-    )
-    p.add_argument(
-        "--frame",
-        default=None,
-        choices=("world", "body", "height"),
-        help="coordinates the features read: as recorded, the body's own frame, or heights only",
-    )
-    for flag, side in (("--ends", "target"), ("--reference-ends", "reference")):
-        p.add_argument(
-            flag,
-            default="pinned",
-            choices=("pinned", "free_start", "free_end", "free"),
-            help=f"which ends of the {side} must match: pinned (both, the default), or free at "
-            "its start, end or both (a take with extra material around the move)",
-        )
-    p.add_argument(
-        "--mirror",
-        default=None,
-        choices=("off", "on", "auto"),
-        help="compare with the target's mirror image (auto: both, the lower energy wins)",
-    )
-    p.add_argument(
-        "--joints",
-        default=None,
-        help="comma-separated joint names used on both sides (default: all shared joints)",
-    )
-    p.add_argument(
-        "--combine",
-        default=DEFAULT_OPTIONS["combine"],
-        choices=COMBINES,
-        help="how per-joint features or warps are combined (default: %(default)s)",
-    )
-    p.add_argument(
-        "--neighbourhood",
-        type=int,
-        default=DEFAULT_OPTIONS["neighbourhood"],
-        help="DP slope neighbourhood size (default: %(default)s, 35 slopes)",
-    )
-    p.add_argument(
-        "--smoothing",
-        type=int,
-        default=DEFAULT_OPTIONS["smoothing"],
-        help="Savitzky-Golay half-window in frames before differentiation (-1 = automatic)",
-    )
-    p.add_argument(
-        "--anchored",
-        action="store_true",
-        help="anchor the DP at the keyframe correspondences (paper 3.4)",
-    )
-    p.add_argument(
-        "--tolerance",
-        type=float,
-        default=DEFAULT_OPTIONS["tolerance"],
-        help="anchored DP: fraction of the frames the path may pass from each anchor "
-        "(default: %(default)s; 0 = exactly through them)",
-    )
-    p.add_argument(
-        "--anchors",
-        type=anchor_list,
-        default=None,
-        help="explicit anchors REF:TGT,REF:TGT,... (frames that must match; implies anchoring)",
-    )
-    p.add_argument(
-        "--keyframe-joints",
-        default=None,
-        help="comma-separated joints of the keyframe procedure (default: the joints that move "
-        "most, up to 8, no two alike; with --keyframe-events three, the most vertical arm)",
-    )
-    p.add_argument(
-        "--keyframe-events",
-        default=DEFAULT_OPTIONS["keyframe_events"],
-        choices=("extrema", "three"),
-        help="extrema: every prominent extremum, matched between the motions (default); three: "
-        "the paper's three events, paired in order",
-    )
-    p.add_argument(
-        "--match",
-        default=DEFAULT_OPTIONS["match"],
-        choices=("auto", "names", "canonical"),
-        help="how joints correspond: by name, or both skeletons mapped onto the canonical body "
-        "joints (auto: by name when the joints are shared; default: %(default)s)",
-    )
+    """The align options the command line exposes, generated from the options table
+    (core/options.py): one flag per option, its choices the bound enum's names, its default the
+    compiled core's (a flag left out leaves the option to align()), its help the table's."""
+    for opt in OPTIONS:
+        if "cli" not in opt.surfaces:
+            continue
+        kwargs: dict = {"default": None, "help": opt.help}
+        if opt.choices:
+            kwargs["choices"] = opt.choices
+        if opt.kind == "int":
+            kwargs["type"] = int
+        elif opt.kind == "float":
+            kwargs["type"] = float
+        elif opt.kind == "bool":
+            kwargs["action"] = argparse.BooleanOptionalAction
+        elif opt.kind == "names":
+            kwargs["type"] = split_names
+            kwargs["metavar"] = "A,B,..."
+        elif opt.kind == "anchors":
+            kwargs["type"] = anchor_list
+            kwargs["metavar"] = "REF:TGT,..."
+        elif opt.kind == "normalize":
+            kwargs["type"] = normalize_arg
+            kwargs["metavar"] = "all|none|STEP,..."
+        shown = "off" if opt.kind == "mirror" else DEFAULTS[opt.name]
+        if shown is not None and opt.kind not in ("names", "anchors"):
+            kwargs["help"] = f"{opt.help} (default: {shown})"
+        p.add_argument(opt.flag, **kwargs)
     p.add_argument(
         "--map",
         metavar="JSON",
         default=None,
-        help='joint mapping overrides {"reference": {canonical: bone}, "target": {...}}, as '
-        "written by `motion_align map` (edit its output)",
-    )
-    p.add_argument(
-        "--normalize",
-        default="all",
-        help="across rigs: normalisation steps before features, comma-separated from "
-        f"{', '.join(NORMALIZE_STEPS)}, or all / none (default: %(default)s)",
+        help='joint mapping overrides {"reference": {canonical: joint}, "target": {...}}, as '
+        "written by `motion_align map` (edit its output); sets reference_map and target_map",
     )
 
 
@@ -184,29 +110,15 @@ def normalize_arg(text: str) -> bool | list[str]:
 
 
 def align_kwargs(args: argparse.Namespace) -> dict:
-    kwargs = {
-        "joints": split_names(args.joints),
-        "combine": args.combine,
-        "neighbourhood": args.neighbourhood,
-        "smoothing": args.smoothing,
-        "anchored": args.anchored,
-        "tolerance": args.tolerance,
-        "keyframe_events": args.keyframe_events,
-    }
-    if args.anchors:
-        kwargs["anchors"] = args.anchors
-    if args.keyframe_joints:
-        kwargs["keyframe_joints"] = split_names(args.keyframe_joints)
-    kwargs["match"] = args.match
-    for name in ("ends", "reference_ends"):
-        if getattr(args, name, "pinned") != "pinned":
-            kwargs[name] = getattr(args, name)
-    for name in ("frame", "mirror"):
-        if getattr(args, name) is not None:
-            kwargs[name] = getattr(args, name)
-    kwargs["normalize"] = normalize_arg(args.normalize)
-    if args.map:
+    """align()'s arguments from the parsed flags: the options given (the rest left to align())
+    and the performers' preset filled in."""
+    kwargs: dict = {"joints": getattr(args, "joints", None)}
+    for opt in OPTIONS:
+        if "cli" in opt.surfaces and opt.name not in ("method", "performers", "joints"):
+            value = getattr(args, opt.name, None)
+            if value is not None:
+                kwargs[opt.name] = value
+    if getattr(args, "map", None):
         kwargs.update(read_map(args.map))
-    # --performers fills method, frame and mirror where they were not given.
-    method, kwargs = with_performers(args.method, args.performers, kwargs)
+    method, kwargs = with_performers(args.method, args.performers or "same", kwargs)
     return {"method": method, **kwargs}

@@ -106,7 +106,7 @@ OPTIONS: tuple[Option, ...] = (
            "free_end or free (a take with extra material around the move)", ("ends",), "ends",
            ALL, "ends"),
     Option("reference_ends", "enum", "the same for the reference", ("reference_ends",), "ends",
-           frozenset({"cli", "headless"}), "ends"),
+           frozenset({"cli"}), "ends"),
     Option("match", "enum", "how joints correspond: auto (by name when shared, else through the "
            "body joints), names, canonical", ("match",), "match", ALL, "rigs"),
     Option("reference_map", "joint_map", "{canonical joint: joint name} overrides of the "
@@ -122,7 +122,7 @@ OPTIONS: tuple[Option, ...] = (
     Option("anchored", "bool", "anchor the DP at the keyframe correspondences (paper 3.4)",
            ("anchored",), None, ALL, "anchors"),
     Option("anchors", "anchors", "explicit anchors [(reference frame, target frame), ...] the "
-           "path passes", (), None, frozenset({"cli", "headless"}), "anchors"),
+           "path passes", (), None, frozenset({"cli"}), "anchors"),
     Option("tolerance", "float", "anchored DP: how far from each anchor the path may pass, as a "
            "fraction of the target's frames (0: through it)", ("dp.tolerance",), None, ALL,
            "anchors"),

@@ -18,31 +18,28 @@ from bpy_extras.io_utils import ExportHelper
 
 from ..blender import actions, jobs, mapping
 from ..blender.plot import warp_image
-from .properties import (
-    COMBINE_ITEMS,
-    ENDS_ITEMS,
-    JOINT_ITEMS,
-    MATCH_ITEMS,
-    METHOD_ITEMS,
-    PERFORMER_ITEMS,
-    RETIME_ITEMS,
-    fill_ranges,
-)
+from . import align_settings
+from .align_settings import RETIME_ITEMS, core_options
+from .properties import fill_ranges
 
-#: Settings an operator property of the same name takes from the panel (and gives back).
-_SHARED = (
-    "method",
-    "performers",
-    "ends",
-    "match",
-    "anchored",
-    "tolerance",
-    "joints_mode",
-    "keyframe_joints",
-    "combine",
-    "retime_mode",
-    "seed",
-)
+#: Settings an operator property of the same name takes from the panel (and gives back): the
+#: shared alignment settings (align_settings) and the consistency check's seed.
+_SHARED = (*align_settings.SHARED, "seed")
+
+
+def reports_errors(execute):
+    """An operator's execute that reports a ValueError or OSError (a wrong set-up, an unreadable
+    file) as the operator's error and cancels, instead of raising to the user."""
+
+    def wrapped(self, context):
+        try:
+            return execute(self, context)
+        except (ValueError, OSError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+
+    wrapped.__doc__, wrapped.__name__ = execute.__doc__, execute.__name__
+    return wrapped
 
 
 def _object(name: str, fallback):
@@ -73,28 +70,6 @@ def _action_property(role: str):
     return StringProperty(
         name=f"{role.title()} Action",
         description=f"The {role} take (action name; empty: the action the {role} plays)",
-    )
-
-
-def _method_property():
-    return EnumProperty(
-        name="Method", items=METHOD_ITEMS, default="srvt_r3", description="The feature compared"
-    )
-
-
-def _anchored_property():
-    return BoolProperty(
-        name="Anchored", default=False, description="Anchor at checked elevation keyframes"
-    )
-
-
-def _tolerance_property():
-    return FloatProperty(
-        name="Tolerance",
-        default=0.1,
-        min=0.0,
-        max=1.0,
-        description="How far the anchored path may pass from each keyframe",
     )
 
 
@@ -194,36 +169,6 @@ class _Aligning(_FromSettings):
 
     reference: _armature_property("reference")
     reference_action: _action_property("reference")
-    method: _method_property()
-    performers: EnumProperty(
-        name="Performers",
-        items=PERFORMER_ITEMS,
-        default="SAME",
-        description="The same person in both takes, or two different people",
-    )
-    ends: EnumProperty(
-        name="Target Ends",
-        items=ENDS_ITEMS,
-        default="PINNED",
-        description="Which ends of the target take must match",
-    )
-    anchored: _anchored_property()
-    tolerance: _tolerance_property()
-    joints_mode: EnumProperty(
-        name="Joints", items=JOINT_ITEMS, default="SHARED", description="Bones compared"
-    )
-    match: EnumProperty(
-        name="Match", items=MATCH_ITEMS, default="AUTO", description="How bones correspond"
-    )
-    keyframe_joints: StringProperty(
-        name="Keyframe Joints", default="", description="Comma-separated bones (empty: automatic)"
-    )
-    combine: EnumProperty(
-        name="Combine", items=COMBINE_ITEMS, default="stacked", description="Per-joint warps"
-    )
-    retime_mode: EnumProperty(
-        name="Retime", items=RETIME_ITEMS, default="REMAP", description="How the target is retimed"
-    )
     reference_start: IntProperty(
         name="Reference Start", default=-1, description="-1: the reference action's range"
     )
@@ -237,16 +182,10 @@ class _Aligning(_FromSettings):
         raise NotImplementedError
 
     def _options(self, settings, reference, target) -> dict:
-        options = {"anchored": self.anchored, "tolerance": self.tolerance}
-        if self.method not in ("gram", "keyframes"):
-            options["combine"] = self.combine
-        keyframe_joints = _names(self.keyframe_joints)
-        if keyframe_joints:
-            options["keyframe_joints"] = keyframe_joints
-        options["match"] = jobs.MATCH_VALUES[self.match]
-        options["performers"] = self.performers.lower()
-        if self.ends != "PINNED":
-            options["ends"] = self.ends.lower()
+        """align()'s options: the shared settings (core_options) and, across rigs, the panel's
+        joint mapping."""
+        options = core_options(self)
+        options.pop("method")
         if options["match"] != "names":
             options.update(mapping_overrides(settings, reference, target))
         return options
@@ -254,17 +193,20 @@ class _Aligning(_FromSettings):
     def _prepare(self, context, target, action) -> jobs.PreparedAlign:
         s = context.scene.motion_align
         reference = _object(self.reference, s.reference)
-        return jobs.prepare_align(
-            context.scene,
+        takes = jobs.TakePair(
             reference,
             target,
-            method=self.method,
+            _action(self.reference_action),
+            action,
+            _range(self.reference_start, self.reference_end),
+            _range(self.target_start, self.target_end),
+        )
+        return jobs.prepare_align(
+            context.scene,
+            takes,
+            method=align_settings.value_of(self, "method"),
             selected_only=self.joints_mode == "SELECTED",
             retime_mode=self.retime_mode,
-            reference_range=_range(self.reference_start, self.reference_end),
-            target_range=_range(self.target_start, self.target_end),
-            reference_action=_action(self.reference_action),
-            target_action=action,
             **self._options(s, reference, target),
         )
 
@@ -379,6 +321,9 @@ class _Aligning(_FromSettings):
             self._out["error"] = exc
 
 
+align_settings.annotate(_Aligning)
+
+
 class MOTIONALIGN_OT_align(_Aligning, bpy.types.Operator):
     """Align the target take to the reference take in time and retime the target"""
 
@@ -465,21 +410,22 @@ class MOTIONALIGN_OT_find_in_target(_FromSettings, bpy.types.Operator):
     )
     align: BoolProperty(name="Align", default=True, description="Align to the best segment")
 
+    @reports_errors
     def execute(self, context):
         s = context.scene.motion_align
-        try:
-            reference, target = self.armatures(context)
-            found = jobs.find_in_target(
-                context.scene,
-                reference,
-                target,
-                k=self.segments,
-                reference_action=_action(self.reference_action),
-                target_action=_action(self.target_action),
-            )
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        reference, target = self.armatures(context)
+        options = core_options(s)
+        takes = jobs.TakePair(
+            reference, target, _action(self.reference_action), _action(self.target_action)
+        )
+        found = jobs.find_in_target(
+            context.scene,
+            takes,
+            k=self.segments,
+            method=options.pop("method"),
+            selected_only=s.joints_mode == "SELECTED",
+            **{k: v for k, v in options.items() if k not in ("ends", "anchored", "tolerance")},
+        )
         for rank, (first, last, energy) in enumerate(found, 1):
             self.report(
                 {"INFO"}, f"segment {rank}: frames {first}-{last} (normalised energy {energy:.3f})"
@@ -490,19 +436,18 @@ class MOTIONALIGN_OT_find_in_target(_FromSettings, bpy.types.Operator):
         s.target_start, s.target_end = first, last
         if not self.align:
             return {"FINISHED"}
+        # Align with exactly the panel's settings (every shared one), on the segment found.
+        shared = {name: getattr(s, name) for name in align_settings.SHARED}
         return bpy.ops.motion_align.align(
             reference=reference.name,
             reference_action=self.reference_action,
             target=target.name,
             target_action=self.target_action,
-            method=s.method,
-            performers=s.performers,
-            retime_mode=s.retime_mode,
-            match=s.match,
             reference_start=s.reference_start,
             reference_end=s.reference_end,
             target_start=first,
             target_end=last,
+            **shared,
         )
 
 
@@ -522,18 +467,15 @@ class MOTIONALIGN_OT_apply_warp(_FromSettings, bpy.types.Operator):
         name="Retime", items=RETIME_ITEMS, default="REMAP", description="How they are retimed"
     )
 
+    @reports_errors
     def execute(self, context):
         s = context.scene.motion_align
-        try:
-            target = _object(self.target, s.target)
-            if self.objects:
-                objects = [_object(n, None) for n in _names(self.objects)]
-            else:
-                objects = list(context.selected_objects)
-            lines = jobs.apply_warp(target, objects, self.retime_mode)
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        target = _object(self.target, s.target)
+        if self.objects:
+            objects = [_object(n, None) for n in _names(self.objects)]
+        else:
+            objects = list(context.selected_objects)
+        lines = jobs.apply_warp(target, objects, self.retime_mode)
         for line in lines:
             self.report({"INFO"}, line)
         return {"FINISHED"}
@@ -548,16 +490,13 @@ class MOTIONALIGN_OT_toggle_original(_FromSettings, bpy.types.Operator):
 
     target: _armature_property("target")
 
+    @reports_errors
     def execute(self, context):
-        try:
-            target = self.target_armature(context)
-            original = actions.toggle_original(target)
-            for follower in actions.followers(target):
-                if actions.showing_original(follower) != original:
-                    actions.toggle_original(follower)
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        target = self.target_armature(context)
+        original = actions.toggle_original(target)
+        for follower in actions.followers(target):
+            if actions.showing_original(follower) != original:
+                actions.toggle_original(follower)
         shown = "the original take" if original else "the aligned take"
         self.report({"INFO"}, f"'{target.name}' plays {shown}")
         return {"FINISHED"}
@@ -578,17 +517,14 @@ class MOTIONALIGN_OT_save_warp(_FromSettings, ExportHelper, bpy.types.Operator):
         self.take_settings(context)
         return ExportHelper.invoke(self, context, event)
 
+    @reports_errors
     def execute(self, context):
         s = context.scene.motion_align
-        try:
-            target = _object(self.target, s.target)
-            result = actions.aligned_result(target) if target is not None else None
-            if result is None:
-                raise ValueError("the target has no aligned result: align it first")
-            result["warp"].save(bpy.path.abspath(self.filepath))
-        except (ValueError, OSError) as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        target = _object(self.target, s.target)
+        result = actions.aligned_result(target) if target is not None else None
+        if result is None:
+            raise ValueError("the target has no aligned result: align it first")
+        result["warp"].save(bpy.path.abspath(self.filepath))
         self.report({"INFO"}, f"saved the warp of '{target.name}' to {self.filepath}")
         return {"FINISHED"}
 
@@ -606,20 +542,16 @@ class MOTIONALIGN_OT_map_joints(_FromSettings, bpy.types.Operator):
     target: _armature_property("target")
     target_action: _action_property("target")
 
+    @reports_errors
     def execute(self, context):
         s = context.scene.motion_align
-        try:
-            reference, target = self.armatures(context)
-            rows = mapping.detect_mapping(
-                context.scene,
-                reference,
-                target,
-                reference_action=_action(self.reference_action),
-                target_action=_action(self.target_action),
-            )
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        reference, target = self.armatures(context)
+        rows = mapping.detect_mapping(
+            context.scene,
+            jobs.TakePair(
+                reference, target, _action(self.reference_action), _action(self.target_action)
+            ),
+        )
         show_mapping(s, rows, reference, target)
         both = sum(1 for r in rows if r.reference and r.target)
         self.report(
@@ -657,39 +589,40 @@ class MOTIONALIGN_OT_consistency_check(_FromSettings, bpy.types.Operator):
 
     reference: _armature_property("reference")
     reference_action: _action_property("reference")
-    method: _method_property()
-    anchored: _anchored_property()
-    tolerance: _tolerance_property()
     seed: IntProperty(name="Seed", default=0, min=0, description="Seed of the random warp")
     strength: FloatProperty(
         name="Strength", default=0.5, min=0.0, max=3.0, description="How far the warp bends"
     )
 
+    @reports_errors
     def execute(self, context):
         s = context.scene.motion_align
-        try:
-            reference = _object(self.reference, s.reference)
-            result = jobs.consistency_check(
-                context.scene,
-                reference,
-                seed=self.seed,
-                strength=self.strength,
-                method=self.method,
-                reference_action=_action(self.reference_action),
-                anchored=self.anchored,
-                tolerance=self.tolerance,
-            )
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        reference = _object(self.reference, s.reference)
+        options = core_options(self)
+        for name in ("match", "ends", "performers", "mirror"):  # one take: compared with itself
+            options.pop(name, None)
+        result = jobs.consistency_check(
+            context.scene,
+            reference,
+            seed=self.seed,
+            strength=self.strength,
+            reference_action=_action(self.reference_action),
+            **options,
+        )
         run = result.runs[0]
-        label = jobs.METHOD_LABELS.get(self.method, self.method)
+        label = align_settings.WORDS["method"][result.method][0]
         s.check_text = (
             f"{label}: L1 error {run.error:.3f} % over {run.frames} frames "
             f"(seed {run.seed}), {1e3 * run.seconds:.1f} ms"
         )
         self.report({"INFO"}, f"consistency check: {s.check_text}")
         return {"FINISHED"}
+
+
+align_settings.annotate(
+    MOTIONALIGN_OT_consistency_check,
+    names=[o.name for o in align_settings.PANEL_OPTIONS] + ["keyframe_joints"],
+)
 
 
 class MOTIONALIGN_OT_reparameterize(bpy.types.Operator):
@@ -713,16 +646,13 @@ class MOTIONALIGN_OT_reparameterize(bpy.types.Operator):
         name="Retime", items=RETIME_ITEMS[:2], default="RESAMPLE", description="How keys move"
     )
 
+    @reports_errors
     def execute(self, context):
-        try:
-            obj = _object(self.object, context.active_object)
-            warp = jobs.load_warp(bpy.path.abspath(self.warp_file)) if self.warp_file else None
-            name, _ = jobs.reparameterize(
-                obj, seed=self.seed, strength=self.strength, warp=warp, retime_mode=self.retime_mode
-            )
-        except (ValueError, OSError) as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        obj = _object(self.object, context.active_object)
+        warp = jobs.load_warp(bpy.path.abspath(self.warp_file)) if self.warp_file else None
+        name, _ = jobs.reparameterize(
+            obj, seed=self.seed, strength=self.strength, warp=warp, retime_mode=self.retime_mode
+        )
         self.report({"INFO"}, f"'{obj.name}' now plays '{name}'")
         return {"FINISHED"}
 
@@ -737,13 +667,10 @@ class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
 
     target: _armature_property("target")
 
+    @reports_errors
     def execute(self, context):
         s = context.scene.motion_align
-        try:
-            name = actions.revert(_object(self.target, s.target))
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        name = actions.revert(_object(self.target, s.target))
         self.report({"INFO"}, f"restored action '{name}'")
         return {"FINISHED"}
 

@@ -6,10 +6,9 @@ from __future__ import annotations
 import bpy
 
 from ..blender import actions
-from ..blender.jobs import METHOD_LABELS
 from ..blender.plot import image_name
-
-PER_JOINT_METHODS = {"srvt_r3", "srvt_s2", "moving_frames"}  # ctw: one stacked DP
+from . import align_settings
+from .align_settings import WORDS
 
 
 def _take_label(obj, action) -> str:
@@ -124,16 +123,20 @@ class MOTIONALIGN_PT_method(_Sub, bpy.types.Panel):
         layout.use_property_decorate = False
         layout.prop(s, "performers")
         layout.prop(s, "method")
+        layout.prop(s, "frame")
+        layout.prop(s, "stiffness")
         layout.prop(s, "match")
         layout.prop(s, "joints_mode")
         layout.prop(s, "ends")
-        if s.method in PER_JOINT_METHODS:
+        method = align_settings.value_of(s, "method")
+        if align_settings.METHOD_TRAITS[method].per_joint:
             layout.prop(s, "combine")
+        layout.prop(s, "mirror")
         layout.prop(s, "anchored")
         col = layout.column()
-        col.enabled = s.anchored or s.method == "keyframes"
+        col.enabled = s.anchored or method == "keyframes"
         col.prop(s, "tolerance")
-        col.prop(s, "keyframe_joints", text="Key Bones")
+        col.prop(s, "keyframe_joints")
 
 
 class MOTIONALIGN_PT_retime(_Sub, bpy.types.Panel):
@@ -189,7 +192,7 @@ class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
         if result is None:
             layout.label(text="Not aligned to this reference yet")
             return
-        method = METHOD_LABELS.get(result["method"], result["method"])
+        method = WORDS["method"].get(result["method"], (result["method"],))[0]
         if result.get("anchored"):
             method += ", anchored"
         col = layout.column(align=True)

@@ -7,65 +7,15 @@ from bpy.props import (
     BoolProperty,
     CollectionProperty,
     EnumProperty,
-    FloatProperty,
     IntProperty,
     PointerProperty,
     StringProperty,
 )
 
 from ..blender import actions
-from ..blender.jobs import PERFORMER_METHODS
+from . import align_settings
+from .align_settings import performer_method
 
-METHOD_ITEMS = [
-    (
-        "srvt_r3",
-        "SRVT in R³",
-        "Square-root velocity of every joint trajectory (default: most "
-        "accurate for takes on the same rig)",
-    ),
-    ("srvt_s2", "SRVT on S²", "Joint directions from the body centre (ignores size)"),
-    ("gram", "Gram matrices", "Body shape up to rotation (ignores facing)"),
-    (
-        "moving_frames",
-        "Moving frames",
-        "Curvature and torsion of each trajectory (ignores size and orientation; noisier)",
-    ),
-    (
-        "ctw",
-        "CTW",
-        "Canonical time warping: the directions in which both takes agree, then the elastic DP "
-        "(for two different performers)",
-    ),
-    (
-        "keyframes",
-        "Keyframes",
-        "Elevation extrema of the most moving joints, matched between the takes: coarse, instant",
-    ),
-]
-COMBINE_ITEMS = [
-    ("stacked", "Stacked", "One alignment over all joints at once (default)"),
-    ("median", "Median", "One alignment per joint, pointwise median of the warps"),
-    ("mean", "Mean", "One alignment per joint, weighted mean of the warps"),
-]
-RETIME_ITEMS = [
-    (
-        "REMAP",
-        "Remap Keys",
-        "Write <action>_aligned: every key moved through the warp; keeps the key count and "
-        "interpolation",
-    ),
-    (
-        "RESAMPLE",
-        "Resample",
-        "Write <action>_aligned: one key per reference frame, valued from the original curve",
-    ),
-    (
-        "TIME_CURVE",
-        "Time Curve",
-        "Write no keys: the original action plays in an NLA strip whose strip time follows the "
-        "warp (editable in the Graph Editor; Revert removes it)",
-    ),
-]
 BATCH_ITEMS = [
     ("SELECTED", "Selected", "Every selected armature but the reference"),
     (
@@ -74,44 +24,6 @@ BATCH_ITEMS = [
         "Every action that animates the target's bones (filtered by name), except the reference "
         "take and this add-on's results",
     ),
-]
-MATCH_ITEMS = [
-    (
-        "AUTO",
-        "Automatic",
-        "By bone name for two takes of one rig, else through the canonical body joints",
-    ),
-    ("NAMES", "Bone names", "Bones with the same name on both armatures"),
-    (
-        "CANONICAL",
-        "Body joints",
-        "Map both rigs onto 21 body joints (hips, spine, ..., toes) and compare them after "
-        "normalising size, proportions, place and facing",
-    ),
-]
-ENDS_ITEMS = [
-    ("PINNED", "Pinned", "The first and last frames of both takes correspond (the default)"),
-    ("FREE_START", "Free Start", "The target's match may begin after its first frame"),
-    ("FREE_END", "Free End", "The target's match may end before its last frame"),
-    (
-        "FREE",
-        "Free",
-        "The match may begin and end anywhere in the target (a T-pose before, a longer hold "
-        "after); its other frames keep their timing, shifted",
-    ),
-]
-PERFORMER_ITEMS = [
-    ("SAME", "Same", "Two takes of one performer"),
-    (
-        "DIFFERENT",
-        "Different",
-        "Two people (a double, a dance partner): CTW on the joints' heights, blind to place, "
-        "facing and size, with mirror images tried (a partner stepping with the other foot)",
-    ),
-]
-JOINT_ITEMS = [
-    ("SHARED", "Shared bones", "Every bone both armatures have by name"),
-    ("SELECTED", "Selected bones", "The target's selected bones that the reference also has"),
 ]
 
 
@@ -154,10 +66,11 @@ def _pair_changed(self, _context) -> None:
 
 
 def _performers_changed(self, _context) -> None:
-    """Each choice of performers with its method (jobs.PERFORMER_METHODS: CTW for different
-    performers, README "Two performers"), where the method was the other choice's."""
-    if self.method in PERFORMER_METHODS.values():
-        self.method = PERFORMER_METHODS[self.performers]
+    """Each choice of performers with its method (CTW for different performers, the core's
+    preset), where the method was the other choice's."""
+    presets = {performer_method(p) for p in ("SAME", "DIFFERENT")}
+    if self.method in presets:
+        self.method = performer_method(self.performers)
 
 
 def _ranges_toggled(self, _context) -> None:
@@ -229,51 +142,6 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         name="Target Start", default=1, description="First target frame aligned"
     )
     target_end: IntProperty(name="Target End", default=250, description="Last target frame aligned")
-    method: EnumProperty(
-        name="Method",
-        items=METHOD_ITEMS,
-        default="srvt_r3",
-        description="The feature compared frame by frame (the README compares them)",
-    )
-    performers: EnumProperty(
-        name="Performers",
-        items=PERFORMER_ITEMS,
-        default="SAME",
-        update=_performers_changed,
-        description="Whether the two takes show the same person or two different people",
-    )
-    ends: EnumProperty(
-        name="Target Ends",
-        items=ENDS_ITEMS,
-        default="PINNED",
-        description="Which ends of the target take must match the reference's",
-    )
-    anchored: BoolProperty(
-        name="Anchored",
-        default=False,
-        description="Anchor the alignment at elevation keyframes, each checked first (the report "
-        "says which were used)",
-    )
-    tolerance: FloatProperty(
-        name="Tolerance",
-        default=0.1,
-        min=0.0,
-        max=1.0,
-        description="How far the anchored path may pass from each keyframe "
-        "(fraction of the target's frames; 0 = exactly through them)",
-    )
-    joints_mode: EnumProperty(
-        name="Joints",
-        items=JOINT_ITEMS,
-        default="SHARED",
-        description="Which bones the alignment compares",
-    )
-    match: EnumProperty(
-        name="Match",
-        items=MATCH_ITEMS,
-        default="AUTO",
-        description="How the bones of both armatures correspond",
-    )
     joint_map: CollectionProperty(
         type=MotionAlignJointPair,
         description="Which bone plays each body joint on either rig (Detect, or the last align "
@@ -288,24 +156,6 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         default=True,
         description="Align with the bones of the list (edit them to override the automatic "
         "mapping); off: map automatically",
-    )
-    keyframe_joints: StringProperty(
-        name="Keyframe joints",
-        default="",
-        description="Comma-separated bones for the elevation "
-        "keyframes (empty: the bones that move most vertically, up to 8)",
-    )
-    combine: EnumProperty(
-        name="Combine",
-        items=COMBINE_ITEMS,
-        default="stacked",
-        description="How the joints of a per-joint method make one warp",
-    )
-    retime_mode: EnumProperty(
-        name="Retime",
-        items=RETIME_ITEMS,
-        default="REMAP",
-        description="How the target is made to play in sync",
     )
     batch_source: EnumProperty(
         name="Align",
@@ -326,6 +176,8 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
     )
     check_text: StringProperty(default="", description="The last consistency check")
 
+
+align_settings.annotate(MotionAlignSettings, updates={"performers": _performers_changed})
 
 classes = (MotionAlignJointPair, MotionAlignSettings)
 
