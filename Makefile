@@ -157,26 +157,9 @@ screenshot: build
 	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py -- \
 	  --screenshots docs
 
+# Every benchmark in one run; what they print is written into docs/measurements.md.
 bench: build
-	@$(PY) bench/table1_times.py
-	@echo; $(PY) bench/peers.py
-	@echo; $(PY) bench/scaling.py
-	@echo; $(PY) bench/batch.py
-	@echo; $(PY) bench/cross_rig.py
-	@echo; $(PY) bench/repeating.py
-	@echo; $(PY) bench/performers.py
-	@echo; $(PY) bench/partial.py
-	@echo; $(PY) bench/library.py 2>&1 | grep -v "^20[0-9][0-9]-\|distributed\.\|^INFO"
-	@echo; $(BLENDER) -b --python bench/blender_sampling.py 2>&1 | grep '^ \|^Blender [0-9]'
-	@.venv-bpy50/bin/python bench/blender_sampling.py 2>&1 | grep '^ \|^Blender [0-9]'
-	@echo; echo "Blender (headless), the 1247-frame CMU 131 take against the 994-frame one:"
-	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
-	  --python tools/blender_align.py 2>&1 | grep '^aligned'
-	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
-	  --python tools/blender_align.py -- --retime RESAMPLE 2>&1 | grep '^aligned'
-	@$(BLENDER) -b blend_samples/cmu_131_pair.blend --python-exit-code 1 \
-	  --python tools/blender_align.py -- --retime TIME_CURVE 2>&1 | grep '^aligned'
-
+	@BLENDER=$(BLENDER) $(PY) bench/run.py
 
 CXX_SOURCES = $(wildcard native/include/motion_align/*.hpp native/src/*.cpp \
                 native/src/internal/*.hpp native/bindings/*.cpp native/bindings/*.hpp \

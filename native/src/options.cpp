@@ -121,7 +121,7 @@ std::vector<std::string> method_names() {
 }
 
 const std::vector<MethodTraits>& method_traits() {
-  // Stiffness defaults measured (README, "Right on real pairs"): 8 keeps the consistency figures
+  // Stiffness defaults measured (docs/methods.md, "Stiffness"): 8 keeps the consistency figures
   // of srvt_r3, srvt_s2, gram and ctw and makes the real pairs' warps smooth; moving frames'
   // energy is flat around its optimum even for a retimed copy (mismatch ~0.2), so any stiffness
   // bends its warps (Table 1: 1.8 % -> 3.0 %): none.

@@ -353,7 +353,7 @@ Problem prepare(const Motion& reference, const Motion& target, const AlignOption
   AlignOptions o = options;
   // Automatic smoothing is none with free ends: smoothed across the join of a match and the
   // unrelated material around it, the features near the join change and the match's ends
-  // shrink by the half-window (README).
+  // shrink by the half-window (docs/methods.md, "Free ends").
   if (o.ends != Ends::Pinned || o.reference_ends != Ends::Pinned) {
     if (o.srvt.smoothing < 0) o.srvt.smoothing = 0;
     if (o.moving.smoothing < 0) o.moving.smoothing = 0;

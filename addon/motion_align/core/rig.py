@@ -12,9 +12,9 @@ import numpy as np
 from .motion import Motion
 from .native import _native
 
-#: The canonical joints skeletons are mapped onto (each the head of that bone; README, "Across
-#: rigs"): hips, spine, chest, neck, head, then shoulder, upper_arm, forearm, hand, thigh, shin,
-#: foot, toe with ".L" and then ".R".
+#: The canonical joints skeletons are mapped onto (each the head of that bone; docs/methods.md,
+#: "Across rigs"): hips, spine, chest, neck, head, then shoulder, upper_arm, forearm, hand,
+#: thigh, shin, foot, toe with ".L" and then ".R".
 CANONICAL_JOINTS: tuple[str, ...] = tuple(_native.canonical_joints())
 #: Normalisation steps (align's ``normalize`` option).
 NORMALIZE_STEPS: tuple[str, ...] = ("scale", "proportions", "translation", "heading")

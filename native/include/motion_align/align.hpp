@@ -17,7 +17,7 @@
 
 namespace motion_align {
 
-/// The alignment procedures (paper section 3.1; README, "Methods").
+/// The alignment procedures (paper section 3.1; docs/methods.md).
 enum class Method {
   Keyframes,     ///< "keyframes": elevation events matched between the motions, no DP.
   SrvtR3,        ///< "srvt_r3": SRVT of every joint trajectory in R^3, elastic DP.
@@ -65,7 +65,7 @@ enum class KeyframeEvents {
   Extrema,
   /// "three": the paper's three events per joint (highest, lowest after it, highest after
   /// that), median over joints, paired in order; on repeating motions this pairs the wrong
-  /// cycles (README).
+  /// cycles (docs/measurements.md).
   Three,
 };
 
@@ -107,8 +107,9 @@ const std::vector<MethodTraits>& method_traits();
 /// One method's traits.
 const MethodTraits& traits_of(Method method);
 
-/// Options of align(). Defaults are the measured best on the project's samples (README).
-/// Which ends of a motion the warp must match (AlignOptions::ends, reference_ends).
+/// Options of align(). Defaults are the measured best on the project's samples
+/// (docs/measurements.md). Which ends of a motion the warp must match (AlignOptions::ends,
+/// reference_ends).
 enum class Ends {
   Pinned,     ///< "pinned": its first and last frames are matched (the paper's).
   FreeStart,  ///< "free_start": the match may begin after its first frame.
@@ -125,7 +126,7 @@ struct AlignOptions {
   JointMapOverrides reference_map;  ///< overrides of map_joints(reference) ("canonical").
   JointMapOverrides target_map;     ///< overrides of map_joints(target) ("canonical").
   /// Brings the target onto the reference's size, place and heading before features are computed
-  /// ("canonical" only: a rig's own takes are left as recorded; README has the measurements).
+  /// ("canonical" only: a rig's own takes are left as recorded; docs/measurements.md has them).
   NormalizeOptions normalize;
   /// Joints to use, by name, looked up in both motions (canonical names with match "canonical").
   /// Empty: every joint of the reference (every shared canonical joint),
@@ -142,8 +143,8 @@ struct AlignOptions {
   /// dt (DpOptions::slope_penalty = stiffness x mismatch^2, in units of the energy scale), where
   /// the mismatch is the normalised energy an unconstrained alignment leaves without it
   /// (Problem::mismatch; on at most estimate_cells cells). A take and a retimed copy of itself
-  /// leave 0.01-0.1, two takes or two people 0.45-0.6 (measured, README): the former keep the
-  /// exact warp, the latter get one whose speed changes smoothly instead of freezing and
+  /// leave 0.01-0.1, two takes or two people 0.45-0.6 (measured, docs/measurements.md): the former
+  /// keep the exact warp, the latter get one whose speed changes smoothly instead of freezing and
   /// skipping. 0: the paper's DP.
   double stiffness = -1.0;
   /// Grid cells of the coarse alignments prepare() runs for its own estimates (the stiffness'
@@ -183,7 +184,7 @@ struct AlignOptions {
   bool anchored = false;
   /// Check the keyframe anchors as described under `anchored`, and let them bound the corridor
   /// only (false: the paper's anchored DP, every reachable keyframe an anchor the path has a
-  /// node on, unchecked; README measures both).
+  /// node on, unchecked; docs/measurements.md measures both).
   bool anchor_checks = true;
   /// Smallest confidence (KeyframePair::confidence) of a keyframe used as an anchor, in [0, 1].
   double anchor_confidence = 0.3;
@@ -192,9 +193,9 @@ struct AlignOptions {
   double anchor_spacing = 0.1;
   /// Largest rise of the coarse energy an anchor may cause, as a fraction of the energy of
   /// matching nothing (AlignResult::energy_scale), >= 0; infinity skips the check. Measured on
-  /// the repeating clips (README): correct anchors off the coarse optimum rise by up to 0.08
-  /// (mostly at 50-70 frames), anchors a sixth of a clip off by 0.02-0.12; dropping a correct
-  /// anchor only costs speed, so the bound is low.
+  /// the repeating clips (docs/measurements.md): correct anchors off the coarse optimum rise by up
+  /// to 0.08 (mostly at 50-70 frames), anchors a sixth of a clip off by 0.02-0.12; dropping a
+  /// correct anchor only costs speed, so the bound is low.
   double anchor_energy_rise = 0.005;
   /// Joints of the keyframe procedure; empty: the reference's moving_joints() for "extrema",
   /// default_keyframe_joints(reference) (the most vertical arm) for "three".

@@ -13,7 +13,7 @@ namespace motion_align {
 /// What normalization() brings the target onto the reference. Motions are compared up to
 /// R x SO(2) (paper): a move and a turn about the vertical axis; scale makes rigs of other sizes
 /// compare. Features of srvt_r3 and srvt_s2 change with the heading, gram's with the scale
-/// (README, "Across rigs", has the measurements behind these defaults).
+/// (docs/measurements.md, "Across rigs", has the measurements behind these defaults).
 struct NormalizeOptions {
   bool scale = true;  ///< scale the target to the reference's skeleton size.
   /// Give each of the target's bones the reference's length (median over frames), keeping its

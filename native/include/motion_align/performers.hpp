@@ -18,7 +18,7 @@ namespace motion_align {
 enum class FeatureFrame {
   /// "auto": Body when the body (the hips and a left and right thigh, upper arm or shoulder) is
   /// found on both motions, else Floor; World for the keyframe method (heights only, already
-  /// blind to place and facing). README "Right on real pairs" has the measurements behind it.
+  /// blind to place and facing). docs/methods.md "Frames" has the measurements behind it.
   Auto,
   World,  ///< "world": the positions as recorded (Z up).
   /// "floor": the target turned about the vertical and shifted on the floor onto the reference,
@@ -76,7 +76,7 @@ Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
 Motion mirrored_motion(const Motion& motion, const JointMapOverrides& overrides = {});
 
 /// Canonical time warping's alternation (method "ctw"). Defaults measured on the salsa
-/// protocol (README, "Two performers").
+/// protocol (docs/methods.md, "Two performers").
 struct CtwOptions {
   /// Canonical directions kept, a positive multiple of 3: the projected sequences are taken as
   /// dimensions / 3 trajectories in R^3 for the elastic DP.
@@ -90,7 +90,7 @@ struct CtwOptions {
   /// target frames of the CTW path, >= 0 (0: no refinement). The projections find the path
   /// through what differs; the refinement puts it back on the joints' own timing where it can
   /// (measured: salsa mean 1.54 -> 1.47 %, and the single-performer protocol no worse than
-  /// srvt_r3 alone; README).
+  /// srvt_r3 alone; docs/measurements.md).
   int refine_band = 4;
 };
 

@@ -1,0 +1,103 @@
+"""`make bench`: runs every benchmark in one run and writes what they print into
+docs/measurements.md (each section headed by what it measures; nothing copied by hand), and to
+the terminal as it goes.
+
+    python bench/run.py [--only NAME,NAME] [--out docs/measurements.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+BLENDER = os.environ.get("BLENDER", "blender")
+CMU_131 = str(ROOT / "blend_samples" / "cmu_131_pair.blend")
+HEADLESS = [BLENDER, "-b", CMU_131, "--python-exit-code", "1", "--python",
+            str(ROOT / "tools" / "blender_align.py")]  # fmt: skip
+
+#: (name, heading, command, keep a line): every benchmark, in the order the page lists them.
+SECTIONS = [
+    ("table1", "Table 1: every method's time and error (the paper's protocol)",
+     [sys.executable, "bench/table1_times.py"], None),
+    ("peers", "The DP against fdasrsf and dtaidistance", [sys.executable, "bench/peers.py"], None),
+    ("stiffness", "Smooth where the truth is smooth: regularisers side by side",
+     [sys.executable, "bench/stiffness.py"], None),
+    ("events", "Real labelled events: C3D gait trials of five people from four labs",
+     [sys.executable, "bench/events.py"], None),
+    ("invariance", "Turned and moved takes", [sys.executable, "bench/invariance.py"], None),
+    ("problem", "Prepare once, solve many times", [sys.executable, "bench/problem.py"], None),
+    ("scaling", "Long clips: time and memory against frame count",
+     [sys.executable, "bench/scaling.py"], None),
+    ("batch", "Many clips on all cores", [sys.executable, "bench/batch.py"], None),
+    ("cross_rig", "Across rigs", [sys.executable, "bench/cross_rig.py"], None),
+    ("repeating", "Repeating motions: keyframes and the anchored DP",
+     [sys.executable, "bench/repeating.py"], None),
+    ("performers", "Two performers", [sys.executable, "bench/performers.py"], None),
+    ("partial", "Partial alignment: free ends and find()", [sys.executable, "bench/partial.py"],
+     None),
+    ("library", "A mocap library at scale (threads and a Dask LocalCluster)",
+     [sys.executable, "bench/library.py"],
+     lambda line: not line.startswith(("20", "distributed.", "INFO"))),
+    ("blender_sampling", "Blender: sampling without frame_set (Debian's 3.4)",
+     [BLENDER, "-b", "--python", "bench/blender_sampling.py"],
+     lambda line: line.startswith((" ", "Blender ", "|"))),
+    ("blender_sampling_bpy", "Blender: sampling without frame_set (bpy 5.0)",
+     [str(ROOT / ".venv-bpy50" / "bin" / "python"), "bench/blender_sampling.py"],
+     lambda line: line.startswith((" ", "Blender ", "|"))),
+    ("headless", "Blender (headless): the 1247-frame CMU 131 take against the 994-frame one",
+     None, lambda line: line.startswith("aligned")),
+]  # fmt: skip
+
+
+def run(command: list[str], keep) -> str:
+    done = subprocess.run(
+        command, cwd=ROOT, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(
+            ROOT / "addon"))
+    )  # fmt: skip
+    if done.returncode != 0:
+        raise SystemExit(f"{' '.join(command)} failed:\n{done.stdout}\n{done.stderr}")
+    lines = done.stdout.splitlines()
+    return "\n".join(line for line in lines if keep is None or keep(line))
+
+
+def headless() -> str:
+    out = []
+    for extra in ([], ["--", "--retime", "resample"], ["--", "--retime", "time_curve"]):
+        out.append(run(HEADLESS + extra, lambda line: line.startswith("aligned")))
+    return "\n\n".join(out)
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--only", default="", help="comma-separated section names")
+    p.add_argument("--out", default=str(ROOT / "docs" / "measurements.md"))
+    args = p.parse_args()
+    only = {s for s in args.only.split(",") if s}
+    parts = [
+        "# Measurements",
+        "",
+        f"Written by `make bench` (bench/run.py) on {datetime.date.today().isoformat()}, every "
+        "table from one run on this machine. The machines are shared and noisy: ratios within "
+        "one run are what to read. Each section names the script that measured it.",
+    ]
+    for name, heading, command, keep in SECTIONS:
+        if only and name not in only:
+            continue
+        print(f"== {heading}", flush=True)
+        text = headless() if command is None else run(command, keep)
+        print(text, flush=True)
+        script = "tools/blender_align.py" if command is None else command[-1]
+        parts += ["", f"## {heading}", "", f"`{script}`", "", text.strip()]
+    if not only:
+        pathlib.Path(args.out).write_text("\n".join(parts) + "\n", encoding="utf-8")
+        print(f"\nwrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
