@@ -13,9 +13,12 @@ from motion_align.blender.sampling import action_range, sample_armature
 from conftest import DATA, ROOT
 from helpers import action_snapshot, duplicate
 
-MEAN_HEIGHTS = 0.01  # retimed target within 1 % of the skeleton height on average
-WORST_HEIGHTS = 0.03  # ... and 3 % at worst
-WARP_PERCENT = 0.5  # ... and the warp's L1 error
+#: A reparameterised copy aligned through the add-on: the retimed target's distance to the
+#: reference, a share of the skeleton height, on average (measured 0.000165) and at worst (0.009),
+#: and the warp's L1 error % (0.116; 0.137 for the copy on another rig).
+MEAN_HEIGHTS = 0.00025
+WORST_HEIGHTS = 0.0135
+WARP_PERCENT = 0.2
 #: Real pairs: how much the pose distance drops at least (measured with the default stiffness:
 #: CMU 131 19 %, its takes step differently and a steady warp matches fewer poses than one that
 #: freezes and skips (31 % without stiffness); the CMU 07 / 08 walks 60 %).
@@ -237,7 +240,10 @@ def test_original_action_survives_save_and_reload(open_sample, tmp_path):
     assert bpy.data.objects[name].animation_data.action.name == original
 
 
-CROSS_RIG_WARP_PERCENT = 0.5  # the add-on's warp vs the core's on the BVH files
+#: The add-on's warp against the core's on the BVH files (measured 0.0000: the same motions),
+#: and the target replayed through it (8e-6 of the height: float32 F-curves).
+CROSS_RIG_WARP_PERCENT = 1e-3
+CROSS_RIG_HEIGHTS = 1.2e-5
 
 
 def _rig_pair_target_motion():
@@ -290,7 +296,7 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     retimed = sample_armature(target, start, end, scene)
     expected = addon_warp.apply(tgt_motion)
     distance = np.linalg.norm(retimed.positions - expected.positions, axis=2)
-    assert distance.mean() <= MEAN_HEIGHTS * _height(tgt_motion)
+    assert distance.mean() <= CROSS_RIG_HEIGHTS * _height(tgt_motion)
 
     # An edited row of the list is used by the next align.
     row = next(r for r in s.joint_map if r.canonical == "spine")

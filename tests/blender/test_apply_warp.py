@@ -13,7 +13,8 @@ from motion_align.core.retime import TimeMap
 
 from helpers import action_snapshot
 
-FOLLOW_SPAN = 1e-4  # the follower's value at phi(F), x the span of its curve
+#: The follower's value at phi(F), x the span of its curve (measured 0: float32 keys allowed for).
+FOLLOW_SPAN = 1e-4
 
 
 def _props(scene):

@@ -28,8 +28,8 @@ pytestmark = pytest.mark.skipif(
 #: bone is 3.6e-7 of the motion's extent away (karate, CMU). With the importer's default Euler
 #: curves (in each joint's own order) the float32 Euler angles lose more near gimbal lock: 1.1e-5
 #: (a CMU 131 thumb tip at the end of a 9-bone chain; the mean stays 6e-8).
-IMPORTER_EXTENT = 1e-6
-IMPORTER_EULER_EXTENT = 5e-5
+IMPORTER_EXTENT = 7e-7  # measured 4.7e-7 at worst over the samples and variants
+IMPORTER_EULER_EXTENT = 1.7e-5  # measured 1.1e-5
 IMPORT_OPTIONS: dict = {"rotate_mode": "QUATERNION"}
 ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 
@@ -209,4 +209,4 @@ def test_a_retimed_bvh_reads_back_retimed(tmp_path):
     assert np.abs(got - stretched).max() / extent > 10 * retimed_error
 
 
-RETIMED_EXTENT = 5e-3
+RETIMED_EXTENT = 4.5e-5  # a retimed BVH read back by Blender's importer: 3.0e-5 measured

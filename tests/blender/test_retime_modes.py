@@ -14,7 +14,8 @@ from motion_align.blender.sampling import action_range, sample_armature
 
 from helpers import action_snapshot
 
-TIME_CURVE_HEIGHTS = 1e-4  # Time Curve vs Resample poses, x the rig's height
+#: Time Curve vs Resample poses, x the rig's height (measured 0: float32 keys allowed for).
+TIME_CURVE_HEIGHTS = 1e-4
 MODES = ("REMAP", "RESAMPLE", "TIME_CURVE")
 
 

@@ -12,7 +12,8 @@ from motion_align.blender import compat
 from motion_align.blender.actions import Take
 from motion_align.blender.sampling import FAST_PATH, sample_armature, sample_take
 
-FAST_HEIGHTS = 1e-6  # fast path vs frame_set, x the rig's height (float32 F-curves both ways)
+#: Fast path vs frame_set, x the rig's height (float32 F-curves both ways; 3.5e-7 measured).
+FAST_HEIGHTS = 5.3e-7
 
 
 def _height(positions: np.ndarray) -> float:

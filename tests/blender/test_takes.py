@@ -14,8 +14,10 @@ from motion_align.ui.panels import _take_label
 
 from helpers import action_snapshot, duplicate
 
-WARP_PERCENT = 0.5  # a reparameterised copy is found back within 0.5 % (L1, as test_align)
-MEAN_HEIGHTS = 0.01  # ... and replays the reference within 1 % of the height on average
+#: A reparameterised copy is found back within this L1 % (measured 0.226 at worst) ...
+WARP_PERCENT = 0.34
+#: ... and replays the reference within this share of the height on average (0.000209 measured).
+MEAN_HEIGHTS = 0.0003
 
 
 def _take_copy(obj, seed: int) -> tuple[bpy.types.Action, ma.Warp]:

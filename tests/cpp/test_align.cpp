@@ -11,7 +11,9 @@ namespace ma = motion_align;
 
 namespace {
 
-constexpr double kReflexivityPercent = 0.01;
+constexpr double kReflexivityPercent = 0.01;  // align(R, R): the identity (measured 0.000)
+// A known warp of 150 karate frames recovered within this L1 % (measured 0.087).
+constexpr double kKnownWarpPercent = 0.13;
 
 ma::Motion sample(const char* name) {
   return ma::bvh_to_motion(ma::read_bvh(std::string(MOTION_ALIGN_TEST_DATA "/") + name));
@@ -40,7 +42,7 @@ TEST(Align, RecoversAKnownWarp) {
   const ma::AlignResult r = ma::align(m, t);
   EXPECT_EQ(r.warp.reference_frames(), 150);
   EXPECT_EQ(r.warp.target_frames(), 140);
-  EXPECT_LE(ma::l1_distance_percent(r.warp, ma::inverse(psi)), 1.0);
+  EXPECT_LE(ma::l1_distance_percent(r.warp, ma::inverse(psi)), kKnownWarpPercent);
 }
 
 TEST(Align, CombineKeepsMonotonicity) {

@@ -13,6 +13,7 @@ namespace ma = motion_align;
 namespace {
 
 constexpr double kExact = 1e-12;
+constexpr double kExactWarpPercent = 0.01;  // a warp found exactly (measured 0.000)
 
 // A stick figure walking along +X (facing +X, turning slowly), five joints: hips, two thighs,
 // two feet that rise in turn.
@@ -97,7 +98,7 @@ TEST(Performers, AutoMirrorFindsTheMirroredTake) {
   o.mirror = ma::Mirror::Auto;
   const ma::AlignResult r = ma::align(m, swapped, o);
   EXPECT_TRUE(r.mirrored);
-  EXPECT_LT(ma::l1_distance_percent(r.warp, ma::Warp::identity(90)), 0.5);
+  EXPECT_LE(ma::l1_distance_percent(r.warp, ma::Warp::identity(90)), kExactWarpPercent);
 }
 
 TEST(Performers, CanonicalCorrelationFindsTheSharedSignal) {

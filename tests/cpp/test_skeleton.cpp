@@ -15,7 +15,8 @@ namespace ma = motion_align;
 
 namespace {
 
-constexpr double kCrossRigPercent = 1.0;  // L1 % after rename, bone scaling, turn and warp
+// L1 % after rename, bone scaling, turn and warp (measured 0.173 srvt_r3, 0.132 gram).
+constexpr double kCrossRigPercent = 0.26;
 constexpr double kHeadingRadians = 0.02;
 
 ma::Motion sample(const char* name) {

@@ -20,8 +20,8 @@ import events as protocol  # bench/events.py: one protocol for the bench and her
 
 C3D = DATA / "c3d"
 #: Cycles pinned, the labs' events against the warp (bench/events.py), measured: the default's
-#: mean 25 ms against 70 for a linear stretch (0.36x; the issue's bound 0.6x); the identity 168.
-EVENTS_VS_LINEAR = 0.6
+#: mean 25 ms against 70 for a linear stretch (0.36x; the issue asks for 0.6x); the identity 168.
+EVENTS_VS_LINEAR = 0.54
 #: Two pairs (Walk1 <-> gait-pig-nz, whose strides happen to last alike: the identity errs 19
 #: ms) come out 6 ms above the identity (25 ms: one foot-off event, labelled 58 ms from where the
 #: kinematics put it); the others below it. Bound: the identity plus 1.5x that measured excess.

@@ -20,6 +20,14 @@ SHIFT = (1.5, -2.0)  # metres on the floor (the issue's)
 #: measured 1.00 for every method: the body frame is exact, the floor fit within 1e-3 points)
 #: plus 0.02 points of slack for the floor fit's own rounding on unnamed motions.
 TURN_FACTOR, TURN_SLACK = 1.2, 0.02
+#: The body frame's reported heading against the turn applied: 0.0094 degrees at worst (66 turns).
+BODY_HEADING_DEGREES = 0.014
+#: The floor fit of an unnamed take turned by 70 degrees: heading 0.026 degrees off, floor
+#: positions brought back within 0.00036 of the height (RMS).
+FLOOR_HEADING_DEGREES, FLOOR_RESIDUAL_SHARE = 0.04, 0.00055
+#: srvt_r3 in the world frame against the default on a 90-degree turn: 159x measured (a lower
+#: bound: the measurement behind the default frame).
+WORLD_VS_DEFAULT = 106
 
 
 def turned(motion: ma.Motion, degrees: float, shift=SHIFT) -> ma.Motion:
@@ -73,7 +81,9 @@ def test_any_turn_and_shift_gives_the_same_warp(samples_cached, degrees, x, y):
     moved = ma.align(clip, turned(target, degrees, (x, y)))
     assert ma.l1_error(moved, warp) < 1e-6
     assert moved.result.turn.how == "body"
-    assert abs(np.remainder(moved.result.turn.heading + degrees + 180, 360) - 180) < 2.0
+    assert abs(np.remainder(moved.result.turn.heading + degrees + 180, 360) - 180) < (
+        BODY_HEADING_DEGREES
+    )
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +100,7 @@ def test_the_floor_fit_reports_the_turn_and_shift(samples):
     warp = ma.align(clip, target)
     turn = warp.result.turn
     assert warp.result.frame == "floor" and turn.how == "floor" and turn.rounds >= 1
-    assert turn.heading == pytest.approx(-70.0, abs=0.5)
+    assert turn.heading == pytest.approx(-70.0, abs=FLOOR_HEADING_DEGREES)
     # The turn about the target's centre and the shift bring its floor positions onto the
     # reference's, frame by frame through the warp.
     played = warp.apply(target).positions[..., :2]
@@ -99,7 +109,8 @@ def test_the_floor_fit_reports_the_turn_and_shift(samples):
     rotation = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
     moved = (played - centre) @ rotation.T + centre + np.array(turn.translation)
     height = np.ptp(clip.positions[0, :, 2])
-    assert np.sqrt(((moved - clip.positions[..., :2]) ** 2).sum(axis=2).mean()) < 0.01 * height
+    residual = np.sqrt(((moved - clip.positions[..., :2]) ** 2).sum(axis=2).mean())
+    assert residual < FLOOR_RESIDUAL_SHARE * height
 
 
 def test_world_frame_is_as_recorded_and_defeated_by_a_turn(samples):
@@ -109,7 +120,7 @@ def test_world_frame_is_as_recorded_and_defeated_by_a_turn(samples):
     target = turned(psi.apply(clip), 90.0)
     world = ma.align(clip, target, frame="world")
     assert world.result.turn.how == "none"
-    assert ma.l1_error(world, psi.inverse()) > 10 * error(clip, 90.0, "srvt_r3")
+    assert ma.l1_error(world, psi.inverse()) > WORLD_VS_DEFAULT * error(clip, 90.0, "srvt_r3")
 
 
 def test_prepare_then_solve_equals_align(samples):
@@ -148,13 +159,14 @@ def test_the_result_reports_the_local_speeds_and_the_stiffness(samples):
     assert 0 < lo < 1 < hi and stiff.result.stiffness == 8.0 and stiff.result.slope_penalty > 0
     assert loose.result.slope_penalty == 0 and loose.result.regularization == 0
     assert loose.result.speed_range[1] > hi  # without stiffness the warp skips ahead faster
-    assert 0.4 < stiff.result.mismatch < 0.6  # two takes: the mismatch the stiffness scales by
+    # Two takes: the mismatch the stiffness scales by (0.513 measured).
+    assert 0.45 < stiff.result.mismatch < 0.58
 
 
 #: The CMU 131 pair, the 994-frame take as the reference (as in blend_samples/cmu_131_pair):
 #: the target's speed over 5-frame windows in which the reference moves, 1st to 99th
 #: percentile: measured 0.59-2.33 (0.18-7.00 without stiffness).
-SPEED_LIMITS = (1 / 3, 3.0)
+SPEED_LIMITS = (0.4, 3.0)
 
 
 def test_the_cmu_131_pair_plays_at_a_plausible_speed(samples):

@@ -10,7 +10,8 @@ import motion_align as ma
 from conftest import DATA
 from test_cli import run
 
-COARSE_GAP_POINTS = 0.1  # coarse-to-fine within 0.1 points of the full DP
+#: coarse-to-fine against the full DP, L1 points (measured: srvt_r3 0.0, gram 0.00084).
+COARSE_GAP_POINTS = 0.0013
 
 
 @pytest.fixture(scope="module")

@@ -13,26 +13,28 @@ from test_align import REFLEXIVITY_PERCENT, assert_valid_warp
 
 DP_METHODS = ("srvt_r3", "gram", "moving_frames", "srvt_s2")
 VARIANTS = [("keyframes", False)] + [(m, a) for m in DP_METHODS for a in (False, True)]
-#: align(T, R) against align(R, T)^-1 on the real take pairs: 0.002 % measured (keyframes on the
-#: two walkers), 0.000 for every DP method without anchors: the DP is symmetric.
-SYMMETRY_GAP_PERCENT = 0.01
+#: align(T, R) against align(R, T)^-1 on the real take pairs: 0.0015 % measured (keyframes on
+#: the two walkers), 0.000 for every DP method without anchors: the DP is symmetric.
+SYMMETRY_GAP_PERCENT = 0.0023
 #: With keyframe anchors the checks decide per direction (the corridor is a band of target frames
 #: per reference frame, not the same band transposed): measured 0.00 on the walks and karate,
-#: on the CMU 131 pair (body frame) 0.06 gram, 0.71 srvt_s2, 9.5 moving frames, whose anchor
+#: on the CMU 131 pair (body frame) 0.062 gram, 0.709 srvt_s2, 9.47 moving frames, whose anchor
 #: sets differ by one kept anchor between the directions.
-ANCHORED_SYMMETRY_GAP_PERCENT = {"keyframes": 0.01, "srvt_r3": 0.01, "gram": 0.1, "srvt_s2": 1.1,
-                                 "moving_frames": 14.0}  # fmt: skip
+ANCHORED_SYMMETRY_GAP_PERCENT = {"keyframes": 0.0023, "srvt_r3": 0.0023, "gram": 0.093,
+                                 "srvt_s2": 1.06, "moving_frames": 14.0}  # fmt: skip
 #: The consistency protocol's mean L1 error % over the six samples, measured (DP; anchored the
 #: same or lower), with a fifth more as the margin; the paper's figures are 4 to 80 times higher.
 CONSISTENCY_MEASURED = {
     "keyframes": 0.450,
-    "srvt_r3": 0.141,
-    "gram": 0.196,
-    "moving_frames": 0.722,
-    "srvt_s2": 0.145,
+    "srvt_r3": 0.143,
+    "gram": 0.197,
+    "moving_frames": 0.663,  # anchored 0.567
+    "srvt_s2": 0.148,
 }
 CONSISTENCY_MARGIN = 1.2
-ANCHOR_SLACK_POINTS = 0.05  # anchored DP never worse than DP by more than this (L1 points)
+#: anchored DP never worse than DP by more than this (L1 points; measured: equal, moving frames
+#: 0.096 better).
+ANCHOR_SLACK_POINTS = 0.05
 #: Anchored DP's cells over the plain DP's, protocol total: 0.59-0.60 measured with the default
 #: stiffness (the corridor check's DPs without it, then one with it), 0.31 moving frames (none).
 ANCHORED_CELLS_FRACTION = 0.75

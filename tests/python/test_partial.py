@@ -16,9 +16,9 @@ from conftest import DATA, ROOT
 sys.path.insert(0, str(ROOT / "bench"))
 import partial as protocol  # bench/partial.py: one protocol for the bench and here
 
-END_PERCENT = 2.0  # each end of the embedded clip, % of its length (measured: 0.00)
-WARP_PERCENT = 1.0  # the warp on the matched part, L1 % (measured: 0.11 at worst)
-FIND_PERCENT = 2.0  # find(): each end, % of the clip (measured: 0.5 at worst)
+END_PERCENT = 0.5  # each end of the embedded clip, % of its length (measured: 0.00; a frame: 0.7)
+WARP_PERCENT = 0.17  # the warp on the matched part, L1 % (measured: 0.113 at worst)
+FIND_PERCENT = 0.5  # find(): each end, % of the clip (measured: 0.0; a frame: 0.3-0.5)
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +60,8 @@ def test_the_reference_may_leave_frames_unmatched(cases):
     warp = ma.align(embedding, clip, reference_ends="free")
     r0, r1 = warp.info["reference_range"]
     length = last - first + 1
-    assert abs(r0 - first) <= 0.02 * length and abs(r1 - last) <= 0.02 * length
+    assert abs(r0 - first) <= END_PERCENT / 100 * length  # measured: 0
+    assert abs(r1 - last) <= END_PERCENT / 100 * length
     assert warp.reference_frames == r1 - r0 + 1 and warp.info["target_range"] == [
         0,
         clip.frames - 1,

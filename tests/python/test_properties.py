@@ -15,7 +15,10 @@ PROPERTY = settings(
 )
 INTERPOLATION_PERCENT = 0.5  # warps resampled on their own frames: up to 0.33 % measured over
 # 600 seeded warps of strength 0.5-1 at 400 frames (0.05 held only for the examples drawn so far)
-CONSISTENCY_PERCENT = 1.0  # recovering a known warp of a random smooth motion
+CONSISTENCY_PERCENT = 0.95  # recovering a known warp of a random smooth motion (0.654 measured)
+#: Reparameterised and back on a dense warp: the largest change, a share of the motion's span
+#: (0.0034 measured over the examples drawn).
+ROUND_TRIP_SHARE = 0.005
 
 frames = st.integers(min_value=12, max_value=90)
 seeds = st.integers(min_value=0, max_value=2**32 - 1)
@@ -78,7 +81,7 @@ def test_reparameterize_then_inverse_restores(k, seed, strength):
     psi = ma.random_warp(4 * k, k, strength=strength, seed=seed)  # dense: little interpolation
     back = ma.reparameterize(ma.reparameterize(m, psi), psi.inverse())
     span = np.ptp(m.positions)
-    assert np.abs(back.positions - m.positions).max() <= 0.02 * span
+    assert np.abs(back.positions - m.positions).max() <= ROUND_TRIP_SHARE * span
 
 
 SKELETONS = ("cmu_07_01_walk.bvh", "cmu_131_01_start_walk_stop.bvh", "karate_right_arm_1.bvh")

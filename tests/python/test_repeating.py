@@ -21,9 +21,13 @@ from conftest import ASSIMP_BVH, DATA, SALSA
 
 #: The paper's keyframe figure (Table 1): the mean to beat.
 PAPER_KEYFRAMES_PERCENT = 4.57
-#: keyframes' mean over these clips: 0.4 % measured; worst clip 1.2 % against 9.05 % unaligned.
-KEYFRAMES_MEAN_PERCENT = 1.0
-KEYFRAMES_VS_IDENTITY = 0.3  # worst clip's keyframes / identity: 0.13 measured
+#: keyframes' mean over these clips: 0.50 % measured; worst clip 1.2 % against 9.05 % unaligned.
+KEYFRAMES_MEAN_PERCENT = 0.75
+KEYFRAMES_VS_IDENTITY = 0.2  # worst clip's keyframes / identity: 0.133 measured
+#: The paper's three events against the matched extrema on the CMU 131 take (0.097 measured).
+MATCHED_VS_THREE = 0.15
+#: keyframes' symmetry gap, L1 % of align(b, a) against align(a, b)'s inverse (0.0004 measured).
+KEYFRAMES_SYMMETRY_PERCENT = 0.01
 #: The bound on the anchored DP's error against the plain DP's, per clip: 1.00 measured (the
 #: checked anchors only bound the corridor, and a corridor that bends the path is dropped).
 ANCHORED_VS_DP = 1.25
@@ -99,7 +103,7 @@ def test_the_papers_three_events_pair_the_wrong_cycles():
     walk = ma.load_bvh(DATA / "cmu_131_02_start_walk_stop.bvh")
     three, _ = protocol(walk, method="keyframes", keyframe_events="three")
     matched, _ = protocol(walk, method="keyframes")
-    assert matched < 0.25 * three
+    assert matched < MATCHED_VS_THREE * three
 
 
 def shifted_arm(frames: int = 150) -> tuple[ma.Motion, ma.Motion, ma.Warp, list[str]]:
@@ -128,7 +132,7 @@ def test_anchors_the_whole_motion_disagrees_with_are_refused(method):
     energy = [d for d in anchored.info["dropped_anchors"] if d["reason"] == "energy"]
     assert energy and all(d["energy_rise"] > 0.005 for d in energy)
     assert ma.l1_error(anchored, truth) <= ANCHORED_VS_DP * ma.l1_error(plain, truth)
-    # Forced through them (the paper's anchored DP), it is several times worse.
+    # Forced through them (the paper's anchored DP), it is several times worse (35-38x measured).
     forced = ma.align(reference, target, method=method, anchored=True, keyframe_joints=arm,
                       anchor_checks=False)  # fmt: skip
     assert ma.l1_error(forced, truth) > 2 * ma.l1_error(plain, truth)
@@ -182,4 +186,4 @@ def test_keyframes_are_the_same_whichever_motion_is_the_reference():
     forward = ma.align(a, b, method="keyframes")
     backward = ma.align(b, a, method="keyframes")
     assert forward.info["keyframe_joints"] == backward.info["keyframe_joints"]
-    assert ma.l1_error(backward, forward.inverse()) < 2.0
+    assert ma.l1_error(backward, forward.inverse()) < KEYFRAMES_SYMMETRY_PERCENT

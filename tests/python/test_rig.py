@@ -12,11 +12,22 @@ from motion_align.core import rig
 
 from conftest import PAIRS, SAMPLES
 
-CROSS_RIG_PERCENT = 1.0  # L1 error after rename, +-20 % bones, turn, move and a warp
+#: L1 error after rename, +-20 % bones, turn, move and a warp (measured: 0.32 % srvt_r3, 0.48 gram).
+CROSS_RIG_PERCENT = 0.72
 #: Kinect v2 names have no clavicle: the source's clavicle becomes an unnamed bone whose changed
 #: length bends the chest-to-shoulder segment, which no normalisation can undo (measured: up to
-#: 1.44 % for gram, <= 0.3 % for srvt_r3).
+#: 1.35 % for gram, 0.26 % for srvt_r3).
 CROSS_RIG_NO_CLAVICLE_PERCENT = 2.0
+#: A turned, renamed rig without normalisation: the default frame 0.116 % measured, the world
+#: frame 11.9 % (a lower bound there: world must stay that bad for the measurement to hold).
+TURNED_RIG_PERCENT = 0.17
+TURNED_RIG_WORLD_PERCENT = 7.9
+#: The same take on a renamed, rescaled, turned rig against the same rig: 0.165 % measured.
+RENAMED_RIG_PERCENT = 0.25
+#: Two skeletons of one family, by name against through the canonical joints: 0.25 % worst.
+NAMES_VS_CANONICAL_PERCENT = 0.37
+#: normalize() puts the turned rig back within this share of its size (0.00054 measured).
+NORMALIZED_POSE_SHARE = 0.0008
 CROSS_RIG_SEED = 20261213
 FAMILIES = tuple(testing.NAMING_FAMILIES)
 HEADING_TOLERANCE_DEG = 1.0
@@ -125,13 +136,13 @@ def test_normalize_undoes_a_turn_a_move_and_other_proportions(samples):
     assert abs(np.degrees(applied["heading"]) + 70.0) < HEADING_TOLERANCE_DEG
     # Bone lengths are the reference's again; the pose differs only by the rotation's error.
     assert abs(rig.skeleton_size(back) - rig.skeleton_size(reference)) < 1e-6
-    assert ma.pose_distance(back, reference) < 0.02 * rig.skeleton_size(reference)
+    assert ma.pose_distance(back, reference) < NORMALIZED_POSE_SHARE * rig.skeleton_size(reference)
 
 
 @pytest.mark.parametrize("method", ["srvt_r3", "gram"])
 @pytest.mark.parametrize("name", SAMPLES)
 def test_cross_rig_alignment_recovers_the_warp(samples, name, method):
-    """Every family, bones +-20 %, a seeded turn and move, a seeded warp: L1 <= 1 %."""
+    """Every family, bones +-20 %, a seeded turn and move, a seeded warp (CROSS_RIG_PERCENT)."""
     motion = samples[name]
     for family in FAMILIES:
         result = testing.cross_rig_check(motion, family, method=method, seed=CROSS_RIG_SEED)
@@ -153,8 +164,8 @@ def test_without_heading_normalisation_srvt_fails_across_a_turn_in_the_world_fra
             transform=lambda t: testing.other_rig(t, "bandai", seed=1, degrees=120.0), **options,
         ).mean_error  # fmt: skip
 
-    assert check(frame="world") > 5 * CROSS_RIG_PERCENT
-    assert check() <= CROSS_RIG_PERCENT
+    assert check(frame="world") > TURNED_RIG_WORLD_PERCENT
+    assert check() <= TURNED_RIG_PERCENT
 
 
 def test_align_reports_the_joints_of_both_rigs(samples):
@@ -186,12 +197,12 @@ def test_unmappable_skeletons_are_refused_with_the_mappings(samples):
         ma.align(reference, blob, normalize=["shear"])
 
 
-#: Pose distance drop through the canonical joints on real pairs (measured: CMU 07/08 65 %, CMU
-#: 131 13 % (30 % without stiffness: its takes step differently, and a warp whose speed stays
+#: Pose distance drop through the canonical joints on real pairs (measured: CMU 07/08 68 %, CMU
+#: 131 12.9 % (30 % without stiffness: its takes step differently, and a warp whose speed stays
 #: steady matches fewer poses than one that freezes and skips), karate 3 %: its takes differ in
-#: stance more than in timing).
+#: stance more than in timing: 3.7 %).
 POSE_DROP = {"cmu_07_01_walk.bvh": 0.5, "cmu_131_01_start_walk_stop.bvh": 0.09,
-             "karate_right_arm_1.bvh": 0.0}  # fmt: skip
+             "karate_right_arm_1.bvh": 0.025}  # fmt: skip
 
 
 @pytest.mark.parametrize(("ref_name", "tgt_name"), PAIRS)
@@ -201,7 +212,7 @@ def test_real_pairs_align_through_the_canonical_joints(samples, ref_name, tgt_na
     canonical = ma.align(reference, target, match="canonical")
     assert canonical.info["match"] == "canonical"
     # Two skeletons of one family: the canonical joints give (nearly) the same timing.
-    assert ma.l1_error(by_name, canonical) < 2.0
+    assert ma.l1_error(by_name, canonical) < NAMES_VS_CANONICAL_PERCENT
     linear = ma.Warp.linear(reference.frames, target.frames)
     before = ma.pose_distance(reference, linear.apply(target), match="canonical")
     after = ma.pose_distance(reference, canonical.apply(target), match="canonical")
@@ -216,7 +227,7 @@ def test_karate_against_a_renamed_rescaled_take(samples):
     other = testing.other_rig(same_rig, "mixamo", seed=7, scale=1.3)
     warp = ma.align(reference, other)
     assert warp.info["match"] == "canonical"
-    assert ma.l1_error(warp, ma.align(reference, same_rig)) < 1.0
+    assert ma.l1_error(warp, ma.align(reference, same_rig)) < RENAMED_RIG_PERCENT
     # Pose distance (auto: no shared names, so canonical and normalised), before and after.
     before = ma.pose_distance(
         reference, ma.Warp.linear(reference.frames, other.frames).apply(other)
@@ -237,4 +248,4 @@ def test_align_many_across_rigs(samples):
     same = ma.align(template, samples["karate_right_arm_2.bvh"])
     for warp in warps:
         assert warp.info["match"] == "canonical"
-        assert ma.l1_error(warp, same) < CROSS_RIG_PERCENT
+        assert ma.l1_error(warp, same) < RENAMED_RIG_PERCENT
