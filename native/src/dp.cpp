@@ -64,9 +64,14 @@ std::vector<std::pair<int, int>> integer_anchors(const DpOptions& options, int n
   return out;
 }
 
-// The prior's slope dgamma/dt (in unit time) on each of the n - 1 reference intervals: from its
-// samples (n fractional target frames, strictly increasing from 0 to m - 1), or 1 everywhere.
-Eigen::VectorXd prior_slopes(const std::vector<double>& prior, int n, int m) {
+// The prior's slope dgamma/dt (in unit time) on each of the n - 1 reference intervals: a
+// constant rate (target frames per reference frame), else from its samples (n fractional target
+// frames, strictly increasing from 0 to m - 1), or 1 everywhere.
+Eigen::VectorXd prior_slopes(const DpOptions& options, int n, int m) {
+  const std::vector<double>& prior = options.slope_prior;
+  if (options.prior_rate > 0) {
+    return Eigen::VectorXd::Constant(n - 1, options.prior_rate * (n - 1.0) / (m - 1.0));
+  }
   Eigen::VectorXd p = Eigen::VectorXd::Ones(n - 1);
   if (prior.empty()) return p;
   if (static_cast<int>(prior.size()) != n) {
@@ -87,9 +92,9 @@ Eigen::VectorXd prior_slopes(const std::vector<double>& prior, int n, int m) {
 
 // int (sqrt(gamma') - sqrt(p'))^2 dt along a path on an n x m grid, p the prior.
 double path_penalty(const std::vector<std::pair<int, int>>& path, int n, int m,
-                    const std::vector<double>& prior) {
+                    const DpOptions& options) {
   const double h1 = 1.0 / (n - 1), h2 = 1.0 / (m - 1);
-  const Eigen::VectorXd p = prior_slopes(prior, n, m);
+  const Eigen::VectorXd p = prior_slopes(options, n, m);
   double total = 0.0;
   for (std::size_t q = 1; q < path.size(); ++q) {
     const int i0 = path[q - 1].first, i1 = path[q].first;
@@ -129,7 +134,7 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
       penalty.slope.push_back((s.b * h2) / (s.a * h1));
       penalty.span.push_back(s.a * h1);
     }
-    const Eigen::VectorXd p = prior_slopes(options.slope_prior, n, m);
+    const Eigen::VectorXd p = prior_slopes(options, n, m);
     r1 = r2 = Eigen::VectorXd::Zero(n);
     for (int i = 1; i < n; ++i) {
       r1[i] = r1[i - 1] + h1 * std::sqrt(p[i - 1]);
@@ -297,8 +302,7 @@ DpResult finish_elastic(Solution s, const Eigen::VectorXd& q1_norm2,
   r.energy_scale = h1 * q1_norm2.sum() + h2 * q2_norm2.sum();
   r.path = std::move(s.path);
   // The kernel's best is cross - penalty / 2: the cross term alone gives the data energy.
-  r.regularization =
-      options.slope_penalty * r.energy_scale * path_penalty(r.path, n, m, options.slope_prior);
+  r.regularization = options.slope_penalty * r.energy_scale * path_penalty(r.path, n, m, options);
   s.best += 0.5 * r.regularization;
   r.energy = std::max(0.0, r.energy_scale - 2.0 * s.best);
   r.reference_range = {r.path.front().first, r.path.back().first};
@@ -343,8 +347,7 @@ DpResult finish_frame(Solution s, bool keep_field, double mean_cost, const DpOpt
   DpResult r;
   r.energy_scale = mean_cost;
   r.path = std::move(s.path);
-  r.regularization =
-      options.slope_penalty * mean_cost * path_penalty(r.path, n, m, options.slope_prior);
+  r.regularization = options.slope_penalty * mean_cost * path_penalty(r.path, n, m, options);
   s.best += r.regularization;  // the kernel's best is -(cost + penalty) (+ tau L)
   r.reference_range = {r.path.front().first, r.path.back().first};
   r.target_range = {r.path.front().second, r.path.back().second};

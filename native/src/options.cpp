@@ -168,6 +168,9 @@ bool DpOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(free_end_weight) && free_end_weight >= 0)) {
     return fail(error, "free_end_weight must be finite and >= 0");
   }
+  if (!(std::isfinite(prior_rate) && prior_rate >= 0)) {
+    return fail(error, "prior_rate must be finite and >= 0");
+  }
   if (!(std::isfinite(slope_penalty) && slope_penalty >= 0)) {
     return fail(error, "slope_penalty must be finite and >= 0");
   }

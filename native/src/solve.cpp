@@ -278,6 +278,13 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
     if (dp.slope_penalty > 0 && !dp.anchors.empty() && !keyframe_anchors) {
       dp.slope_prior = internal::anchor_prior(dp.anchors, n, m);
     }
+    // Free ends: the matched frames are unknown, so the even speed is the motions' own rate (a
+    // take played as recorded), not the linear warp over the whole grid.
+    if (dp.slope_penalty > 0 && dp.anchors.empty() && free_ends(ends, reference_ends)) {
+      dp.prior_rate = problem.reference_fps > 0 && problem.target_fps > 0
+                          ? problem.target_fps / problem.reference_fps
+                          : 1.0;
+    }
     // Long clips: solve coarser grids first, then exactly inside a band around their path.
     const std::int64_t cells = static_cast<std::int64_t>(n) * m;
     const bool too_big = cells > o.coarse_to_fine_cells ||

@@ -305,6 +305,9 @@ Window multiresolution_window(const Grid& grid, const DpOptions& dp, Ends ends, 
       a *= (g.n - 1.0) / (grid.n - 1);
       b *= (g.m - 1.0) / (grid.m - 1);
     }
+    if (o.prior_rate > 0) {  // the same speed in frames at a level of other frame counts
+      o.prior_rate *= ((g.m - 1.0) / (grid.m - 1)) / ((g.n - 1.0) / (grid.n - 1));
+    }
     if (!o.slope_prior.empty()) {
       const Warp prior(Eigen::Map<const Eigen::VectorXd>(dp.slope_prior.data(),
                                                          static_cast<Eigen::Index>(grid.n)),

@@ -295,3 +295,26 @@ TEST(Dp, FreeTargetEndsFindTheSegment) {
   EXPECT_EQ(f.reference_range, std::make_pair(0, 60));
   EXPECT_LT(f.energy, 1e-12);
 }
+
+TEST(Dp, FreeEndsSlopePenaltyKeepsTheOwnRate) {
+  // The segment plays at the reference's rate (one target frame per reference frame). With a
+  // slope penalty against the linear warp over the whole grid (150 / 61: 2.5 target frames per
+  // reference frame) the path is pulled to a longer match; against the rate 1 it is not.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  ma::RowMatrix q2(150, 3);
+  for (Eigen::Index k = 0; k < q2.rows(); ++k) q2.row(k) << noise(rng), noise(rng), noise(rng);
+  const ma::RowMatrix q1 = std::sqrt(60.0 / 149.0) * q2.middleRows(30, 60);
+  ma::DpOptions o;
+  o.free_target_start = o.free_target_end = true;
+  o.free_end_weight = 0.2;
+  o.slope_penalty = 5.0;
+  const ma::DpResult pulled = ma::elastic_dp(q1, q2, o);
+  o.prior_rate = 1.0;
+  const ma::DpResult own = ma::elastic_dp(q1, q2, o);
+  EXPECT_EQ(own.target_range, std::make_pair(30, 90));
+  EXPECT_GT(pulled.target_range.second - pulled.target_range.first, 60);
+  EXPECT_LT(own.regularization, pulled.regularization);
+  o.prior_rate = -1.0;
+  EXPECT_THROW(ma::elastic_dp(q1, q2, o), std::invalid_argument);
+}

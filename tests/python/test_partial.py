@@ -11,7 +11,7 @@ import pytest
 
 import motion_align as ma
 
-from conftest import DATA, ROOT
+from conftest import ASSIMP_BVH, DATA, ROOT
 
 sys.path.insert(0, str(ROOT / "bench"))
 import partial as protocol  # bench/partial.py: one protocol for the bench and here
@@ -82,25 +82,47 @@ def test_find_locates_clips_in_a_long_capture():
         assert len(segments) == 2 and (segments[1].end < best.start or segments[1].start > best.end)
 
 
+def test_find_with_stiffness_keeps_the_takes_own_speed():
+    """With free ends the stiffness' even speed is the motions' own rate: the linear warp over
+    the whole take (22 target frames per reference frame here) made find() match 1,198 frames
+    of CMU 01_03 for a 200-frame clip (measured before the fix: 664 % / 1163 % off; after: 0.0 /
+    0.5)."""
+    path = ASSIMP_BVH / "01_03.bvh"
+    if not path.exists():
+        pytest.skip("assimp-testmodels is not installed")
+    capture = ma.load_bvh(path)
+    for start, frames in ((300, 200), (2000, 150)):
+        clip = capture.with_positions(capture.positions[start : start + frames])
+        reference = ma.random_warp(round(0.9 * frames), frames, strength=0.5, seed=start).apply(
+            clip
+        )
+        best = ma.find(reference, capture, k=1)[0]
+        assert abs(best.start - start) <= FIND_PERCENT / 100 * frames, (start, best)
+        assert abs(best.end - (start + frames - 1)) <= FIND_PERCENT / 100 * frames, (start, best)
+        assert best.warp.result.slope_penalty > 0  # the stiffness was on
+
+
 #: Free ends with every DP method on the 24 cases: the worst end error and warp L1 (% of the
-#: clip), measured (start / end / L1): srvt_r3, srvt_s2, ctw, the different-performers preset and
-#: combine median 0.00 / 0.00 / 0.11-0.16; gram 0.64 / 0.00 / 0.25; moving frames 3.07 / 9.77 /
-#: 1.58 (its features are the noisiest). Limits: 1.5x the measured, at least 0.5 points.
+#: clip), measured (start / end / L1): srvt_r3, srvt_s2, ctw and combine median 0.00 / 0.00 /
+#: 0.11; the different-performers preset 0.00 / 0.64 / 0.16; gram 0.64 / 0.58 / 0.26; moving
+#: frames 3.07 / 9.77 / 1.59 (its features are the noisiest); 0.64 is one frame of the clip.
+#: Limits: 1.5x the measured, at least 0.5 points.
 FREE_ENDS_WORST = {
-    "srvt_r3": (0.5, 0.5, 0.2),
-    "srvt_s2": (0.5, 0.5, 0.2),
-    "ctw": (0.5, 0.5, 0.2),
-    "gram": (1.0, 0.5, 0.4),
+    "srvt_r3": (0.5, 0.5, 0.17),
+    "srvt_s2": (0.5, 0.5, 0.17),
+    "ctw": (0.5, 0.5, 0.17),
+    "different": (0.5, 0.96, 0.24),
+    "gram": (0.96, 0.87, 0.39),
     "moving_frames": (4.6, 14.7, 2.4),
 }
 
 
 @pytest.mark.parametrize(("method", "options"), [
-    *((m, {}) for m in FREE_ENDS_WORST), ("srvt_r3", {"combine": "median"}),
+    *((m, {}) for m in FREE_ENDS_WORST if m != "different"), ("srvt_r3", {"combine": "median"}),
     ("ctw", {"performers": "different"}),
 ])  # fmt: skip
 def test_free_ends_for_every_dp_method(cases, method, options):
-    limits = FREE_ENDS_WORST[method]
+    limits = FREE_ENDS_WORST[options.get("performers", method)]
     worst = np.zeros(3)
     for _name, reference, target, first, last, truth in cases:
         warp = ma.align(reference, target, method=method, ends="free", **options)

@@ -95,6 +95,11 @@ struct DpOptions {
   /// 0 to M - 1 (a Warp's samples; its slope is constant on each reference interval). Empty: the
   /// linear warp (an even speed). align() uses the warp through the anchors when there are any.
   std::vector<double> slope_prior;
+  /// > 0: the prior is instead the constant speed of this many target frames per reference
+  /// frame. With free ends the matched frames are not known beforehand, and the linear warp
+  /// over the whole grid would favour matching the whole target (align() sets the motions' own
+  /// rate: the target's fps over the reference's). 0: slope_prior. >= 0 and finite.
+  double prior_rate = 0.0;
   /// Whether any end is free.
   bool free_ends() const {
     return free_target_start || free_target_end || free_reference_start || free_reference_end;
