@@ -13,4 +13,5 @@ PYBIND11_MODULE(_native, m) {
   bind_align(m);
   bind_bvh(m);
   bind_animation(m);
+  bind_time_curve(m);
 }
