@@ -67,7 +67,7 @@ def run(command: list[str], keep) -> str:
 
 def headless() -> str:
     out = []
-    for extra in ([], ["--", "--retime", "resample"], ["--", "--retime", "time_curve"]):
+    for extra in ([], ["--", "--retime", "remap"], ["--", "--retime", "time_curve"]):
         out.append(run(HEADLESS + extra, lambda line: line.startswith("aligned")))
     return "\n\n".join(out)
 

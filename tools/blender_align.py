@@ -4,7 +4,7 @@
         --reference A --target B [--reference-action X] [--target-action Y] \\
         [--targets B,C,D | --target-actions Y1,Y2] [--apply-to PROP,CAMERA] \\
         [--method srvt_r3] [--frame auto] [--stiffness 8] [--anchored] [--tolerance 0.1] \\
-        [--retime remap|resample|time_curve] [--save OUT.blend] [--plot OUT.png]
+        [--retime auto|remap|resample|time_curve] [--save OUT.blend] [--plot OUT.png]
 
 or with the bpy module from PyPI (which has no command line of its own to open a file):
 
@@ -39,7 +39,7 @@ from motion_align.blender.vocabulary import (  # noqa: E402
 from motion_align.ui.align_settings import RETIME_ITEMS  # noqa: E402
 
 #: The operator's retime modes, spelled as every flag is (lower case).
-RETIME_MODES = tuple(identifier.lower() for identifier, _, _ in RETIME_ITEMS)
+RETIME_MODES = tuple(item[0].lower() for item in RETIME_ITEMS)
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
@@ -133,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
         if result == {"FINISHED"} and args.apply_to:
             result = bpy.ops.motion_align.apply_warp(
                 target=_last_target(args), objects=args.apply_to,
-                retime_mode=common.get("retime_mode", "REMAP"),
+                retime_mode=common.get("retime_mode", "AUTO"),
             )  # fmt: skip
     except RuntimeError as exc:  # the operator's error report
         print(f"motion_align: {str(exc).strip()}", file=sys.stderr)

@@ -36,7 +36,7 @@ def register() -> None:
     for cls in _classes():
         bpy.utils.register_class(cls)
     properties.register_properties()
-    operators.register_menu()
+    operators.register_hooks()
 
 
 def unregister() -> None:
@@ -45,7 +45,7 @@ def unregister() -> None:
 
     from .ui import operators, properties
 
-    operators.unregister_menu()
+    operators.unregister_hooks()
     properties.unregister_properties()
     for cls in reversed(_classes()):
         bpy.utils.unregister_class(cls)

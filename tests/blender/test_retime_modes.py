@@ -120,3 +120,32 @@ def test_align_again_keeps_one_stable_name(open_sample):
         assert [a.name for a in bpy.data.actions if actions.is_ours(a)] == (
             [] if mode == "TIME_CURVE" else [name]
         )
+
+
+def test_remap_keeps_hand_set_handle_types_and_shapes(open_sample):
+    """A hand-keyed prop retimed in Remap Keys keeps each key's handle types (free, vector,
+    aligned) and its handles scaled, not recomputed as automatic ones (foreach_set does not
+    carry handle types in Blender 3.4: compat writes them key by key there)."""
+    scene, ref, target = open_sample("karate_pair.blend")
+    prop = bpy.data.objects.new("Prop", None)
+    scene.collection.objects.link(prop)
+    for frame in (1, 60, 130, 238):
+        prop.location = (frame / 10.0, 0.0, 0.0)
+        prop.keyframe_insert("location", index=0, frame=frame)
+    action = prop.animation_data.action
+    (curve,) = compat.action_fcurves(action, compat.slot_for(action, prop))
+    types = ("FREE", "VECTOR", "ALIGNED", "FREE")
+    for point, kind in zip(curve.keyframe_points, types, strict=True):
+        point.handle_left_type = point.handle_right_type = kind
+    curve.keyframe_points[0].handle_right = (20.0, 9.0)  # a hand-drawn ease
+    curve.update()
+    _align(ref, target, "RESAMPLE")
+    assert bpy.ops.motion_align.apply_warp(
+        target=target.name, objects="Prop", retime_mode="REMAP"
+    ) == {"FINISHED"}  # fmt: skip
+    retimed = compat.object_action(prop)[0]
+    (moved,) = compat.action_fcurves(retimed, compat.slot_for(retimed, prop))
+    assert [p.handle_left_type for p in moved.keyframe_points] == list(types)
+    assert [p.handle_right_type for p in moved.keyframe_points] == list(types)
+    # The hand-drawn handle keeps its value (its frame offset scaled by the warp's slope).
+    assert moved.keyframe_points[0].handle_right[1] == pytest.approx(9.0, abs=1e-4)

@@ -75,7 +75,7 @@ def test_what_ran_is_what_the_panel_shows(open_sample):
     settings follow."""
     scene, ref, target = open_sample("karate_pair.blend")
     s = scene.motion_align
-    assert s.retime_mode == "REMAP"
+    assert s.retime_mode == "AUTO"  # the default: chosen per take
     assert bpy.ops.motion_align.align(
         reference=ref.name, target=target.name, retime_mode="RESAMPLE", method="GRAM"
     ) == {"FINISHED"}  # fmt: skip

@@ -7,8 +7,12 @@ Custom properties written (none of them on an original action):
 - on an action this add-on wrote: RETIMED_FROM (its source take) and RESULT;
 - on a retimed ID (the target, a follower): ORIGINAL_ACTION / ORIGINAL_SLOT (what it played
   before the first align; "" for no action), ALIGNED_ACTION (the result to show again after
-  the toggle), TIME_TRACK (the NLA track of the time-curve mode), RESULT in time-curve mode, and
-  on followers FOLLOWS (the target whose warp they follow).
+  the toggle), TIME_TRACK (the NLA track of the time-curve mode), RESULT in time-curve mode,
+  SCENE_RANGE (the scene's frame range before the first align, put back by Revert), and on
+  followers FOLLOWS (the target whose warp they follow).
+
+In the time-curve mode the warp is the curve as it is: an animator may edit (or Simplify) the
+strip-time curve, and the stored result then reads its warp from the curve (curve_warp).
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import json
 from dataclasses import dataclass
 
 import bpy
+import numpy as np
 
 from .. import core
 from . import compat
@@ -28,6 +33,9 @@ RESULT = "motion_align_result"
 ALIGNED_ACTION = "motion_align_aligned_action"
 TIME_TRACK = "motion_align_time_track"
 FOLLOWS = "motion_align_follows"
+SCENE_RANGE = "motion_align_scene_range"
+#: A time curve within this many frames of the stored warp is the stored warp (float32 keys).
+CURVE_UNCHANGED = 1e-3
 
 
 @dataclass(frozen=True)
@@ -61,6 +69,48 @@ def time_track(owner):
     if not name or anim is None:
         return None
     return anim.nla_tracks.get(name)
+
+
+def time_curve(owner):
+    """The strip-time F-curve of `owner`'s time-curve track (the warp as the animator edits
+    it), or None."""
+    track = time_track(owner)
+    if track is None or not len(track.strips):
+        return None
+    return track.strips[0].fcurves.find("strip_time")
+
+
+def curve_warp(owner, record: dict) -> core.Warp:
+    """The warp `owner`'s time curve plays now: its value at every reference frame of the
+    aligned range, counted from the target range's first frame (the stored warp while the curve
+    is unchanged). ValueError, naming the frame, where an edit moved the ends or made the curve
+    stop or run backwards."""
+    stored = record["warp"]
+    curve = time_curve(owner)
+    if curve is None:
+        return stored
+    (r0, r1), (t0, t1) = record["reference_range"], record["target_range"]
+    played = np.array([curve.evaluate(float(f)) for f in range(r0, r1 + 1)]) - t0
+    if played.size == stored.reference_frames and (
+        np.abs(played - stored.samples).max() <= CURVE_UNCHANGED
+    ):
+        return stored
+    if abs(played[0]) > CURVE_UNCHANGED or abs(played[-1] - (t1 - t0)) > CURVE_UNCHANGED:
+        raise ValueError(
+            f"the time curve of '{owner.name}' must play target frame {t0} at frame {r0} and "
+            f"{t1} at {r1}; it plays {t0 + played[0]:.2f} and {t0 + played[-1]:.2f}: put its "
+            "first and last key back"
+        )
+    step = np.diff(played)
+    if np.any(step <= 0):
+        i = int(np.flatnonzero(step <= 0)[0])
+        raise ValueError(
+            f"the time curve of '{owner.name}' must always move forward, but from frame "
+            f"{r0 + i} to {r0 + i + 1} it goes from target frame {t0 + played[i]:.2f} to "
+            f"{t0 + played[i + 1]:.2f}: move the keys there"
+        )
+    played[0], played[-1] = 0.0, float(t1 - t0)
+    return core.Warp(played, t1 - t0 + 1, energy=stored.energy, result=stored.result)
 
 
 def played_source(owner) -> tuple[bpy.types.Action | None, object | None]:
@@ -250,8 +300,25 @@ def stored_result(obj_or_action) -> dict | None:
             holders.insert(0, obj_or_action)
     for holder in holders:
         if holder is not None and RESULT in holder:
-            return read_record(holder[RESULT])
+            record = read_record(holder[RESULT])
+            if holder is obj_or_action and record.get("retime_mode") == "TIME_CURVE":
+                try:
+                    record["warp"] = curve_warp(holder, record)
+                except ValueError as exc:  # the stored warp stays; its readers say why
+                    record["curve_error"] = str(exc)
+            return record
     return None
+
+
+def result_warp(owner) -> core.Warp:
+    """The warp of `owner`'s last result as it plays (its time curve as edited); ValueError
+    when there is none or an edit broke the curve."""
+    result = aligned_result(owner) if owner is not None else None
+    if result is None:
+        raise ValueError("the target has no aligned result: align it first")
+    if result.get("curve_error"):
+        raise ValueError(result["curve_error"])
+    return result["warp"]
 
 
 def aligned_result(owner) -> dict | None:
@@ -326,9 +393,17 @@ def followers(target: bpy.types.Object) -> list:
     return [i for i in ids if i.get(FOLLOWS) == target.name and i is not target]
 
 
-def revert(target: bpy.types.Object) -> str:
+def remember_scene_range(owner, scene) -> None:
+    """Keeps the scene's frame range before `owner`'s first align (Revert puts it back)."""
+    if SCENE_RANGE not in owner:
+        owner[SCENE_RANGE] = [scene.frame_start, scene.frame_end]
+
+
+def revert(target: bpy.types.Object, scene=None) -> str:
     """Puts back the action `target` played before align (and that of every follower), removes
-    the results; returns the target's action name ("" for none)."""
+    the results, and the frame range of `scene` (default: the current one) as it was before the
+    first align while it is still the range align set; returns the target's action name ("" for
+    none)."""
     if target is None:
         raise ValueError("choose a target armature")
     if ORIGINAL_ACTION not in target:
@@ -336,6 +411,15 @@ def revert(target: bpy.types.Object) -> str:
     name = target[ORIGINAL_ACTION]
     if name and name not in bpy.data.actions:
         raise ValueError(f"the original action '{name}' of '{target.name}' no longer exists")
+    result = aligned_result(target)
     for follower in followers(target):
         _restore(follower)
-    return _restore(target)
+    name = _restore(target)
+    scene = scene if scene is not None else bpy.context.scene
+    before = target.get(SCENE_RANGE)
+    if before is not None:
+        del target[SCENE_RANGE]
+        aligned = tuple(result["reference_range"]) if result else None
+        if aligned is None or (scene.frame_start, scene.frame_end) == aligned:
+            scene.frame_start, scene.frame_end = int(before[0]), int(before[1])
+    return name

@@ -5,6 +5,7 @@ F-curves this object plays" and for a new action to write into."""
 from __future__ import annotations
 
 import bpy
+import numpy as np
 
 #: Blender 4.4 introduced slotted actions; 5.0 removed the legacy ``Action.fcurves``.
 SLOTTED = bpy.app.version >= (4, 4, 0)
@@ -129,3 +130,52 @@ def select_pose_bone(pose_bone: bpy.types.PoseBone, state: bool) -> None:
         pose_bone.select = state
     else:
         pose_bone.bone.select = state
+
+
+#: Blender's raw handle type codes (DNA HD_*), as foreach_get / foreach_set give and take them.
+HANDLE_CODES = {"FREE": 0, "AUTO": 1, "VECTOR": 2, "ALIGNED": 3, "AUTO_CLAMPED": 4}
+_HANDLE_NAMES = {code: name for name, code in HANDLE_CODES.items()}
+_FOREACH_HANDLES: list[bool] = []
+
+
+def _foreach_handles_work() -> bool:
+    """Whether foreach_get / foreach_set carry keyframe handle types (Blender 3.4 reads 0 and
+    ignores what is set; 4.x and 5.x carry the raw codes). Probed once on a temporary action."""
+    if not _FOREACH_HANDLES:
+        action = bpy.data.actions.new("motion_align probe")
+        try:
+            fc = (action.fcurves.new("location", index=0) if hasattr(action, "fcurves")
+                  and not SLOTTED else None)  # fmt: skip
+            if fc is None:  # slotted actions: 4.4+, where foreach carries them
+                _FOREACH_HANDLES.append(True)
+            else:
+                fc.keyframe_points.add(1)
+                fc.keyframe_points[0].handle_left_type = "ALIGNED"
+                raw = np.zeros(1, dtype=np.int32)
+                fc.keyframe_points.foreach_get("handle_left_type", raw)
+                _FOREACH_HANDLES.append(int(raw[0]) == HANDLE_CODES["ALIGNED"])
+        finally:
+            bpy.data.actions.remove(action)
+    return _FOREACH_HANDLES[0]
+
+
+def read_handle_types(points, name: str) -> np.ndarray:
+    """The raw codes (int32, one per key) of `name` ("handle_left_type" or
+    "handle_right_type") of keyframe `points`."""
+    n = len(points)
+    if _foreach_handles_work():
+        out = np.empty(n, dtype=np.int32)
+        points.foreach_get(name, out)
+        return out
+    return np.fromiter((HANDLE_CODES[getattr(p, name)] for p in points), np.int32, count=n)
+
+
+def write_handle_types(points, name: str, codes: np.ndarray) -> None:
+    """Sets `name` of keyframe `points` from raw codes (HANDLE_CODES)."""
+    codes = np.ascontiguousarray(codes, dtype=np.int32)
+    if _foreach_handles_work():
+        points.foreach_set(name, codes)
+        return
+    for point, code in zip(points, codes, strict=True):
+        if getattr(point, name) != _HANDLE_NAMES[int(code)]:
+            setattr(point, name, _HANDLE_NAMES[int(code)])

@@ -36,9 +36,11 @@ from .actions import (
     is_ours,
     played_source,
     remember_original,
+    remember_scene_range,
     remove_if_ours_and_unused,
     remove_time_curve,
     result_record,
+    result_warp,
     shown_results,
     source_action,
     take_of,
@@ -46,7 +48,7 @@ from .actions import (
 )
 from .mapping import JointPair, shared_joints, used_mapping
 from .nla import write_time_curve
-from .retime import MODES, build_retimed_action
+from .retime import MODES, build_retimed_action, chosen_mode
 from .sampling import (
     SampledPair,
     TakePair,
@@ -56,8 +58,9 @@ from .sampling import (
     sample_take,
 )
 
-#: Every retime mode: a new action (MODES of retime.py) or the NLA time curve.
-RETIME_MODES = (*MODES, "TIME_CURVE")
+#: Every retime mode: a new action (MODES of retime.py) or the NLA time curve; AUTO chooses
+#: between the first two per take (retime.chosen_mode).
+RETIME_MODES = (*MODES, "TIME_CURVE", "AUTO")
 
 
 def _check_mode(mode: str) -> None:
@@ -85,6 +88,7 @@ class AlignReport:
     mapping: list[JointPair] = field(default_factory=list)
     retime_mode: str = "REMAP"
     sampling: str = ""
+    retime_why: str = ""
 
     @property
     def seconds_total(self) -> float:
@@ -103,6 +107,8 @@ class AlignReport:
             if self.retime_mode == "TIME_CURVE"
             else f"action '{self.action}'"
         )
+        if self.retime_why:
+            wrote += f" ({self.retime_why})"
         return (
             f"aligned {self.target} (frames {t0}-{t1}) to {self.reference} (frames {r0}-{r1}): "
             f"{self.method}{anchored} over {len(self.joints)} joints"
@@ -125,6 +131,7 @@ class PreparedAlign:
     retime_mode: str
     options: dict
     seconds_sampling: float
+    retime_why: str = ""  #: why AUTO chose the mode ("" when it was chosen by hand)
 
     @property
     def reference(self) -> Take:
@@ -149,6 +156,11 @@ def prepare_align(
     _check_mode(retime_mode)
     start = time.perf_counter()
     pair = sample_pair(scene, takes)
+    why = ""
+    if retime_mode == "AUTO":
+        retime_mode, why = chosen_mode(
+            pair.target_take.action, pair.target_range, pair.target_take.slot
+        )
     joints, match = _joints_and_match(
         pair, joints, options.pop("match", "auto"), selected_only, options.get("target_map")
     )
@@ -161,6 +173,7 @@ def prepare_align(
         retime_mode,
         options,
         time.perf_counter() - start,
+        why,
     )
 
 
@@ -272,6 +285,7 @@ def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) 
         mapping=used_mapping(warp.info),
         retime_mode=prepared.retime_mode,
         sampling=", ".join(sorted({pair.reference.path, pair.target.path})),
+        retime_why=prepared.retime_why,
     )
 
     def record(name: str) -> str:
@@ -299,8 +313,9 @@ def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) 
     if (m0, m1) != (0, r1 - r0) or (s0, s1) != (0, t1 - t0):
         report.reference_range, report.target_range = (r0 + m0, r0 + m1), (t0 + s0, t0 + s1)
     timemap = TimeMap(warp, r0 + m0, t0 + s0)
-    _retime_owner(tgt.obj, tgt.action, tgt.slot, timemap, prepared.retime_mode, record)
     scene = prepared.scene
+    remember_scene_range(tgt.obj, scene)
+    _retime_owner(tgt.obj, tgt.action, tgt.slot, timemap, prepared.retime_mode, record)
     scene.frame_start, scene.frame_end = report.reference_range
     return report
 
@@ -409,12 +424,13 @@ def apply_warp(
     `target`: its Revert reverts them too. ValueError when `target` has no result or no other
     object is animated."""
     _check_mode(retime_mode)
+    if retime_mode == "AUTO":
+        retime_mode = "REMAP"  # props and cameras: keyed by hand, their keys moved
     if target is None:
         raise ValueError("choose the target whose warp the selected objects follow")
+    warp = result_warp(target)  # the time curve as edited, in that mode
     result = aligned_result(target)
-    if result is None:
-        raise ValueError(f"'{target.name}' has no aligned result: align it first")
-    timemap = TimeMap(result["warp"], result["reference_range"][0], result["target_range"][0])
+    timemap = TimeMap(warp, result["reference_range"][0], result["target_range"][0])
     others = [o for o in objects if o != target and o.name != result.get("reference")]
     owners = [i for obj in others for i in _animated_ids(obj)]
     if not owners:
@@ -425,7 +441,7 @@ def apply_warp(
 
     def record(_name: str) -> str:
         return result_record(
-            result["warp"],
+            warp,
             f"follows the warp of '{target.name}'",
             follows=target.name,
             retime_mode=retime_mode,

@@ -1,6 +1,7 @@
 """The time-curve retime mode: the original action in an NLA strip whose strip time is animated by
 the warp, so the take plays in sync without a single key of it being rewritten, and the timing
-stays editable in the Graph Editor (the strip's ``strip_time`` curve).
+stays editable in the Graph Editor (the strip's ``strip_time`` curve); simplify_time_curve leaves
+a few Bezier keys on it that an animator can drag, and the stored result reads the curve as it is.
 
 With ``use_animated_time`` the strip time *is* the action frame played: the curve holds one LINEAR
 key per reference frame F of the aligned range, valued phi(F), and one key at each end of the
@@ -14,8 +15,9 @@ import bpy
 import numpy as np
 
 from ..core.retime import TimeMap
+from ..core.time_curve import DEFAULT_TOLERANCE, simplify
 from . import compat
-from .actions import TIME_TRACK, action_range, remove_time_curve
+from .actions import TIME_TRACK, action_range, remove_time_curve, stored_result, time_curve
 
 #: Name of the NLA track (and strip) the time-curve mode writes.
 TRACK_NAME = "Motion Align"
@@ -67,3 +69,49 @@ def write_time_curve(owner, action: bpy.types.Action, slot, timemap: TimeMap):
     owner[TIME_TRACK] = track.name
     anim.action = None
     return track
+
+
+#: Blender's interpolation codes (BEZT_IPO_BEZ, _LIN), for foreach_set.
+_BEZIER, _LINEAR = 2, 1
+
+
+def simplify_time_curve(owner, tolerance: float = DEFAULT_TOLERANCE) -> tuple[int, int, float]:
+    """Replaces the keys of `owner`'s time curve over the aligned range by a few Bezier keys
+    within `tolerance` frames of the warp it plays now (as edited), handles aligned, so that an
+    animator can drag them; the keys of the constant shifts outside the range stay. Returns the
+    key counts before and after and the largest distance from the warp (frames). ValueError
+    when `owner` has no time curve or its curve is broken."""
+    curve = time_curve(owner)
+    record = stored_result(owner)
+    if curve is None or record is None:
+        raise ValueError(f"'{owner.name}' has no time curve: align it in the Time Curve mode first")
+    if record.get("curve_error"):
+        raise ValueError(record["curve_error"])
+    fitted = simplify(record["warp"], tolerance)
+    (r0, r1), (t0, _t1) = record["reference_range"], record["target_range"]
+    points = curve.keyframe_points
+    before = len(points)
+    co = np.empty(2 * before, dtype=np.float32)
+    points.foreach_get("co", co)
+    co = co.reshape(-1, 2).astype(np.float64)
+    outside = co[(co[:, 0] < r0 - 1e-3) | (co[:, 0] > r1 + 1e-3)]
+    shift = np.array([r0, t0], dtype=np.float64)
+    inside = fitted.keys + shift
+    keys = np.concatenate([outside[outside[:, 0] < r0], inside, outside[outside[:, 0] > r1]])
+    left = np.concatenate([outside[outside[:, 0] < r0], fitted.handle_left + shift,
+                           outside[outside[:, 0] > r1]])  # fmt: skip
+    right = np.concatenate([outside[outside[:, 0] < r0], fitted.handle_right + shift,
+                            outside[outside[:, 0] > r1]])  # fmt: skip
+    n_before = int((outside[:, 0] < r0).sum())
+    interpolation = np.full(keys.shape[0], _LINEAR, dtype=np.int32)
+    interpolation[n_before : n_before + inside.shape[0] - 1] = _BEZIER
+    while len(points):
+        points.remove(points[-1], fast=True)
+    points.add(keys.shape[0])
+    points.foreach_set("interpolation", interpolation)
+    for point in points:  # few keys; handle types do not go through foreach_set
+        point.handle_left_type = point.handle_right_type = "ALIGNED"
+    for name, values in (("co", keys), ("handle_left", left), ("handle_right", right)):
+        points.foreach_set(name, values.astype(np.float32).ravel())
+    curve.update()
+    return before, keys.shape[0], fitted.max_error

@@ -12,7 +12,8 @@ from . import compat
 #: reference frame. The third retime mode, TIME_CURVE, writes no action (nla.py).
 MODES = ("REMAP", "RESAMPLE")
 _FLOAT_PAIRS = ("co", "handle_left", "handle_right")
-_ENUMS = ("interpolation", "handle_left_type", "handle_right_type", "easing")
+_ENUMS = ("interpolation", "easing")
+_HANDLE_TYPES = ("handle_left_type", "handle_right_type")
 
 
 def _read(points, name: str, n: int, dtype) -> np.ndarray:
@@ -31,6 +32,7 @@ def _keys(fc) -> dict[str, np.ndarray]:
     n = len(points)
     keys = {name: _read(points, name, n, np.float32).astype(np.float64) for name in _FLOAT_PAIRS}
     keys.update({name: _read(points, name, n, np.int32) for name in _ENUMS})
+    keys.update({name: compat.read_handle_types(points, name) for name in _HANDLE_TYPES})
     return keys
 
 
@@ -72,15 +74,32 @@ def _write_keys(fc, keys: dict[str, np.ndarray]) -> None:
     points = fc.keyframe_points
     n = keys["co"].shape[0]
     points.add(n)
-    for name in ("handle_left_type", "handle_right_type"):
-        default = _read(points, name, n, np.int32)  # a new key's default (automatic clamped)
+    for name in _HANDLE_TYPES:
+        default = compat.read_handle_types(points, name)  # a new key's (automatic clamped)
         wanted = keys[name]
-        _write(points, name, np.where(wanted < 0, default, wanted).astype(np.int32))
+        compat.write_handle_types(points, name, np.where(wanted < 0, default, wanted))
     for name in ("interpolation", "easing"):
         _write(points, name, keys[name].astype(np.int32))
     for name in _FLOAT_PAIRS:
         _write(points, name, keys[name].astype(np.float32))
     fc.update()
+
+
+#: AUTO chooses Resample when the take's curves hold a key on at least this share of the frames
+#: of its range on average (mocap, baked animation), else Remap Keys (hand keys).
+DENSE_KEYS = 0.5
+
+
+def chosen_mode(action, frame_range: tuple[int, int], slot=None) -> tuple[str, str]:
+    """The retime mode AUTO stands for on a take, and why: RESAMPLE for dense keys, REMAP (its
+    key count and interpolation kept) for sparse hand keys."""
+    curves = [fc for fc in compat.action_fcurves(action, slot) if len(fc.keyframe_points)]
+    frames = max(1, frame_range[1] - frame_range[0] + 1)
+    per_curve = sum(len(fc.keyframe_points) for fc in curves) / max(1, len(curves))
+    density = f"{per_curve:.0f} keys per curve over {frames} frames"
+    if per_curve >= DENSE_KEYS * frames:
+        return "RESAMPLE", f"automatic: Resample, {density}"
+    return "REMAP", f"automatic: Remap Keys, {density}"
 
 
 def build_retimed_action(

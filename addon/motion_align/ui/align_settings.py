@@ -105,24 +105,36 @@ JOINT_ITEMS = [
 ]
 RETIME_ITEMS = [
     (
+        "AUTO",
+        "Automatic",
+        "Resample a take with a key on most frames (mocap, baked), Remap Keys for hand keys; "
+        "the report says which",
+        3,
+    ),
+    (
         "REMAP",
         "Remap Keys",
         "Write <action>_aligned: every key moved through the warp; keeps the key count and "
         "interpolation (hand-keyed animation)",
+        0,
     ),
     (
         "RESAMPLE",
         "Resample",
         "Write <action>_aligned: one key per reference frame, valued from the original curve "
         "(dense mocap)",
+        1,
     ),
     (
         "TIME_CURVE",
         "Time Curve",
         "Write no keys: the original action plays in an NLA strip whose strip time follows the "
-        "warp (editable in the Graph Editor; Revert removes it)",
+        "warp (editable in the Graph Editor, Simplify leaves a few keys; Revert removes it)",
+        2,
     ),
 ]
+#: The retime modes that write keys, for tools that retime test material.
+KEY_RETIME_ITEMS = [item for item in RETIME_ITEMS if item[0] in ("REMAP", "RESAMPLE")]
 
 
 #: The numbers earlier versions stored for an enum's values (a .blend file keeps the number):
@@ -189,7 +201,7 @@ def shared_properties(updates: dict | None = None) -> dict[str, Any]:
         "vertically, up to 8)",
     )
     out["retime_mode"] = EnumProperty(
-        name="Retime", items=RETIME_ITEMS, default="REMAP",
+        name="Retime", items=RETIME_ITEMS, default="AUTO",
         description="How the target is made to play in sync",
     )  # fmt: skip
     return out

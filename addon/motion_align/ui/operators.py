@@ -11,15 +11,16 @@ line per take on the terminal.
 from __future__ import annotations
 
 import threading
+import traceback
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
-from ..blender import actions, jobs, mapping
+from ..blender import actions, curves, jobs, mapping
 from ..blender.plot import warp_image
 from . import align_settings
-from .align_settings import RETIME_ITEMS, core_options
+from .align_settings import KEY_RETIME_ITEMS, RETIME_ITEMS, core_options
 from .properties import fill_ranges
 
 #: Settings an operator property of the same name takes from the panel (and gives back): the
@@ -27,15 +28,25 @@ from .properties import fill_ranges
 _SHARED = (*align_settings.SHARED, "seed")
 
 
+def error_text(exc: BaseException) -> str:
+    """What the user reads for an error: the message of a wrong set-up or an unreadable file
+    (ValueError, OSError); for anything else, that it is the add-on's fault (the traceback goes
+    to the terminal)."""
+    if isinstance(exc, (ValueError, OSError)):
+        return str(exc)
+    traceback.print_exception(type(exc), exc, exc.__traceback__)
+    return f"Motion Align failed ({type(exc).__name__}: {exc}); nothing was changed after it"
+
+
 def reports_errors(execute):
-    """An operator's execute that reports a ValueError or OSError (a wrong set-up, an unreadable
-    file) as the operator's error and cancels, instead of raising to the user."""
+    """An operator's execute that reports any error as the operator's error and cancels, instead
+    of raising to the user (error_text)."""
 
     def wrapped(self, context):
         try:
             return execute(self, context)
-        except (ValueError, OSError) as exc:
-            self.report({"ERROR"}, str(exc))
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
             return {"CANCELLED"}
 
     wrapped.__doc__, wrapped.__name__ = execute.__doc__, execute.__name__
@@ -123,6 +134,29 @@ class _FromSettings:
     def invoke(self, context, _event):
         self.take_settings(context)
         return self.execute(context)
+
+
+def _in_the_viewport(context) -> bool:
+    """Whether an operator is run from the 3D viewport (its panel, menu or search), where poll
+    greys out what cannot act; from scripts, the console and headless runs (which name their
+    target) execute decides, and reports what is missing."""
+    area = getattr(context, "area", None)
+    return area is not None and area.type == "VIEW_3D"
+
+
+def _panel_target_has_result(context) -> bool:
+    """poll of the buttons that act on the target's result: greyed out until it has one."""
+    if not _in_the_viewport(context):
+        return True
+    target = context.scene.motion_align.target
+    return target is not None and actions.ORIGINAL_ACTION in target
+
+
+def _panel_target_has_time_curve(context) -> bool:
+    if not _in_the_viewport(context):
+        return True
+    target = context.scene.motion_align.target
+    return target is not None and actions.time_track(target) is not None
 
 
 def _range(start: int, end: int):
@@ -249,8 +283,8 @@ class _Aligning(_FromSettings):
                 line = self._finish_take(context, prepared, warp, seconds)
                 self._lines.append(line)
                 self._progress(i, line)
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
         return self._done()
 
     # Modal: one take at a time, the warp in a worker thread.
@@ -260,8 +294,8 @@ class _Aligning(_FromSettings):
             return self.execute(context)
         try:
             self._start(context)
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
             return {"CANCELLED"}
         self._index, self._thread, self._stop = 0, None, False
         self._timer = context.window_manager.event_timer_add(0.05, window=context.window)
@@ -310,14 +344,14 @@ class _Aligning(_FromSettings):
             self._out = {}
             self._thread = threading.Thread(target=self._compute, daemon=True)
             self._thread.start()
-        except ValueError as exc:
-            return self._end(context, error=str(exc))
+        except Exception as exc:
+            return self._end(context, error=error_text(exc))
         return {"RUNNING_MODAL"}
 
     def _compute(self) -> None:
         try:
             self._out["warp"] = jobs.compute_warp(self._prepared)
-        except ValueError as exc:
+        except Exception as exc:
             self._out["error"] = exc
 
 
@@ -459,13 +493,18 @@ class MOTIONALIGN_OT_apply_warp(_FromSettings, bpy.types.Operator):
     bl_label = "Apply Warp to Selected"
     bl_options = {"REGISTER", "UNDO"}
 
+    @classmethod
+    def poll(cls, context):
+        return _panel_target_has_result(context)
+
     target: _armature_property("target")
     objects: StringProperty(
         name="Objects", description="Comma-separated objects (empty: the selected ones)"
     )
     retime_mode: EnumProperty(
-        name="Retime", items=RETIME_ITEMS, default="REMAP", description="How they are retimed"
-    )
+        name="Retime", items=RETIME_ITEMS, default="AUTO",
+        description="How they are retimed (Automatic: their keys moved, as hand keys)",
+    )  # fmt: skip
 
     @reports_errors
     def execute(self, context):
@@ -485,8 +524,12 @@ class MOTIONALIGN_OT_toggle_original(_FromSettings, bpy.types.Operator):
     """Play the target's original take instead of its aligned one, or back (keeps both)"""
 
     bl_idname = "motion_align.toggle_original"
-    bl_label = "Before / After"
+    bl_label = "Original"
     bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return _panel_target_has_result(context)
 
     target: _armature_property("target")
 
@@ -513,19 +556,48 @@ class MOTIONALIGN_OT_save_warp(_FromSettings, ExportHelper, bpy.types.Operator):
     filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
     target: _armature_property("target")
 
+    @classmethod
+    def poll(cls, context):
+        return _panel_target_has_result(context)
+
     def invoke(self, context, event):
         self.take_settings(context)
+        if not self.filepath and self.target:
+            self.filepath = bpy.path.clean_name(self.target) + "_warp.json"
         return ExportHelper.invoke(self, context, event)
 
     @reports_errors
     def execute(self, context):
         s = context.scene.motion_align
         target = _object(self.target, s.target)
-        result = actions.aligned_result(target) if target is not None else None
-        if result is None:
-            raise ValueError("the target has no aligned result: align it first")
-        result["warp"].save(bpy.path.abspath(self.filepath))
+        warp = actions.result_warp(target)  # the time curve as edited, in that mode
+        warp.save(bpy.path.abspath(self.filepath))
         self.report({"INFO"}, f"saved the warp of '{target.name}' to {self.filepath}")
+        return {"FINISHED"}
+
+
+class MOTIONALIGN_OT_simplify_time_curve(_FromSettings, bpy.types.Operator):
+    """Leave a few keys on the target's time curve (within a tolerance of its warp), so that its
+    timing can be edited by dragging them in the Graph Editor"""
+
+    bl_idname = "motion_align.simplify_time_curve"
+    bl_label = "Simplify Time Curve"
+    bl_options = {"REGISTER", "UNDO"}
+
+    target: _armature_property("target")
+    tolerance: FloatProperty(
+        name="Tolerance", default=0.25, min=0.01, max=10.0,
+        description="Largest distance of the curve from the warp, in frames",
+    )  # fmt: skip
+
+    @classmethod
+    def poll(cls, context):
+        return _panel_target_has_time_curve(context)
+
+    @reports_errors
+    def execute(self, context):
+        target = self.target_armature(context)
+        self.report({"INFO"}, curves.simplify(target, self.tolerance))
         return {"FINISHED"}
 
 
@@ -643,7 +715,7 @@ class MOTIONALIGN_OT_reparameterize(bpy.types.Operator):
         description="A warp JSON to apply instead of a random one",
     )
     retime_mode: EnumProperty(
-        name="Retime", items=RETIME_ITEMS[:2], default="RESAMPLE", description="How keys move"
+        name="Retime", items=KEY_RETIME_ITEMS, default="RESAMPLE", description="How keys move"
     )
 
     @reports_errors
@@ -667,10 +739,14 @@ class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
 
     target: _armature_property("target")
 
+    @classmethod
+    def poll(cls, context):
+        return _panel_target_has_result(context)
+
     @reports_errors
     def execute(self, context):
         s = context.scene.motion_align
-        name = actions.revert(_object(self.target, s.target))
+        name = actions.revert(_object(self.target, s.target), context.scene)
         self.report({"INFO"}, f"restored action '{name}'")
         return {"FINISHED"}
 
@@ -682,6 +758,7 @@ classes = (
     MOTIONALIGN_OT_apply_warp,
     MOTIONALIGN_OT_toggle_original,
     MOTIONALIGN_OT_save_warp,
+    MOTIONALIGN_OT_simplify_time_curve,
     MOTIONALIGN_OT_map_joints,
     MOTIONALIGN_OT_joint_map_remove,
     MOTIONALIGN_OT_consistency_check,
@@ -696,6 +773,7 @@ MENU_OPERATORS = (
     "motion_align.find_in_target",
     "motion_align.apply_warp",
     "motion_align.toggle_original",
+    "motion_align.simplify_time_curve",
     "motion_align.revert",
     "motion_align.consistency_check",
     "motion_align.reparameterize",
@@ -717,9 +795,12 @@ def _op_class(idname: str) -> str:
     return f"{module.upper()}_OT_{name}"
 
 
-def register_menu() -> None:
+def register_hooks() -> None:
+    """The menu entries, and the handler that redraws the plot of an edited time curve."""
     bpy.types.VIEW3D_MT_object_animation.append(draw_menu)
+    curves.register_handlers()
 
 
-def unregister_menu() -> None:
+def unregister_hooks() -> None:
+    curves.unregister_handlers()
     bpy.types.VIEW3D_MT_object_animation.remove(draw_menu)

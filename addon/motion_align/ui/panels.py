@@ -172,11 +172,11 @@ class MOTIONALIGN_PT_align(_Sub, bpy.types.Panel):
         s = context.scene.motion_align
         showing = s.target is not None and actions.showing_original(s.target)
         row = layout.row(align=True)
-        row.operator(
-            "motion_align.toggle_original", text="Original", icon="ARROW_LEFTRIGHT", depress=showing
-        )
+        row.operator("motion_align.toggle_original", icon="ARROW_LEFTRIGHT", depress=showing)
         row.operator("motion_align.revert", icon="LOOP_BACK")
         layout.operator("motion_align.apply_warp", icon="LINKED")
+        if s.target is not None and actions.time_track(s.target) is not None:
+            layout.operator("motion_align.simplify_time_curve", icon="IPO_BEZIER")
 
 
 class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
