@@ -40,6 +40,8 @@ SECTIONS = [
     ("performers", "Two performers", [sys.executable, "bench/performers.py"], None),
     ("partial", "Partial alignment: free ends and find()", [sys.executable, "bench/partial.py"],
      None),
+    ("verdict", "The verdict's thresholds, on held-out captures", [sys.executable,
+     "bench/verdict.py"], None),
     ("library", "A mocap library at scale (threads and a Dask LocalCluster)",
      [sys.executable, "bench/library.py"],
      lambda line: not line.startswith(("20", "distributed.", "INFO"))),

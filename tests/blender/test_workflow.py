@@ -90,15 +90,27 @@ def test_the_operators_are_in_the_object_animation_menu():
         assert hasattr(getattr(bpy.ops, module), name)
 
 
-def test_a_mapping_row_can_be_removed(open_sample):
+def test_a_mapping_row_can_be_removed_restored_and_edited(open_sample):
     scene, ref, target = open_sample("karate_rigify_pair.blend")
     s = scene.motion_align
     assert bpy.ops.motion_align.map_joints(reference=ref.name, target=target.name) == {"FINISHED"}
     n = len(s.joint_map)
     s.joint_map_index = 3
-    removed = s.joint_map[3].canonical
+    row = s.joint_map[3]
+    bones = (row.reference_bone, row.target_bone)
     assert bpy.ops.motion_align.joint_map_remove() == {"FINISHED"}
-    assert len(s.joint_map) == n - 1 and removed not in {r.canonical for r in s.joint_map}
+    assert len(s.joint_map) == n and row.removed  # kept, greyed out, left out of the align
+    overrides = operators.mapping_overrides(s, ref, target)
+    assert overrides["target_map"][row.canonical] is None
+    assert bpy.ops.motion_align.joint_map_restore() == {"FINISHED"}
+    assert not row.removed and (row.reference_bone, row.target_bone) == bones
+    assert operators.mapping_overrides(s, ref, target)["target_map"][row.canonical] == bones[1]
+    # A bone chosen by hand says so; the next Detect shows what detection finds again.
+    found_by = row.source
+    row.target_bone = target.data.bones[0].name
+    assert row.source == "edited" != found_by
+    assert bpy.ops.motion_align.map_joints(reference=ref.name, target=target.name) == {"FINISHED"}
+    assert s.joint_map[3].source == found_by
 
 
 def test_detect_works_on_an_armature_without_animation(open_sample):

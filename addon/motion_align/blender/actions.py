@@ -310,6 +310,11 @@ def stored_result(obj_or_action) -> dict | None:
     return None
 
 
+def result_verdict(result: dict) -> core.Verdict:
+    """The verdict on a stored result (read_record's dict)."""
+    return core.verdict(result["warp"])
+
+
 def result_warp(owner) -> core.Warp:
     """The warp of `owner`'s last result as it plays (its time curve as edited); ValueError
     when there is none or an edit broke the curve."""
@@ -319,6 +324,20 @@ def result_warp(owner) -> core.Warp:
     if result.get("curve_error"):
         raise ValueError(result["curve_error"])
     return result["warp"]
+
+
+def take_result(owner, take: bpy.types.Action) -> dict | None:
+    """The result of the take `take` of `owner`: its last result when it was made from that
+    take, else the result action retimed from it (a batch on one rig keeps one per take)."""
+    result = aligned_result(owner)
+    if result is not None and result.get("target_action") == take.name:
+        return result
+    for action in bpy.data.actions:
+        if action.get(RETIMED_FROM) == take.name and RESULT in action:
+            record = stored_result(action)
+            if record is not None and record.get("target") == owner.name:
+                return record
+    return None
 
 
 def aligned_result(owner) -> dict | None:

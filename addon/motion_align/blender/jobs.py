@@ -41,6 +41,7 @@ from .actions import (
     remove_time_curve,
     result_record,
     result_warp,
+    revert,
     shown_results,
     source_action,
     take_of,
@@ -93,6 +94,20 @@ class AlignReport:
     @property
     def seconds_total(self) -> float:
         return self.seconds_sampling + self.seconds_align + self.seconds_retime
+
+    @property
+    def verdict(self) -> core.Verdict:
+        """What to make of the result (core.verdict)."""
+        return core.verdict(self.warp)
+
+    def warnings(self) -> list[str]:
+        """What the animator should look at: a match to check (the same take on both sides is
+        refused before, by sampling)."""
+        out = []
+        v = self.verdict
+        if v.level in ("check", "poor"):
+            out.append(f"{self.target}: {v.text}; {'; '.join(v.advice)}")
+        return out
 
     def summary(self) -> str:
         """One line, like the command line's."""
@@ -456,6 +471,30 @@ def apply_warp(
         owner[FOLLOWS] = target.name
         lines.append(f"'{owner.name}' now plays '{written}' through the warp of '{target.name}'")
     return lines
+
+
+def revert_take(target_name: str, take_name: str, result_name: str, scene=None) -> str:
+    """Reverts one take of a batch: when the armature plays this take's result (or its time
+    curve), all of it is reverted (actions.revert); otherwise only this result is deleted, what
+    the armature plays stays. Returns the report line; ValueError when the armature is gone."""
+    target = bpy.data.objects.get(target_name)
+    if target is None:
+        raise ValueError(f"the armature '{target_name}' of that take no longer exists")
+    playing = compat.object_action(target)[0]
+    track = time_track(target)
+    plays_it = (playing is not None and playing.name == result_name) or (
+        track is not None and track.name == result_name
+        and played_source(target)[0] is not None and played_source(target)[0].name == take_name
+    )  # fmt: skip
+    if plays_it:
+        restored = revert(target, scene)
+        return f"'{target_name}' plays its original take '{restored}' again"
+    action = bpy.data.actions.get(result_name)
+    if action is None or not is_ours(action):
+        raise ValueError(f"the result '{result_name}' of take '{take_name}' no longer exists")
+    action.use_fake_user = False
+    remove_if_ours_and_unused(action)
+    return f"deleted the result '{result_name}' of take '{take_name}' ('{target_name}' plays on)"
 
 
 def consistency_check(

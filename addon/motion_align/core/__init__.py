@@ -28,6 +28,7 @@ from .rig import (
     normalize,
     pose_distance,
 )
+from .verdict import Verdict, verdict
 from .warp import Warp, l1_error, random_warp, reparameterize
 
 __all__ = [
@@ -50,6 +51,7 @@ __all__ = [
     "SearchResult",
     "Segment",
     "Turn",
+    "Verdict",
     "Warp",
     "align",
     "align_many",
@@ -71,4 +73,5 @@ __all__ = [
     "resolved_match",
     "save_retimed_bvh",
     "search",
+    "verdict",
 ]

@@ -8,6 +8,7 @@ import os
 from .align import align, anchors_text
 from .bvh import load_motion, save_retimed_bvh
 from .motion import Motion
+from .verdict import verdict
 from .warp import Warp
 
 
@@ -29,7 +30,8 @@ def summary(reference: Motion, target: Motion, warp: Warp, ref_name: str, tgt_na
     return (
         f"aligned {tgt_name} ({target.frames} frames) to {ref_name} ({reference.frames} frames): "
         f"{info['method']}/{info['combine']}{how} over {len(info['joints'])} joints, "
-        f"energy {warp.energy:.4g}, {info['cells']} DP cells, {1e3 * info['seconds']:.1f} ms"
+        f"energy {warp.energy:.4g}, {info['cells']} DP cells, {1e3 * info['seconds']:.1f} ms; "
+        f"{verdict(warp).text}"
     )
 
 

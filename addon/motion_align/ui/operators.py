@@ -186,7 +186,7 @@ def mapping_overrides(settings, reference, target) -> dict:
         return {}
     if not len(settings.joint_map):
         return {}
-    rows = {r.canonical: r for r in settings.joint_map}
+    rows = {r.canonical: r for r in settings.joint_map if not r.removed}
     # Every canonical joint: the list's bone, or none for a row taken out of the list.
     return {
         f"{side}_map": {
@@ -246,6 +246,12 @@ class _Aligning(_FromSettings):
 
     def _finish_take(self, context, prepared, warp, seconds) -> str:
         report = jobs.write_align(prepared, warp, seconds)
+        self._warnings.extend(report.warnings())
+        verdict = report.verdict
+        self._taken.append(
+            (prepared.target.obj.name, prepared.target.action.name, report.action, verdict.level,
+             verdict.text)
+        )  # fmt: skip
         s = context.scene.motion_align
         if report.match == "canonical":
             show_mapping(s, report.mapping, prepared.reference.obj, prepared.target.obj)
@@ -256,6 +262,8 @@ class _Aligning(_FromSettings):
         self.give_settings(context)
         self._jobs = self.takes(context)
         self._lines: list[str] = []
+        self._warnings: list[str] = []
+        self._taken: list[tuple[str, str, str, str, str]] = []
 
     def _progress(self, index: int, line: str) -> None:
         """A batch's line per take on the terminal as it goes (a single take's summary is the
@@ -263,10 +271,27 @@ class _Aligning(_FromSettings):
         if len(self._jobs) > 1:
             print(f"take {index + 1} of {len(self._jobs)}: {line}", flush=True)
 
+    def _batch_list(self, context) -> None:
+        """A batch's takes in the panel's list, with their verdicts (a single align leaves the
+        list of the last batch)."""
+        if len(self._jobs) < 2 or not self._taken:
+            return
+        s = context.scene.motion_align
+        s.batch_results.clear()
+        for target, take, result, level, text in self._taken:
+            row = s.batch_results.add()
+            row.target, row.take, row.result, row.level, row.text = (
+                target, take, result, level, text
+            )  # fmt: skip
+        s["batch_index"] = -1  # no row chosen yet (without running its update)
+
     def _done(self, stopped: bool = False) -> set[str]:
+        self._batch_list(bpy.context)
         n, done = len(self._jobs), len(self._lines)
         for line in self._lines:
             self.report({"INFO"}, line)
+        for line in getattr(self, "_warnings", []):
+            self.report({"WARNING"}, line)
         if stopped:
             self.report({"WARNING"}, f"stopped after {done} of {n} takes; the finished ones stay")
         elif n > 1:
@@ -274,7 +299,7 @@ class _Aligning(_FromSettings):
         return {"FINISHED"} if done else {"CANCELLED"}
 
     def execute(self, context):
-        self._jobs, self._lines = [], []
+        self._jobs, self._lines, self._warnings, self._taken = [], [], [], []
         try:
             self._start(context)
             for i, (target, action) in enumerate(self._jobs):
@@ -633,7 +658,7 @@ class MOTIONALIGN_OT_map_joints(_FromSettings, bpy.types.Operator):
 
 
 class MOTIONALIGN_OT_joint_map_remove(bpy.types.Operator):
-    """Take the active row out of the mapping (that body joint is not aligned)"""
+    """Take the active row out of the mapping (that body joint is not aligned; + restores it)"""
 
     bl_idname = "motion_align.joint_map_remove"
     bl_label = "Remove Mapping Row"
@@ -642,12 +667,59 @@ class MOTIONALIGN_OT_joint_map_remove(bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         s = context.scene.motion_align
-        return 0 <= s.joint_map_index < len(s.joint_map)
+        return 0 <= s.joint_map_index < len(s.joint_map) and not (
+            s.joint_map[s.joint_map_index].removed
+        )
 
     def execute(self, context):
         s = context.scene.motion_align
-        s.joint_map.remove(s.joint_map_index)
-        s.joint_map_index = min(s.joint_map_index, len(s.joint_map) - 1)
+        s.joint_map[s.joint_map_index].removed = True
+        return {"FINISHED"}
+
+
+class MOTIONALIGN_OT_joint_map_restore(bpy.types.Operator):
+    """Put the active row back into the mapping, with its bones"""
+
+    bl_idname = "motion_align.joint_map_restore"
+    bl_label = "Restore Mapping Row"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        s = context.scene.motion_align
+        return 0 <= s.joint_map_index < len(s.joint_map) and s.joint_map[s.joint_map_index].removed
+
+    def execute(self, context):
+        s = context.scene.motion_align
+        s.joint_map[s.joint_map_index].removed = False
+        return {"FINISHED"}
+
+
+class MOTIONALIGN_OT_revert_batch_take(bpy.types.Operator):
+    """Revert one take of the last batch: the armature plays its original again if it played
+    this take's result, else only this result is deleted"""
+
+    bl_idname = "motion_align.revert_batch_take"
+    bl_label = "Revert Take"
+    bl_options = {"REGISTER", "UNDO"}
+
+    index: IntProperty(name="Row", default=-1, description="-1: the active row of the list")
+
+    @classmethod
+    def poll(cls, context):
+        s = context.scene.motion_align
+        return len(s.batch_results) > 0
+
+    @reports_errors
+    def execute(self, context):
+        s = context.scene.motion_align
+        index = self.index if self.index >= 0 else s.batch_index
+        if not 0 <= index < len(s.batch_results):
+            raise ValueError("choose a take of the batch list")
+        row = s.batch_results[index]
+        self.report({"INFO"}, jobs.revert_take(row.target, row.take, row.result, context.scene))
+        s.batch_results.remove(index)
+        s.batch_index = min(index, len(s.batch_results) - 1)
         return {"FINISHED"}
 
 
@@ -761,6 +833,8 @@ classes = (
     MOTIONALIGN_OT_simplify_time_curve,
     MOTIONALIGN_OT_map_joints,
     MOTIONALIGN_OT_joint_map_remove,
+    MOTIONALIGN_OT_joint_map_restore,
+    MOTIONALIGN_OT_revert_batch_take,
     MOTIONALIGN_OT_consistency_check,
     MOTIONALIGN_OT_reparameterize,
     MOTIONALIGN_OT_revert,

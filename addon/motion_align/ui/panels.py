@@ -10,6 +10,26 @@ from ..blender.plot import image_name
 from . import align_settings
 from .align_settings import WORDS
 
+#: The Result sub-panel's icon for each verdict level.
+VERDICT_ICONS = {"good": "CHECKMARK", "check": "QUESTION", "poor": "ERROR", "none": "INFO"}
+#: Characters per line of wrapped text at the sidebar's default width.
+LINE_CHARACTERS = 34
+
+
+def _wrapped(layout, text: str, icon: str = "NONE") -> None:
+    """`text` as labels of at most LINE_CHARACTERS, the icon on the first: a long line would be
+    cut at the sidebar's default width."""
+    lines, line = [], ""
+    for word in text.split():
+        if line and len(line) + 1 + len(word) > LINE_CHARACTERS:
+            lines.append(line)
+            line = word
+        else:
+            line = f"{line} {word}" if line else word
+    lines.append(line)
+    for i, part in enumerate(lines):
+        layout.label(text=part, icon=icon if i == 0 else "BLANK1")
+
 
 def _take_label(obj, action) -> str:
     """The take Align reads (the original after an earlier align) and its range."""
@@ -23,20 +43,33 @@ def _take_label(obj, action) -> str:
     return f"Frames {start}-{end}" + ("" if action else " (active action)")
 
 
+def _same_take(settings) -> bool:
+    """Whether the panel's reference and target are one take (one armature, one action)."""
+    if settings.reference is None or settings.reference != settings.target:
+        return False
+    try:
+        ref = actions.take_of(settings.reference, settings.reference_action, "")
+        tgt = actions.take_of(settings.target, settings.target_action, "")
+    except ValueError:
+        return False
+    return ref.action == tgt.action
+
+
 def current_result(settings) -> dict | None:
     """The target's last result when it was aligned to the chosen reference take, else None (a
     result of another pair is not shown as this pair's)."""
     target = settings.target
     if target is None or settings.reference is None:
         return None
-    result = actions.aligned_result(target)
+    if settings.target_action is not None:
+        result = actions.take_result(target, actions.source_action(settings.target_action))
+    else:
+        result = actions.aligned_result(target)
     if result is None or result.get("reference") != settings.reference.name:
         return None
     if settings.reference_action and result.get("reference_action") != (
         settings.reference_action.name
     ):
-        return None
-    if settings.target_action and result.get("target_action") != settings.target_action.name:
         return None
     return result
 
@@ -55,9 +88,20 @@ class MOTIONALIGN_UL_joint_map(bpy.types.UIList):
     bl_idname = "MOTIONALIGN_UL_joint_map"
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname):
-        split = layout.split(factor=0.7, align=True)
+        split = layout.split(factor=0.62, align=True)
+        split.active = not item.removed
         split.label(text=item.canonical)
-        split.label(text=item.source or "you")
+        split.label(text="removed" if item.removed else (item.source or "edited"))
+
+
+class MOTIONALIGN_UL_batch(bpy.types.UIList):
+    """The takes of the last batch with their verdicts; a row chosen is shown by the panel."""
+
+    bl_idname = "MOTIONALIGN_UL_batch"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname):
+        name = item.take if item.target == item.take else f"{item.target} / {item.take}"
+        layout.label(text=name, icon=VERDICT_ICONS.get(item.level, "INFO"))
 
 
 def _bone_field(layout, item, prop: str, obj, text: str) -> None:
@@ -89,16 +133,22 @@ class MOTIONALIGN_PT_takes(_Sub, bpy.types.Panel):
     def draw(self, context):
         s = context.scene.motion_align
         layout = self.layout
-        layout.use_property_split = True
         layout.use_property_decorate = False
-        for side in ("reference", "target"):
+        # The label above each field: names fill the sidebar's width instead of being cut.
+        for side, icon in (("reference", "PINNED"), ("target", "MOD_TIME")):
             col = layout.column(align=True)
-            col.prop(s, side)
-            col.prop(s, f"{side}_action")
+            col.label(text=f"{side.title()} (kept)" if side == "reference" else "Target (retimed)",
+                      icon=icon)  # fmt: skip
+            col.prop(s, side, text="")
+            col.prop(s, f"{side}_action", text="", icon="ACTION")
             if not s.use_custom_ranges:
                 row = col.row()
                 row.alignment = "RIGHT"
                 row.label(text=_take_label(getattr(s, side), getattr(s, f"{side}_action")))
+        if _same_take(s):
+            _wrapped(layout.box().column(align=True),
+                     "Reference and Target are the same take: choose another action for the "
+                     "target", "ERROR")  # fmt: skip
         layout.operator("motion_align.find_in_target", icon="VIEWZOOM")
         row = layout.row()
         row.use_property_split = False  # a checkbox with its label in full
@@ -203,11 +253,13 @@ class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
         if result.get("match") == "canonical":
             joints += " (body joints)"
         col.label(text=f"{joints}, {1e3 * result['seconds']:.0f} ms")
-        scale = result.get("energy_scale", 0.0)
-        if scale > 0:
-            col.label(text=f"Mismatch {100 * result['energy'] / scale:.1f} % of no match")
-        else:
-            col.label(text=f"Mismatch {result['energy']:.4g}")
+        verdict = actions.result_verdict(result)
+        box = layout.box().column(align=True)
+        _wrapped(box, verdict.text[0].upper() + verdict.text[1:], VERDICT_ICONS[verdict.level])
+        for line in verdict.advice:
+            _wrapped(box, line[0].upper() + line[1:], "BLANK1")
+        if result.get("curve_error"):
+            _wrapped(layout.box().column(align=True), result["curve_error"], "ERROR")
         if actions.showing_original(s.target):
             col.label(text="Playing the original take", icon="INFO")
         image = bpy.data.images.get(image_name(s.target.name))
@@ -222,6 +274,26 @@ class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
             col.label(text="Grey dashes: no change")
             if result.get("keyframes"):
                 col.label(text="Red: keyframes")
+
+
+class MOTIONALIGN_PT_batch(_Sub, bpy.types.Panel):
+    """The takes of the last Align Selected, each with its verdict: choose one to see it"""
+
+    bl_label = "Batch"
+    bl_idname = "MOTIONALIGN_PT_batch"
+
+    @classmethod
+    def poll(cls, context):
+        return len(context.scene.motion_align.batch_results) > 0
+
+    def draw(self, context):
+        s = context.scene.motion_align
+        layout = self.layout
+        row = layout.row()
+        row.template_list("MOTIONALIGN_UL_batch", "", s, "batch_results", s, "batch_index", rows=4)
+        row.column(align=True).operator("motion_align.revert_batch_take", text="", icon="LOOP_BACK")
+        if 0 <= s.batch_index < len(s.batch_results):
+            _wrapped(layout.column(align=True), s.batch_results[s.batch_index].text)
 
 
 class MOTIONALIGN_PT_mapping(_Sub, bpy.types.Panel):
@@ -245,7 +317,9 @@ class MOTIONALIGN_PT_mapping(_Sub, bpy.types.Panel):
         row.template_list(
             "MOTIONALIGN_UL_joint_map", "", s, "joint_map", s, "joint_map_index", rows=6
         )
-        row.column(align=True).operator("motion_align.joint_map_remove", text="", icon="REMOVE")
+        buttons = row.column(align=True)
+        buttons.operator("motion_align.joint_map_restore", text="", icon="ADD")
+        buttons.operator("motion_align.joint_map_remove", text="", icon="REMOVE")
         if 0 <= s.joint_map_index < len(s.joint_map):
             item = s.joint_map[s.joint_map_index]
             col = layout.column(align=True)
@@ -278,12 +352,14 @@ class MOTIONALIGN_PT_tools(_Sub, bpy.types.Panel):
 
 classes = (
     MOTIONALIGN_UL_joint_map,
+    MOTIONALIGN_UL_batch,
     MOTIONALIGN_PT_main,
     MOTIONALIGN_PT_takes,
     MOTIONALIGN_PT_method,
     MOTIONALIGN_PT_retime,
     MOTIONALIGN_PT_align,
     MOTIONALIGN_PT_result,
+    MOTIONALIGN_PT_batch,
     MOTIONALIGN_PT_mapping,
     MOTIONALIGN_PT_tools,
 )

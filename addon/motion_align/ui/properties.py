@@ -78,19 +78,51 @@ def _ranges_toggled(self, _context) -> None:
         fill_ranges(self)
 
 
+def _bone_edited(self, _context) -> None:
+    """A bone chosen by hand: the row says so (show_mapping writes `source` after the bones)."""
+    self.source = "edited"
+
+
 class MotionAlignJointPair(bpy.types.PropertyGroup):
     """A row of the joint mapping: which bone plays a canonical body joint on each side."""
 
     canonical: StringProperty(name="Joint", description="Canonical body joint")
     reference_bone: StringProperty(
-        name="Reference bone", description="Bone of the reference (empty: not used)"
-    )
+        name="Reference bone", description="Bone of the reference (empty: not used)",
+        update=_bone_edited,
+    )  # fmt: skip
     target_bone: StringProperty(
-        name="Target bone", description="Bone of the target (empty: not used)"
-    )
+        name="Target bone", description="Bone of the target (empty: not used)",
+        update=_bone_edited,
+    )  # fmt: skip
     source: StringProperty(
         name="Found by", description="name, hierarchy, topology, override or edited"
     )
+    removed: BoolProperty(
+        name="Removed", default=False,
+        description="Taken out of the mapping: this body joint is not aligned (restore it with +)",
+    )  # fmt: skip
+
+
+def _batch_row_chosen(self, _context) -> None:
+    """A row of the batch list chosen: the panel shows that take (its result, its Revert)."""
+    if not 0 <= self.batch_index < len(self.batch_results):
+        return
+    row = self.batch_results[self.batch_index]
+    obj, take = bpy.data.objects.get(row.target), bpy.data.actions.get(row.take)
+    if obj is not None and (self.target != obj or self.target_action != take):
+        self.target = obj
+        self.target_action = take
+
+
+class MotionAlignBatchTake(bpy.types.PropertyGroup):
+    """A take of the last batch (Align Selected): where its result is and its verdict."""
+
+    target: StringProperty(name="Target", description="The armature")
+    take: StringProperty(name="Take", description="The take aligned (the original action)")
+    result: StringProperty(name="Result", description="What the align wrote")
+    level: StringProperty(name="Verdict", description="good, check, poor or none")
+    text: StringProperty(name="Verdict text", description="The verdict and its number")
 
 
 class MotionAlignSettings(bpy.types.PropertyGroup):
@@ -168,6 +200,12 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         default="",
         description="Only actions whose name contains this text (empty: every take of the rig)",
     )
+    batch_results: CollectionProperty(
+        type=MotionAlignBatchTake, description="The takes of the last Align Selected"
+    )
+    batch_index: IntProperty(
+        default=-1, update=_batch_row_chosen, description="The batch take the panel shows"
+    )
     seed: IntProperty(
         name="Seed",
         default=0,
@@ -179,7 +217,7 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
 
 align_settings.annotate(MotionAlignSettings, updates={"performers": _performers_changed})
 
-classes = (MotionAlignJointPair, MotionAlignSettings)
+classes = (MotionAlignJointPair, MotionAlignBatchTake, MotionAlignSettings)
 
 
 def register_properties() -> None:
