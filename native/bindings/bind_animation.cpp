@@ -54,6 +54,23 @@ std::vector<Enum> to_codes(const py::object& obj, const char* what, int max_code
   return out;
 }
 
+RestSkeleton to_skeleton(const py::object& rest, const py::object& lengths,
+                         const py::object& parents, const std::vector<std::string>& rotation_modes,
+                         const py::object& object) {
+  RestSkeleton skeleton;
+  skeleton.rest = to_matrices4(rest, "rest");
+  const Eigen::VectorXd len = to_vector(lengths, "lengths");
+  skeleton.lengths.assign(len.data(), len.data() + len.size());
+  skeleton.parents = to_ints(parents, "parents");
+  for (const auto& name : rotation_modes)
+    skeleton.rotation_modes.push_back(parse_rotation_mode(name));
+  const RowMatrix obj = to_matrix(object, "object");
+  if (obj.rows() != 4 || obj.cols() != 4)
+    throw std::invalid_argument("object must be a 4 x 4 matrix");
+  skeleton.object = obj;
+  return skeleton;
+}
+
 }  // namespace
 
 void bind_animation(py::module_& m) {
@@ -86,17 +103,7 @@ void bind_animation(py::module_& m) {
          const std::vector<std::string>& rotation_modes, const py::object& object,
          const py::object& location, const py::object& rotation, const py::object& scale,
          const py::object& tail_bones) {
-        RestSkeleton skeleton;
-        skeleton.rest = to_matrices4(rest, "rest");
-        const Eigen::VectorXd len = to_vector(lengths, "lengths");
-        skeleton.lengths.assign(len.data(), len.data() + len.size());
-        skeleton.parents = to_ints(parents, "parents");
-        for (const auto& name : rotation_modes)
-          skeleton.rotation_modes.push_back(parse_rotation_mode(name));
-        const RowMatrix obj = to_matrix(object, "object");
-        if (obj.rows() != 4 || obj.cols() != 4)
-          throw std::invalid_argument("object must be a 4 x 4 matrix");
-        skeleton.object = obj;
+        const RestSkeleton skeleton = to_skeleton(rest, lengths, parents, rotation_modes, object);
         PoseChannels channels;
         channels.location = to_matrix(location, "location");
         channels.rotation = to_matrix(rotation, "rotation");
@@ -116,6 +123,42 @@ void bind_animation(py::module_& m) {
       "forward kinematics: rest (B, 4, 4) armature-space rest matrices, lengths (B,), parents "
       "(B,), rotation_modes (B names), object (4, 4); channels location (F, 3B), rotation "
       "(F, 4B), scale (F, 3B).");
+  m.def(
+      "pose_from_positions",
+      [](const py::object& rest, const py::object& lengths, const py::object& parents,
+         const std::vector<std::string>& rotation_modes, const py::object& object,
+         const py::object& guide_bones, const py::object& guide_rest,
+         const py::object& guide_tracks, const py::object& head_tracks, const py::object& targets) {
+        const RestSkeleton skeleton = to_skeleton(rest, lengths, parents, rotation_modes, object);
+        const std::vector<int> bones = to_ints(guide_bones, "guide_bones");
+        const std::vector<int> tracks = to_ints(guide_tracks, "guide_tracks");
+        const RowMatrix points = to_matrix(guide_rest, "guide_rest");
+        if (points.cols() != 3 || static_cast<std::size_t>(points.rows()) != bones.size() ||
+            tracks.size() != bones.size())
+          throw std::invalid_argument(
+              "guide_bones (G,), guide_rest (G, 3) and guide_tracks (G,) must agree");
+        std::vector<PoseGuide> guides(bones.size());
+        for (std::size_t g = 0; g < bones.size(); ++g) {
+          guides[g].bone = bones[g];
+          guides[g].rest = points.row(static_cast<Eigen::Index>(g)).transpose();
+          guides[g].track = tracks[g];
+        }
+        const std::vector<int> heads = to_ints(head_tracks, "head_tracks");
+        const Positions p = to_positions(targets, "targets");
+        PoseChannels c;
+        {
+          py::gil_scoped_release release;
+          c = pose_from_positions(skeleton, guides, heads, p);
+        }
+        return py::make_tuple(c.location, c.rotation, c.scale);
+      },
+      py::arg("rest"), py::arg("lengths"), py::arg("parents"), py::arg("rotation_modes"),
+      py::arg("object"), py::arg("guide_bones"), py::arg("guide_rest"), py::arg("guide_tracks"),
+      py::arg("head_tracks"), py::arg("targets"),
+      "Channels (location (F, 3B), rotation (F, 4B), scale (F, 3B)) posing the skeleton so that "
+      "each guide point (its bone, its rest point (G, 3) in armature space, its target track) "
+      "follows targets (F, T, 3) world positions; head_tracks (B,): the track each bone's head "
+      "is moved onto, -1 none.");
 }
 
 }  // namespace motion_align::bindings

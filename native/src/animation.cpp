@@ -2,7 +2,10 @@
 // parameter solved for the frame) and forward kinematics of a posed skeleton.
 #include "motion_align/animation.hpp"
 
+#include "internal/euler.hpp"
+
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -168,6 +171,113 @@ std::vector<int> parents_first(const std::vector<int>& parents) {
   return order;
 }
 
+// The skeleton's bone count, after checking its arrays agree and are finite.
+int checked_bones(const RestSkeleton& skeleton, const std::string& what) {
+  const int bones = static_cast<int>(skeleton.rest.size());
+  if (bones == 0) throw std::invalid_argument(what + ": the skeleton has no bones");
+  if (static_cast<int>(skeleton.lengths.size()) != bones ||
+      static_cast<int>(skeleton.parents.size()) != bones ||
+      static_cast<int>(skeleton.rotation_modes.size()) != bones)
+    throw std::invalid_argument(what + ": rest matrices (" + std::to_string(bones) +
+                                "), lengths, parents and rotation modes must have one entry per "
+                                "bone");
+  if (!skeleton.object.allFinite())
+    throw std::invalid_argument(what + ": the object matrix must be finite");
+  for (int b = 0; b < bones; ++b) {
+    if (!skeleton.rest[b].allFinite())
+      throw std::invalid_argument(what + ": rest matrix of bone " + std::to_string(b) +
+                                  " must be finite");
+    if (!(skeleton.lengths[b] >= 0.0) || !std::isfinite(skeleton.lengths[b]))
+      throw std::invalid_argument(what + ": bone " + std::to_string(b) +
+                                  " has a negative or non-finite length");
+  }
+  return bones;
+}
+
+// Each bone's rest offset from its parent (its rest matrix for a root).
+std::vector<Eigen::Matrix4d> rest_offsets(const RestSkeleton& skeleton) {
+  const std::size_t bones = skeleton.rest.size();
+  std::vector<Eigen::Matrix4d> offset(bones);
+  for (std::size_t b = 0; b < bones; ++b) {
+    const int p = skeleton.parents[b];
+    offset[b] = p < 0 ? skeleton.rest[b] : skeleton.rest[p].inverse() * skeleton.rest[b];
+  }
+  return offset;
+}
+
+// The axes of an Euler mode in euler_near's intrinsic order: Blender's "abc" is R = R_c R_b R_a.
+bool euler_axes(RotationMode mode, int axes[3]) {
+  int a = 0, b = 0, c = 0;
+  switch (mode) {
+    case RotationMode::EulerXYZ:
+      a = 0, b = 1, c = 2;
+      break;
+    case RotationMode::EulerXZY:
+      a = 0, b = 2, c = 1;
+      break;
+    case RotationMode::EulerYXZ:
+      a = 1, b = 0, c = 2;
+      break;
+    case RotationMode::EulerYZX:
+      a = 1, b = 2, c = 0;
+      break;
+    case RotationMode::EulerZXY:
+      a = 2, b = 0, c = 1;
+      break;
+    case RotationMode::EulerZYX:
+      a = 2, b = 1, c = 0;
+      break;
+    default:
+      return false;
+  }
+  axes[0] = c, axes[1] = b, axes[2] = a;
+  return true;
+}
+
+// A rotation as the 4 channel values of `mode`, continuous with `previous` (the last frame's).
+Eigen::Vector4d channel_values(RotationMode mode, const Eigen::Matrix3d& r,
+                               const Eigen::Vector4d& previous) {
+  int axes[3];
+  if (euler_axes(mode, axes)) {
+    // Channel values are indexed by axis (x, y, z); euler_near's angles by its axis order.
+    const Eigen::Vector3d near(previous[axes[0]], previous[axes[1]], previous[axes[2]]);
+    const Eigen::Vector3d e = internal::euler_near(r, axes, near);
+    Eigen::Vector4d v = Eigen::Vector4d::Zero();
+    for (int i = 0; i < 3; ++i) v[axes[i]] = e[i];
+    return v;
+  }
+  Eigen::Quaterniond q(r);
+  q.normalize();
+  if (mode == RotationMode::AxisAngle) {
+    const Eigen::AngleAxisd aa(q);
+    return Eigen::Vector4d(aa.angle(), aa.axis().x(), aa.axis().y(), aa.axis().z());
+  }
+  Eigen::Vector4d v(q.w(), q.x(), q.y(), q.z());
+  if (v.dot(previous) < 0) v = -v;
+  return v;
+}
+
+// The rotation about the origin carrying each `from` vector onto its `to` vector (least
+// squares: Kabsch); the smallest one pointing them along their line when they span only one.
+Eigen::Matrix3d carried_rotation(const std::vector<Eigen::Vector3d>& from,
+                                 const std::vector<Eigen::Vector3d>& to) {
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  std::size_t longest = 0;
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    h += from[i] * to[i].transpose();
+    if (from[i].squaredNorm() > from[longest].squaredNorm()) longest = i;
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d sv = svd.singularValues();
+  if (!(sv[0] > 0)) return Eigen::Matrix3d::Identity();
+  if (sv[1] <= 1e-9 * sv[0]) {  // one direction: swing only
+    return Eigen::Quaterniond::FromTwoVectors(from[longest], to[longest]).toRotationMatrix();
+  }
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixV() * d * svd.matrixU().transpose();
+}
+
 }  // namespace
 
 RowMatrix evaluate_curves(const KeyframedCurves& curves, const Eigen::VectorXd& frames) {
@@ -224,14 +334,7 @@ Eigen::Matrix3d rotation_matrix(RotationMode mode, const Eigen::Vector4d& v) {
 
 Positions pose_positions(const RestSkeleton& skeleton, const PoseChannels& channels,
                          const std::vector<int>& tail_bones) {
-  const int bones = static_cast<int>(skeleton.rest.size());
-  if (bones == 0) throw std::invalid_argument("pose_positions: the skeleton has no bones");
-  if (static_cast<int>(skeleton.lengths.size()) != bones ||
-      static_cast<int>(skeleton.parents.size()) != bones ||
-      static_cast<int>(skeleton.rotation_modes.size()) != bones)
-    throw std::invalid_argument("pose_positions: rest matrices (" + std::to_string(bones) +
-                                "), lengths, parents and rotation modes must have one entry per "
-                                "bone");
+  const int bones = checked_bones(skeleton, "pose_positions");
   const Eigen::Index frames = channels.location.rows();
   if (channels.location.cols() != 3 * bones || channels.rotation.cols() != 4 * bones ||
       channels.scale.cols() != 3 * bones || channels.rotation.rows() != frames ||
@@ -243,27 +346,12 @@ Positions pose_positions(const RestSkeleton& skeleton, const PoseChannels& chann
   check_finite(channels.location, "pose_positions: locations");
   check_finite(channels.rotation, "pose_positions: rotations");
   check_finite(channels.scale, "pose_positions: scales");
-  if (!skeleton.object.allFinite())
-    throw std::invalid_argument("pose_positions: the object matrix must be finite");
-  for (int b = 0; b < bones; ++b) {
-    if (!skeleton.rest[b].allFinite())
-      throw std::invalid_argument("pose_positions: rest matrix of bone " + std::to_string(b) +
-                                  " must be finite");
-    if (!(skeleton.lengths[b] >= 0.0) || !std::isfinite(skeleton.lengths[b]))
-      throw std::invalid_argument("pose_positions: bone " + std::to_string(b) +
-                                  " has a negative or non-finite length");
-  }
   for (int t : tail_bones)
     if (t < 0 || t >= bones)
       throw std::invalid_argument("pose_positions: tail bone " + std::to_string(t) +
                                   " is outside [0, " + std::to_string(bones) + ")");
   const std::vector<int> order = parents_first(skeleton.parents);
-  // Each bone's rest offset from its parent (its rest matrix for a root).
-  std::vector<Eigen::Matrix4d> offset(bones);
-  for (int b = 0; b < bones; ++b) {
-    const int p = skeleton.parents[b];
-    offset[b] = p < 0 ? skeleton.rest[b] : skeleton.rest[p].inverse() * skeleton.rest[b];
-  }
+  const std::vector<Eigen::Matrix4d> offset = rest_offsets(skeleton);
   const int tails = static_cast<int>(tail_bones.size());
   Positions out(frames, 3 * (bones + tails));
   std::vector<Eigen::Matrix4d> pose(bones);
@@ -287,6 +375,71 @@ Positions pose_positions(const RestSkeleton& skeleton, const PoseChannels& chann
       const Eigen::Vector4d tail =
           skeleton.object * pose[b] * Eigen::Vector4d(0.0, skeleton.lengths[b], 0.0, 1.0);
       out.block<1, 3>(f, 3 * (bones + i)) = tail.head<3>().transpose();
+    }
+  }
+  return out;
+}
+
+PoseChannels pose_from_positions(const RestSkeleton& skeleton, const std::vector<PoseGuide>& guides,
+                                 const std::vector<int>& head_tracks, const Positions& targets) {
+  const std::string what = "pose_from_positions";
+  const int bones = checked_bones(skeleton, what);
+  if (targets.cols() % 3 != 0 || targets.rows() < 1)
+    throw std::invalid_argument(what + ": targets must be F x 3T with F >= 1");
+  check_finite(targets, "pose_from_positions: targets");
+  const int tracks = static_cast<int>(targets.cols() / 3);
+  if (static_cast<int>(head_tracks.size()) != bones)
+    throw std::invalid_argument(what + ": head_tracks needs one entry per bone (-1: none)");
+  for (int b = 0; b < bones; ++b)
+    if (head_tracks[b] < -1 || head_tracks[b] >= tracks)
+      throw std::invalid_argument(what + ": head track of bone " + std::to_string(b) +
+                                  " is outside [-1, " + std::to_string(tracks) + ")");
+  std::vector<std::vector<const PoseGuide*>> by_bone(bones);
+  for (const PoseGuide& g : guides) {
+    if (g.bone < 0 || g.bone >= bones || g.track < 0 || g.track >= tracks || !g.rest.allFinite())
+      throw std::invalid_argument(what + ": a guide's bone (" + std::to_string(g.bone) +
+                                  ") or track (" + std::to_string(g.track) +
+                                  ") is out of range, or its rest point is not finite");
+    by_bone[g.bone].push_back(&g);
+  }
+  const std::vector<int> order = parents_first(skeleton.parents);
+  const std::vector<Eigen::Matrix4d> offset = rest_offsets(skeleton);
+  const Eigen::Matrix4d to_armature = skeleton.object.inverse();
+  const Eigen::Index frames = targets.rows();
+  PoseChannels out;
+  out.location = RowMatrix::Zero(frames, 3 * bones);
+  out.rotation = RowMatrix::Zero(frames, 4 * bones);
+  out.scale = RowMatrix::Ones(frames, 3 * bones);
+  std::vector<Eigen::Matrix4d> pose(bones);
+  std::vector<Eigen::Vector4d> previous(bones, Eigen::Vector4d(1, 0, 0, 0));
+  for (int b = 0; b < bones; ++b)
+    if (skeleton.rotation_modes[b] != RotationMode::Quaternion) previous[b].setZero();
+  const auto target = [&](Eigen::Index f, int track) -> Eigen::Vector4d {
+    const Eigen::Vector3d world = targets.block<1, 3>(f, 3 * track).transpose();
+    return to_armature * world.homogeneous();
+  };
+  for (Eigen::Index f = 0; f < frames; ++f) {
+    for (int b : order) {
+      const int p = skeleton.parents[b];
+      const Eigen::Matrix4d unposed = p < 0 ? offset[b] : Eigen::Matrix4d(pose[p] * offset[b]);
+      const Eigen::Matrix4d inverse = unposed.inverse();
+      Eigen::Vector3d t = Eigen::Vector3d::Zero();
+      if (head_tracks[b] >= 0) t = (inverse * target(f, head_tracks[b])).head<3>();
+      const Eigen::Matrix4d rest_inverse = skeleton.rest[b].inverse();
+      std::vector<Eigen::Vector3d> from, to;
+      for (const PoseGuide* g : by_bone[b]) {
+        from.push_back((rest_inverse * g->rest.homogeneous()).head<3>());
+        to.push_back((inverse * target(f, g->track)).head<3>() - t);
+      }
+      const Eigen::Matrix3d r =
+          from.empty() ? Eigen::Matrix3d::Identity() : carried_rotation(from, to);
+      Eigen::Matrix4d basis = Eigen::Matrix4d::Identity();
+      basis.topLeftCorner<3, 3>() = r;
+      basis.topRightCorner<3, 1>() = t;
+      pose[b] = unposed * basis;
+      out.location.block<1, 3>(f, 3 * b) = t.transpose();
+      previous[b] = channel_values(skeleton.rotation_modes[b], r, previous[b]);
+      out.rotation.block<1, 4>(f, 4 * b) = previous[b].transpose();
     }
   }
   return out;

@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 namespace motion_align {
+using internal::euler_near;
 using internal::euler_to_matrix;
 
 namespace {
@@ -323,27 +324,6 @@ double wrap_near(double angle, double reference) {
   return angle + 2 * kPi * std::round((reference - angle) / (2 * kPi));
 }
 
-// Euler angles (radians) of `rotation` in intrinsic axis order `axes`, the solution nearest to
-// `near` (radians).
-Eigen::Vector3d euler_near(const Eigen::Matrix3d& rotation, const int axes[3],
-                           const Eigen::Vector3d& near) {
-  const Eigen::Vector3d e = rotation.eulerAngles(axes[0], axes[1], axes[2]);
-  const bool proper = axes[0] == axes[2];
-  const Eigen::Vector3d alt(e[0] + kPi, proper ? -e[1] : kPi - e[1], e[2] + kPi);
-  Eigen::Vector3d best;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& cand : {e, alt}) {
-    Eigen::Vector3d c;
-    for (int i = 0; i < 3; ++i) c[i] = wrap_near(cand[i], near[i]);
-    const double d = (c - near).squaredNorm();
-    if (d < best_d) {
-      best_d = d;
-      best = c;
-    }
-  }
-  return best;
-}
-
 }  // namespace
 
 BvhData parse_bvh(const std::string& text, const std::string& source) {
@@ -361,6 +341,25 @@ BvhData read_bvh(const std::string& path) {
     throw std::invalid_argument(path + ": empty file");
   }
   return parse_bvh(text, path);
+}
+
+Eigen::Vector3d internal::euler_near(const Eigen::Matrix3d& rotation, const int axes[3],
+                                     const Eigen::Vector3d& near) {
+  const Eigen::Vector3d e = rotation.eulerAngles(axes[0], axes[1], axes[2]);
+  const bool proper = axes[0] == axes[2];
+  const Eigen::Vector3d alt(e[0] + kPi, proper ? -e[1] : kPi - e[1], e[2] + kPi);
+  Eigen::Vector3d best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& cand : {e, alt}) {
+    Eigen::Vector3d c;
+    for (int i = 0; i < 3; ++i) c[i] = wrap_near(cand[i], near[i]);
+    const double d = (c - near).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
 }
 
 Eigen::Matrix3d internal::euler_to_matrix(const std::vector<Channel>& rotation_order,

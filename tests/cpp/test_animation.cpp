@@ -1,6 +1,8 @@
 // Keyframed curves and forward kinematics.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <stdexcept>
@@ -208,4 +210,79 @@ TEST(Kinematics, BadSkeletonsAreRefused) {
   EXPECT_THROW(ma::pose_positions(s, c, {2}), std::invalid_argument);
   c.rotation.resize(1, 4);
   EXPECT_THROW(ma::pose_positions(s, c, {}), std::invalid_argument);
+}
+
+namespace {
+
+// A hip with two legs and a spine: bone 0 the hips (root, three children), 1-2 a leg, 3-4 the
+// other, 5 the spine; each bone along its own Y, rest frames turned so that no axis is shared.
+ma::RestSkeleton branching_skeleton(std::vector<ma::RotationMode> modes) {
+  ma::RestSkeleton s;
+  const Eigen::Vector3d heads[6] = {{0, 0, 1},    {0.2, 0, 1},    {0.2, 0, 0.5},
+                                    {-0.2, 0, 1}, {-0.2, 0, 0.5}, {0, 0, 1.1}};
+  const Eigen::Vector3d tails[6] = {{0, 0, 1.1},    {0.2, 0, 0.5},  {0.2, 0.1, 0},
+                                    {-0.2, 0, 0.5}, {-0.2, 0.1, 0}, {0, 0, 1.6}};
+  s.parents = {-1, 0, 1, 0, 3, 0};
+  for (int b = 0; b < 6; ++b) {
+    const Eigen::Vector3d y = (tails[b] - heads[b]).normalized();
+    const Eigen::Vector3d x = y.unitOrthogonal();
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    m.block<3, 1>(0, 0) = x;
+    m.block<3, 1>(0, 1) = y;
+    m.block<3, 1>(0, 2) = x.cross(y);
+    m.block<3, 1>(0, 3) = heads[b];
+    s.rest.push_back(m);
+    s.lengths.push_back((tails[b] - heads[b]).norm());
+  }
+  s.rotation_modes = std::move(modes);
+  s.object(1, 3) = 3.0;
+  return s;
+}
+
+}  // namespace
+
+TEST(Kinematics, PoseFromPositionsInvertsPosePositions) {
+  using M = ma::RotationMode;
+  for (const auto& modes :
+       {std::vector<M>(6, M::Quaternion), std::vector<M>{M::EulerXYZ, M::EulerZYX, M::EulerYXZ,
+                                                         M::AxisAngle, M::EulerXZY, M::EulerZXY}}) {
+    const ma::RestSkeleton s = branching_skeleton(modes);
+    // A random pose over 5 frames: the root moved, every bone turned.
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> angle(-1.2, 1.2);
+    ma::PoseChannels c;
+    c.location = ma::RowMatrix::Zero(5, 18);
+    c.rotation = ma::RowMatrix::Zero(5, 24);
+    c.scale = ma::RowMatrix::Ones(5, 18);
+    for (int f = 0; f < 5; ++f) {
+      c.location.block<1, 3>(f, 0) << 0.1 * f, -0.05 * f, 0.02 * f;
+      for (int b = 0; b < 6; ++b) {
+        const Eigen::Quaterniond q = Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitX()) *
+                                     Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitY()) *
+                                     Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ());
+        c.rotation.block<1, 4>(f, 4 * b) << q.w(), q.x(), q.y(), q.z();
+      }
+    }
+    // Poses written as quaternions, read back in each bone's mode.
+    ma::RestSkeleton quaternions = s;
+    quaternions.rotation_modes.assign(6, M::Quaternion);
+    // Heads of all bones, then the tails of the leaves (2, 4, 5) and the hips (0).
+    const ma::Positions p = ma::pose_positions(quaternions, c, {2, 4, 5});
+    std::vector<ma::PoseGuide> guides;
+    const auto head = [&](int b) { return Eigen::Vector3d(s.rest[b].block<3, 1>(0, 3)); };
+    const auto tail = [&](int b) {
+      return Eigen::Vector3d((s.rest[b] * Eigen::Vector4d(0, s.lengths[b], 0, 1)).head<3>());
+    };
+    for (int b = 1; b < 6; ++b) guides.push_back({s.parents[b], head(b), b});
+    guides.push_back({2, tail(2), 6});
+    guides.push_back({4, tail(4), 7});
+    guides.push_back({5, tail(5), 8});
+    const ma::PoseChannels back = ma::pose_from_positions(s, guides, {0, -1, -1, -1, -1, -1}, p);
+    const ma::Positions again = ma::pose_positions(s, back, {2, 4, 5});
+    EXPECT_LT((again - p).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_THROW(ma::pose_from_positions(s, guides, {0}, p), std::invalid_argument);
+    guides.push_back({0, head(0), 99});
+    EXPECT_THROW(ma::pose_from_positions(s, guides, {0, -1, -1, -1, -1, -1}, p),
+                 std::invalid_argument);
+  }
 }

@@ -10,14 +10,22 @@ line per take on the terminal.
 
 from __future__ import annotations
 
+import os
 import threading
 import traceback
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
-from bpy_extras.io_utils import ExportHelper
+from bpy.props import (
+    BoolProperty,
+    CollectionProperty,
+    EnumProperty,
+    FloatProperty,
+    IntProperty,
+    StringProperty,
+)
+from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from ..blender import actions, curves, jobs, mapping
+from ..blender import actions, curves, import_take, jobs, mapping
 from ..blender.plot import warp_image
 from . import align_settings
 from .align_settings import KEY_RETIME_ITEMS, RETIME_ITEMS, core_options
@@ -601,6 +609,73 @@ class MOTIONALIGN_OT_save_warp(_FromSettings, ExportHelper, bpy.types.Operator):
         return {"FINISHED"}
 
 
+class MOTIONALIGN_OT_import_take(ImportHelper, bpy.types.Operator):
+    """Import BVH takes as new actions on the selected armature (bones by name, or through the
+    body joints onto another rig), or on a new armature; earlier takes are kept"""
+
+    bl_idname = "motion_align.import_take"
+    bl_label = "Import Take"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filename_ext = ".bvh"
+    filter_glob: StringProperty(default="*.bvh", options={"HIDDEN"})
+    files: CollectionProperty(type=bpy.types.OperatorFileListElement, options={"HIDDEN"})
+    directory: StringProperty(subtype="DIR_PATH", options={"HIDDEN"})
+    armature: StringProperty(
+        name="Armature",
+        description="The armature the takes go onto (empty: the active armature, else a new one)",
+    )
+    new_armature: BoolProperty(
+        name="New Armature", default=False,
+        description="Build a new armature from the first file instead (the others go onto it)",
+    )  # fmt: skip
+    real_time: BoolProperty(
+        name="Real Time", default=False,
+        description="Key the take at its own frame rate on the scene's timeline (else one key "
+        "per frame of the file, as Blender's importer does)",
+    )  # fmt: skip
+    match: EnumProperty(
+        name="Match",
+        items=[
+            ("AUTO", "Automatic", "By bone name when the rig has the take's joints, else through "
+             "the body joints"),
+            ("NAMES", "Bone Names", "Bones named as the take's joints"),
+            ("CANONICAL", "Body Joints", "Both mapped onto 21 body joints: another rig"),
+        ],
+        default="AUTO",
+        description="How the take's joints find the rig's bones",
+    )  # fmt: skip
+
+    def _paths(self) -> list[str]:
+        if self.files and self.directory and any(f.name for f in self.files):
+            return [os.path.join(self.directory, f.name) for f in self.files if f.name]
+        return [self.filepath] if self.filepath else []
+
+    @reports_errors
+    def execute(self, context):
+        paths = [bpy.path.abspath(p) for p in self._paths()]
+        if not paths:
+            raise ValueError("choose one or more BVH files")
+        target = None
+        if not self.new_armature:
+            target = _object(self.armature, None)
+            active = context.view_layer.objects.active
+            if target is None and active is not None and active.type == "ARMATURE":
+                target = active
+        lines = []
+        for path in paths:
+            done = import_take.import_take(
+                context.scene, path, target, self.match.lower(), self.real_time
+            )
+            target = bpy.data.objects[done.armature]  # later files onto the same rig
+            lines.append(done.summary())
+        for line in lines:
+            self.report({"INFO"}, line)
+        if len(lines) > 1:
+            self.report({"INFO"}, f"imported {len(lines)} takes onto '{target.name}'")
+        return {"FINISHED"}
+
+
 class MOTIONALIGN_OT_simplify_time_curve(_FromSettings, bpy.types.Operator):
     """Leave a few keys on the target's time curve (within a tolerance of its warp), so that its
     timing can be edited by dragging them in the Graph Editor"""
@@ -824,6 +899,7 @@ class MOTIONALIGN_OT_revert(_FromSettings, bpy.types.Operator):
 
 
 classes = (
+    MOTIONALIGN_OT_import_take,
     MOTIONALIGN_OT_align,
     MOTIONALIGN_OT_align_selected,
     MOTIONALIGN_OT_find_in_target,
@@ -842,6 +918,7 @@ classes = (
 
 #: The operators Object > Animation lists (so that F3 search finds them).
 MENU_OPERATORS = (
+    "motion_align.import_take",
     "motion_align.align",
     "motion_align.align_selected",
     "motion_align.find_in_target",
@@ -869,12 +946,19 @@ def _op_class(idname: str) -> str:
     return f"{module.upper()}_OT_{name}"
 
 
+def draw_import_menu(self, _context) -> None:
+    """File > Import: Motion Align's take import."""
+    self.layout.operator("motion_align.import_take", text="Motion Align Take (.bvh)")
+
+
 def register_hooks() -> None:
     """The menu entries, and the handler that redraws the plot of an edited time curve."""
     bpy.types.VIEW3D_MT_object_animation.append(draw_menu)
+    bpy.types.TOPBAR_MT_file_import.append(draw_import_menu)
     curves.register_handlers()
 
 
 def unregister_hooks() -> None:
     curves.unregister_handlers()
+    bpy.types.TOPBAR_MT_file_import.remove(draw_import_menu)
     bpy.types.VIEW3D_MT_object_animation.remove(draw_menu)

@@ -149,7 +149,9 @@ class MOTIONALIGN_PT_takes(_Sub, bpy.types.Panel):
             _wrapped(layout.box().column(align=True),
                      "Reference and Target are the same take: choose another action for the "
                      "target", "ERROR")  # fmt: skip
-        layout.operator("motion_align.find_in_target", icon="VIEWZOOM")
+        row = layout.row(align=True)
+        row.operator("motion_align.import_take", icon="IMPORT")
+        row.operator("motion_align.find_in_target", icon="VIEWZOOM")
         row = layout.row()
         row.use_property_split = False  # a checkbox with its label in full
         row.prop(s, "use_custom_ranges", text="Custom Frame Ranges")

@@ -95,4 +95,27 @@ struct PoseChannels {
 Positions pose_positions(const RestSkeleton& skeleton, const PoseChannels& channels,
                          const std::vector<int>& tail_bones);
 
+/// A point a bone carries: the head of a child, a tail, a marker. pose_from_positions turns the
+/// bone so that its points land on their target tracks.
+struct PoseGuide {
+  int bone = -1;                  ///< the bone whose rotation moves the point (0 .. B - 1)
+  Eigen::Vector3d rest{0, 0, 0};  ///< the point at rest, in armature space
+  int track = -1;                 ///< its target: columns 3 track .. 3 track + 2 of `targets`
+};
+
+/// The inverse of pose_positions: channels that pose `skeleton` so that its guide points follow
+/// `targets` (F x 3T world positions, skeleton.object applied as pose_positions applies it).
+/// Bones are posed parents first. A bone with a head track (head_tracks[b] >= 0; a root, or
+/// any bone whose head should move) is translated so that its head lands on that track. Its
+/// rotation, about the posed head, is the least-squares rotation (Kabsch) carrying its guides'
+/// rest offsets onto their targets' offsets; with one guide, or guides on one line, the smallest
+/// rotation pointing them there (the bone keeps the twist its parent gives it); without guides,
+/// none (it follows its parent). Written in each bone's rotation mode: quaternions continuous in
+/// sign, Euler angles the solution nearest the previous frame's. Scale 1. Exact (to rounding)
+/// when the targets are positions the skeleton can reach, such as its own pose_positions.
+/// Throws std::invalid_argument naming the problem for inconsistent sizes, bones or tracks out of
+/// range, cyclic parents, or non-finite targets.
+PoseChannels pose_from_positions(const RestSkeleton& skeleton, const std::vector<PoseGuide>& guides,
+                                 const std::vector<int>& head_tracks, const Positions& targets);
+
 }  // namespace motion_align

@@ -1,4 +1,4 @@
-// Euler angles of BVH rotation channels.
+// Euler angles: of BVH rotation channels, and back from rotations.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,5 +12,12 @@ namespace motion_align::internal {
 /// (intrinsic: R = R_axis0(a0) R_axis1(a1) R_axis2(a2)).
 Eigen::Matrix3d euler_to_matrix(const std::vector<Channel>& rotation_order,
                                 const std::vector<double>& degrees);
+
+/// Euler angles (radians) of `rotation` in intrinsic axis order `axes` (R = R_axes[0](e0)
+/// R_axes[1](e1) R_axes[2](e2)), the solution nearest to `near` (radians): of the two
+/// solutions, each angle wrapped by whole turns towards `near`, the closer (curves over frames
+/// stay continuous).
+Eigen::Vector3d euler_near(const Eigen::Matrix3d& rotation, const int axes[3],
+                           const Eigen::Vector3d& near);
 
 }  // namespace motion_align::internal
