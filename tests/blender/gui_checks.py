@@ -11,6 +11,10 @@
   DIR/panel_takes.png (Takes, Method, Retime, the Align buttons), DIR/panel_result.png and
   DIR/panel_mapping.png (scrolled down), and the Time Curve mode in the NLA editor as
   DIR/nla_time_curve.png: the README's pictures.
+- Buttons that need a result (Original, Revert, Apply Warp, Save Warp, Simplify) are greyed out
+  in the viewport until there is one; Simplify, a key of the time curve dragged, the plot
+  redrawn by the depsgraph handler and Apply Warp through the dragged curve; the batch's list of
+  takes; every label of the panel measured against the sidebar's default width.
 
 Prints "N passed, N failed" and exits with 1 if any check failed.
 """
@@ -238,7 +242,16 @@ def check_the_drawn_plot():
     finish()
 
 
+def window_checks() -> None:
+    """The checks of the add-on's care in the window, after the panel's pictures."""
+    check("buttons grey out until there is a result", buttons_grey_out_until_there_is_a_result)
+    check("Simplify, drag a key, Apply Warp follows", simplify_drag_apply_warp)
+    check("the batch lists its takes", the_batch_lists_its_takes)
+    check("labels fit the sidebar", labels_fit_the_sidebar)
+
+
 def finish() -> None:
+    window_checks()
     failed = [(n, tb) for n, tb in results if tb]
     for name, tb in results:
         print(f"{'FAILED' if tb else 'ok'}: {name}")
@@ -246,6 +259,151 @@ def finish() -> None:
             print(tb)
     print(f"{len(results) - len(failed)} passed, {len(failed)} failed", flush=True)
     os._exit(1 if failed else 0)
+
+
+def viewport():
+    """A context override of the 3D view's sidebar, where the panel's buttons live."""
+    win, area, _ = window_context()
+    ui = next(r for r in area.regions if r.type == "UI")
+    return bpy.context.temp_override(window=win, area=area, region=ui)
+
+
+def buttons_grey_out_until_there_is_a_result() -> None:
+    s = bpy.context.scene.motion_align
+    needs_result = ("toggle_original", "revert", "apply_warp", "save_warp")
+    target = s.target
+    s.target = None  # no target: nothing to act on
+    try:
+        with viewport():
+            for name in (*needs_result, "simplify_time_curve"):
+                assert not getattr(bpy.ops.motion_align, name).poll(), f"{name} not greyed out"
+            assert bpy.ops.motion_align.align.poll()
+    finally:
+        s.target = target
+    assert bpy.ops.motion_align.align(
+        reference=s.reference.name, target=s.target.name, retime_mode="TIME_CURVE"
+    ) == {"FINISHED"}
+    with viewport():
+        for name in (*needs_result, "simplify_time_curve"):
+            assert getattr(bpy.ops.motion_align, name).poll(), f"{name} stays greyed out"
+
+
+def simplify_drag_apply_warp() -> None:
+    """In the window: Simplify, drag a key of the time curve, the plot follows (the depsgraph
+    handler, fired by the window's event loop), and Apply Warp retimes a prop through the
+    dragged curve."""
+    import numpy as np
+
+    from motion_align.blender.plot import image_name
+    from motion_align.core.retime import TimeMap
+
+    scene = bpy.context.scene
+    s = scene.motion_align
+    target = s.target
+    with viewport():
+        assert bpy.ops.motion_align.simplify_time_curve() == {"FINISHED"}
+    curve = actions.time_curve(target)
+    result = actions.aligned_result(target)
+    (r0, r1), (t0, _) = result["reference_range"], result["target_range"]
+    keys = [i for i, k in enumerate(curve.keyframe_points) if r0 < k.co[0] < r1]
+    assert 0 < len(keys) <= (r1 - r0 + 1) // 10, f"{len(keys)} keys over {r1 - r0 + 1} frames"
+    plot = bpy.data.images[image_name(target.name)]
+    before = np.array(plot.pixels[:])
+    key = curve.keyframe_points[keys[len(keys) // 2]]
+    for name in ("co", "handle_left", "handle_right"):
+        point = getattr(key, name)
+        point[1] = point[1] + 3.0
+    curve.update()
+    bpy.context.view_layer.update()
+    assert not np.array_equal(np.array(plot.pixels[:]), before), "the plot did not follow"
+    prop = bpy.data.objects.new("GuiProp", None)
+    scene.collection.objects.link(prop)
+    prop.keyframe_insert("location", index=0, frame=float(t0 + 20))
+    for obj in bpy.context.selected_objects:
+        obj.select_set(False)
+    prop.select_set(True)
+    with viewport():
+        assert bpy.ops.motion_align.apply_warp(retime_mode="REMAP") == {"FINISHED"}
+    warp = actions.result_warp(target)
+    expected = TimeMap(warp, r0, t0).reference_frame(np.array([t0 + 20.0]))[0]
+    action = prop.animation_data.action
+    from motion_align.blender import compat
+
+    (fc,) = compat.action_fcurves(action, compat.slot_for(action, prop))
+    assert abs(fc.keyframe_points[0].co[0] - expected) < 1e-2
+
+
+def the_batch_lists_its_takes() -> None:
+    from motion_align.blender import compat
+    from motion_align.ui import panels
+
+    s = bpy.context.scene.motion_align
+    ref = s.reference
+    take = compat.object_action(ref)[0]
+    copies = []
+    for n in (1, 2):
+        copy = take.copy()
+        copy.name = f"gui_copy_{n}"
+        copy.use_fake_user = True
+        copies.append(copy)
+    assert bpy.ops.motion_align.align_selected(
+        reference=ref.name, reference_action=take.name, target=ref.name,
+        target_actions=",".join(c.name for c in copies),
+    ) == {"FINISHED"}  # fmt: skip
+    assert [r.take for r in s.batch_results] == [c.name for c in copies]
+    with viewport():
+        assert panels.MOTIONALIGN_PT_batch.poll(bpy.context)
+    s.batch_index = 1
+    assert s.target == ref and s.target_action == copies[1]
+    with viewport():
+        assert bpy.ops.motion_align.revert_batch_take() == {"FINISHED"}
+    assert len(s.batch_results) == 1
+
+
+def labels_fit_the_sidebar() -> None:
+    """Every label the panel draws fits its place at the sidebar's default width, measured with
+    Blender's own UI font: enum item names in the value column of a property row, button labels
+    in their share of a row, wrapped text on its own line."""
+    import blf
+
+    from motion_align.ui import align_settings, panels
+
+    _win, area, _ = window_context()
+    ui = next(r for r in area.regions if r.type == "UI")
+    prefs = bpy.context.preferences
+    scale = prefs.system.ui_scale
+    if bpy.app.version >= (4, 0, 0):
+        blf.size(0, 11 * scale)
+    else:
+        blf.size(0, 11 * scale, 72)
+    usable = ui.width - 2 * 20 * scale  # the panel's margins and the scroll bar
+    icon = 20 * scale
+
+    def width(text: str) -> float:
+        return blf.dimensions(0, text)[0]
+
+    cut = []
+    for item in (*align_settings.RETIME_ITEMS,):
+        if width(item[1]) > 0.6 * usable - icon:
+            cut.append(item[1])
+    for opt in align_settings.PANEL_OPTIONS:
+        for value in opt.choices:
+            label = align_settings.WORDS.get(opt.name, {}).get(value, (value,))[0]
+            if width(label) > 0.6 * usable - icon:  # the value column of a split row
+                cut.append(label)
+        if width(align_settings.LABELS[opt.name]) > 0.4 * usable:
+            cut.append(align_settings.LABELS[opt.name])
+    halves = ("Align", "Selected", "Original", "Revert")
+    cut += [t for t in halves if width(t) > usable / 2 - icon]
+    rows = ("Apply Warp to Selected", "Simplify Time Curve", "Import Take", "Find in Target")
+    cut += [t for t in rows if width(t) > usable - icon]
+    # A wrapped line as long as the panel makes them, of the verdict's own words, in a box.
+    probe = "Check it: 71 % unexplained (good below 70 %)"[: panels.LINE_CHARACTERS]
+    # The sidebar's margins, the box's and the icon column: calibrated on the picture (a line
+    # of 21 characters was cut at 229 px).
+    if width(probe) > ui.width - (40 + 2 * 12 + 20) * scale - icon:
+        cut.append(f"a wrapped line of {panels.LINE_CHARACTERS} characters")
+    assert not cut, f"cut at {ui.width} px: {cut}"
 
 
 def run():

@@ -16,7 +16,7 @@ def test_every_result_carries_its_verdict(open_sample):
     _scene, ref, target = open_sample("cmu_131_pair.blend")
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     verdict = actions.result_verdict(actions.aligned_result(target))
-    assert verdict.level == "good" and "left unexplained" in verdict.text
+    assert verdict.level == "good" and "% unexplained" in verdict.text
 
 
 def test_the_same_take_on_both_sides_is_flagged(open_sample):

@@ -64,19 +64,19 @@ def verdict(warp: Any) -> Verdict:
         return Verdict(
             "none", float("nan"),
             f"no verdict for {result.method}: its mismatch does not compare across takes",
-            ("align with srvt_r3 (Joint paths) to judge the match",),
+            ("align with srvt_r3 (Joint Paths) to judge the match",),
         )  # fmt: skip
     share = _share(result, warp.energy)
     if share != share:  # nan: no energy scale
         return Verdict("none", share, "no verdict: the motions have no energy to compare")
-    percent = f"{100 * share:.0f} % left unexplained"
+    percent = f"{100 * share:.0f} % unexplained"
     if share < SAME_BELOW:
         return Verdict(
             "good", share, f"good: the two takes are (nearly) the same motion ({percent})",
             ("both sides may be the same take: choose another target take",),
         )  # fmt: skip
     if share < GOOD_BELOW:
-        return Verdict("good", share, f"good match: {percent} (good below {GOOD_BELOW:.0%})")
+        return Verdict("good", share, f"good match: {percent} (below {GOOD_BELOW:.0%})")
     free = result.ends != "pinned"
     advice = [
         "if the takes show two people, try performers different (Performers: Different)",

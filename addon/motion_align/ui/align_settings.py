@@ -77,9 +77,9 @@ WORDS: dict[str, dict[str, tuple[str, str]]] = {
         ),
     },
     "combine": {
-        "stacked": ("All Joints Together", "One alignment over every joint at once"),
-        "median": ("Median of Joints", "One alignment per joint, the median of their timings"),
-        "mean": ("Mean of Joints", "One alignment per joint, the weighted mean of their timings"),
+        "stacked": ("All Joints", "One alignment over every joint at once (the default)"),
+        "median": ("Joint Median", "One alignment per joint, the median of their timings"),
+        "mean": ("Joint Mean", "One alignment per joint, the weighted mean of their timings"),
     },
 }
 

@@ -12,8 +12,8 @@ from .align_settings import WORDS
 
 #: The Result sub-panel's icon for each verdict level.
 VERDICT_ICONS = {"good": "CHECKMARK", "check": "QUESTION", "poor": "ERROR", "none": "INFO"}
-#: Characters per line of wrapped text at the sidebar's default width.
-LINE_CHARACTERS = 34
+#: Characters per line of wrapped text at the sidebar's default width (gui_checks measures it).
+LINE_CHARACTERS = 20
 
 
 def _wrapped(layout, text: str, icon: str = "NONE") -> None:
@@ -149,9 +149,9 @@ class MOTIONALIGN_PT_takes(_Sub, bpy.types.Panel):
             _wrapped(layout.box().column(align=True),
                      "Reference and Target are the same take: choose another action for the "
                      "target", "ERROR")  # fmt: skip
-        row = layout.row(align=True)
-        row.operator("motion_align.import_take", icon="IMPORT")
-        row.operator("motion_align.find_in_target", icon="VIEWZOOM")
+        col = layout.column(align=True)
+        col.operator("motion_align.import_take", icon="IMPORT")
+        col.operator("motion_align.find_in_target", icon="VIEWZOOM")
         row = layout.row()
         row.use_property_split = False  # a checkbox with its label in full
         row.prop(s, "use_custom_ranges", text="Custom Frame Ranges")
