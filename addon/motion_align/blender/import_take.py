@@ -1,7 +1,8 @@
 """Import Take: a BVH file through the library's own reader becomes a new action on an armature
 the animator already has (bones by name, or through the canonical body joints onto another
 rig), or on a new armature built from the file. Several files, one action each; every earlier
-take keeps a fake user, so that importing never loses one."""
+take keeps a fake user, so that importing never loses one. A C3D marker take comes in as
+animated empties, one per marker."""
 
 from __future__ import annotations
 
@@ -40,6 +41,11 @@ class ImportedTake:
     real_time: bool = False
 
     def summary(self) -> str:
+        if self.match == "markers":
+            return (
+                f"imported '{self.armature}': {self.bones} markers as animated empties, "
+                f"{self.frames} frames at {self.fps:g} fps"
+            )
         how = (
             f"{self.bones} bones by name"
             if self.match == "names"
@@ -150,6 +156,48 @@ def write_take(
     return writer
 
 
+def import_markers(scene: bpy.types.Scene, path: str, real_time: bool = False) -> ImportedTake:
+    """A C3D marker take (ma.load_c3d: gaps filled, the visible span kept) as animated empties:
+    one empty per marker, parented to an empty named after the file, each with its own action of
+    location keys (one per frame, or at the file's rate with `real_time`). The file's events
+    become timeline markers ("Foot Strike Left" ...)."""
+    take = core.load_c3d(path)
+    stem = os.path.splitext(os.path.basename(path))[0]
+    root = bpy.data.objects.new(stem, None)
+    scene.collection.objects.link(root)
+    fps = scene.render.fps / scene.render.fps_base
+    step = fps / take.fps if real_time else 1.0
+    frames = 1.0 + np.arange(take.frames, dtype=np.float64) * step
+    for j, name in enumerate(take.joint_names):
+        empty = bpy.data.objects.new(f"{stem}:{name}", None)
+        empty.empty_display_type = "SPHERE"
+        empty.empty_display_size = 0.01
+        empty.parent = root
+        scene.collection.objects.link(empty)
+        writer = compat.ActionWriter(empty.name, empty.name, "OBJECT")
+        try:
+            for k in range(3):
+                fc = writer.new_fcurve("location", k, "Object Transforms")
+                points = fc.keyframe_points
+                points.add(take.frames)
+                co = np.column_stack([frames, take.positions[:, j, k]]).astype(np.float32).ravel()
+                for attribute in ("co", "handle_left", "handle_right"):
+                    points.foreach_set(attribute, co)
+                points.foreach_set("interpolation", np.ones(take.frames, dtype=np.int32))
+                fc.update()
+        except BaseException:
+            writer.discard()
+            raise
+        compat.assign_action(empty, writer.action, writer.slot)
+    for event in take.events:
+        label = f"{event.label} {event.context}".strip()
+        scene.timeline_markers.new(label, frame=round(1.0 + event.frame * step))
+    return ImportedTake(
+        root.name, f"{take.joints} marker actions", take.frames, take.fps, "markers", take.joints,
+        (), True, fps, real_time,
+    )  # fmt: skip
+
+
 def import_take(
     scene: bpy.types.Scene, path: str, armature: bpy.types.Object | None = None,
     match: str = "auto", real_time: bool = False,
@@ -164,8 +212,10 @@ def import_take(
         ValueError: an unreadable file, an object that is not an armature, or too few body
             joints shared with the rig (the message names them).
     """
+    if path.lower().endswith(".c3d"):
+        return import_markers(scene, path, real_time)
     if not path.lower().endswith(".bvh"):
-        raise ValueError(f"{path}: Import Take reads BVH files (.bvh)")
+        raise ValueError(f"{path}: Import Take reads BVH files (.bvh) and C3D marker files (.c3d)")
     take = core.load_bvh(path)
     stem = os.path.splitext(os.path.basename(path))[0]
     created = armature is None

@@ -611,14 +611,15 @@ class MOTIONALIGN_OT_save_warp(_FromSettings, ExportHelper, bpy.types.Operator):
 
 class MOTIONALIGN_OT_import_take(ImportHelper, bpy.types.Operator):
     """Import BVH takes as new actions on the selected armature (bones by name, or through the
-    body joints onto another rig), or on a new armature; earlier takes are kept"""
+    body joints onto another rig), or on a new armature; C3D marker takes as animated empties;
+    earlier takes are kept"""
 
     bl_idname = "motion_align.import_take"
     bl_label = "Import Take"
     bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = ".bvh"
-    filter_glob: StringProperty(default="*.bvh", options={"HIDDEN"})
+    filter_glob: StringProperty(default="*.bvh;*.c3d", options={"HIDDEN"})
     files: CollectionProperty(type=bpy.types.OperatorFileListElement, options={"HIDDEN"})
     directory: StringProperty(subtype="DIR_PATH", options={"HIDDEN"})
     armature: StringProperty(
@@ -948,7 +949,7 @@ def _op_class(idname: str) -> str:
 
 def draw_import_menu(self, _context) -> None:
     """File > Import: Motion Align's take import."""
-    self.layout.operator("motion_align.import_take", text="Motion Align Take (.bvh)")
+    self.layout.operator("motion_align.import_take", text="Motion Align Take (.bvh, .c3d)")
 
 
 def register_hooks() -> None:
