@@ -171,11 +171,15 @@ def read_handle_types(points, name: str) -> np.ndarray:
 
 
 def write_handle_types(points, name: str, codes: np.ndarray) -> None:
-    """Sets `name` of keyframe `points` from raw codes (HANDLE_CODES)."""
+    """Sets `name` of keyframe `points` just added (all of the new keys' one type) from raw codes
+    (HANDLE_CODES); a negative code leaves that key's type as it is."""
     codes = np.ascontiguousarray(codes, dtype=np.int32)
     if _foreach_handles_work():
+        if np.any(codes < 0):
+            codes = np.where(codes < 0, read_handle_types(points, name), codes).astype(np.int32)
         points.foreach_set(name, codes)
         return
-    for point, code in zip(points, codes, strict=True):
-        if getattr(point, name) != _HANDLE_NAMES[int(code)]:
-            setattr(point, name, _HANDLE_NAMES[int(code)])
+    # Key by key, only where the type differs from the new keys' own (the first key's).
+    current = HANDLE_CODES[getattr(points[0], name)] if len(points) else -1
+    for i in np.flatnonzero((codes >= 0) & (codes != current)):
+        setattr(points[int(i)], name, _HANDLE_NAMES[int(codes[i])])

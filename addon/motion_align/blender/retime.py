@@ -27,24 +27,34 @@ def _write(points, name: str, values: np.ndarray) -> None:
     points.foreach_set(name, np.ascontiguousarray(values).ravel())
 
 
-def _keys(fc) -> dict[str, np.ndarray]:
+def _keys(fc, handle_types: bool = True) -> dict[str, np.ndarray]:
     points = fc.keyframe_points
     n = len(points)
     keys = {name: _read(points, name, n, np.float32).astype(np.float64) for name in _FLOAT_PAIRS}
     keys.update({name: _read(points, name, n, np.int32) for name in _ENUMS})
-    keys.update({name: compat.read_handle_types(points, name) for name in _HANDLE_TYPES})
+    for name in _HANDLE_TYPES:  # key by key in Blender 3.4: read only where they are kept
+        keys[name] = (
+            compat.read_handle_types(points, name)
+            if handle_types
+            else np.full(n, -1, dtype=np.int32)
+        )
     return keys
 
 
 def _retimed_keys(fc, timemap: TimeMap, mode: str) -> dict[str, np.ndarray]:
-    keys = _keys(fc)
-    co, hl, hr = remap_keys(keys["co"], keys["handle_left"], keys["handle_right"], timemap)
     if mode == "REMAP":
+        keys = _keys(fc)
+        co, hl, hr = remap_keys(keys["co"], keys["handle_left"], keys["handle_right"], timemap)
         return {**keys, "co": co, "handle_left": hl, "handle_right": hr}
     # RESAMPLE: one key per reference frame of the aligned range, valued at phi(F); keys outside
-    # the aligned target range keep their shape, shifted.
+    # the aligned target range keep their shape (and handle types), shifted.
+    keys = _keys(fc, handle_types=False)
     x = keys["co"][:, 0]
     outside = (x < timemap.target_start) | (x > timemap.target_end)
+    if outside.any():
+        keys.update({name: compat.read_handle_types(fc.keyframe_points, name)
+                     for name in _HANDLE_TYPES})  # fmt: skip
+    co, hl, hr = remap_keys(keys["co"], keys["handle_left"], keys["handle_right"], timemap)
     frames, source = resample_frames(timemap)
     values = np.fromiter((fc.evaluate(s) for s in source), dtype=np.float64, count=source.size)
     before = np.searchsorted(x, source, side="right") - 1  # the source key each sample follows
@@ -75,9 +85,9 @@ def _write_keys(fc, keys: dict[str, np.ndarray]) -> None:
     n = keys["co"].shape[0]
     points.add(n)
     for name in _HANDLE_TYPES:
-        default = compat.read_handle_types(points, name)  # a new key's (automatic clamped)
         wanted = keys[name]
-        compat.write_handle_types(points, name, np.where(wanted < 0, default, wanted))
+        if n and np.any(wanted >= 0):  # -1: a new key's own type (automatic clamped)
+            compat.write_handle_types(points, name, wanted)
     for name in ("interpolation", "easing"):
         _write(points, name, keys[name].astype(np.int32))
     for name in _FLOAT_PAIRS:
