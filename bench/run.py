@@ -3,6 +3,9 @@ docs/measurements.md (each section headed by what it measures; nothing copied by
 the terminal as it goes.
 
     python bench/run.py [--only NAME,NAME] [--out docs/measurements.md]
+
+With --only, the named sections are measured again and replace theirs in the existing page (the
+page names them and the date).
 """
 
 from __future__ import annotations
@@ -95,9 +98,30 @@ def main() -> int:
         print(text, flush=True)
         script = "tools/blender_align.py" if command is None else command[-1]
         parts += ["", f"## {heading}", "", f"`{script}`", "", text.strip()]
+    out = pathlib.Path(args.out)
     if not only:
-        pathlib.Path(args.out).write_text("\n".join(parts) + "\n", encoding="utf-8")
+        out.write_text("\n".join(parts) + "\n", encoding="utf-8")
         print(f"\nwrote {args.out}")
+    elif out.exists():  # re-measured sections replace theirs in the page, which says so
+        page = out.read_text(encoding="utf-8")
+        for name, heading, *_ in SECTIONS:
+            if name not in only:
+                continue
+            start = page.find(f"\n## {heading}\n")
+            if start < 0:
+                continue
+            end = page.find("\n## ", start + 1)
+            i = parts.index(f"## {heading}")
+            new = "\n" + "\n".join(parts[i : i + 5]) + "\n"
+            page = page[:start] + new + (page[end:] if end >= 0 else "")
+        note = (
+            f"Sections re-measured on {datetime.date.today().isoformat()} (bench/run.py --only): "
+            f"{', '.join(sorted(only))}."
+        )
+        lines = [line for line in page.splitlines() if not line.startswith("Sections re-measured")]
+        lines.insert(3, note)
+        out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        print(f"\nupdated {args.out}: {', '.join(sorted(only))}")
     return 0
 
 
