@@ -183,6 +183,7 @@ void bind_align(py::module_& m) {
   py::class_<Constraints>(m, "Constraints")
       .def(py::init<>())
       .def_readwrite("anchors", &Constraints::anchors)
+      .def_readwrite("anchor_tolerances", &Constraints::anchor_tolerances)
       .def_readwrite("window", &Constraints::window)
       .def_readwrite("ends", &Constraints::ends)
       .def_readwrite("reference_ends", &Constraints::reference_ends);

@@ -20,6 +20,7 @@ void bind_dp(py::module_& m) {
       .def_readwrite("neighbourhood", &DpOptions::neighbourhood)
       .def_readwrite("window", &DpOptions::window)
       .def_readwrite("anchors", &DpOptions::anchors)
+      .def_readwrite("anchor_tolerances", &DpOptions::anchor_tolerances)
       .def_readwrite("tolerance", &DpOptions::tolerance)
       .def_readwrite("spread", &DpOptions::spread)
       .def_readwrite("anchor_nodes", &DpOptions::anchor_nodes)

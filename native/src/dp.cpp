@@ -143,7 +143,8 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
     penalty.r1 = r1.data();
     penalty.r2 = r2.data();
   }
-  const auto anchors = integer_anchors(options, n, m);
+  const bool sync = !options.anchor_tolerances.empty() && !options.anchors.empty();
+  const auto anchors = sync ? std::vector<std::pair<int, int>>{} : integer_anchors(options, n, m);
 
   Solution out;
   out.best = 0.0;
@@ -153,7 +154,10 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
   if (anchors.empty() || options.tolerance > 0) {
     Window window = options.window.lo.empty() ? full_window(n, m) : options.window;
     std::vector<int> must_rows;
-    if (!anchors.empty()) {
+    if (sync) {
+      window = internal::sync_window(options.anchors, options.anchor_tolerances, n, m,
+                                     options.neighbourhood, window, &must_rows);
+    } else if (!anchors.empty()) {
       window = anchored_window(options.anchors, options.tolerance, options.spread, n, m, window);
       if (options.anchor_nodes) {
         for (const auto& a : anchors) must_rows.push_back(a.first);

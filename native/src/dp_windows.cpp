@@ -1,6 +1,7 @@
 // DP windows: the full grid, their validation, the anchored corridor and the banded layout.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -81,6 +82,113 @@ Window internal::anchored_window(const std::vector<std::pair<double, double>>& a
                                   std::to_string(i));
     }
   }
+  validate_window(w, n, m);
+  return w;
+}
+
+std::pair<int, int> internal::sync_interval(double target_frame, double tolerance,
+                                            int target_frames) {
+  const double eps = 1e-9;
+  int lo = static_cast<int>(std::lround(target_frame)), hi = lo;
+  if (tolerance > 0) {
+    lo = static_cast<int>(std::ceil(target_frame - tolerance - eps));
+    hi = static_cast<int>(std::floor(target_frame + tolerance + eps));
+  }
+  return {std::max(lo, 1), std::min(hi, target_frames - 2)};
+}
+
+namespace {
+
+std::string frames_text(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", x);
+  return buffer;
+}
+
+std::string sync_name(std::size_t k, const std::pair<double, double>& a, double tolerance) {
+  std::string out = "sync point " + std::to_string(k) + " (reference frame " +
+                    frames_text(a.first) + ", target frame " + frames_text(a.second);
+  if (tolerance > 0) out += " +-" + frames_text(tolerance);
+  return out + ")";
+}
+
+}  // namespace
+
+Window internal::sync_window(const std::vector<std::pair<double, double>>& anchors,
+                             const std::vector<double>& tolerances, int reference_frames,
+                             int target_frames, int size, const Window& base,
+                             std::vector<int>* rows) {
+  const int n = reference_frames, m = target_frames;
+  if (tolerances.size() != anchors.size()) {
+    throw std::invalid_argument("anchor_tolerances needs one tolerance per anchor (" +
+                                std::to_string(anchors.size()) + "), got " +
+                                std::to_string(tolerances.size()));
+  }
+  Window w = base.lo.empty() ? full_window(n, m) : base;
+  // Each point as a row and an interval of target frames; the ends are points too.
+  struct Node {
+    int row, lo, hi;
+  };
+  std::vector<Node> nodes{{0, 0, 0}};
+  for (std::size_t k = 0; k < anchors.size(); ++k) {
+    const auto [x, y] = anchors[k];
+    const double tol = tolerances[k];
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(tol) || tol < 0) {
+      throw std::invalid_argument(sync_name(k, anchors[k], tol) +
+                                  ": frames and tolerance must be finite, tolerance >= 0");
+    }
+    const int i = static_cast<int>(std::lround(x));
+    auto [lo, hi] = sync_interval(y, tol, m);
+    if (i <= 0 || i >= n - 1 || lo > hi) {
+      throw std::invalid_argument(sync_name(k, anchors[k], tol) +
+                                  " must lie strictly inside the grid: reference frames 1.." +
+                                  std::to_string(n - 2) + ", target frames 1.." +
+                                  std::to_string(m - 2));
+    }
+    if (i <= nodes.back().row || hi <= nodes.back().lo) {
+      throw std::invalid_argument(
+          sync_name(k, anchors[k], tol) +
+          " is out of order: sync points must increase in both "
+          "frames" +
+          (k > 0 ? " (after " + sync_name(k - 1, anchors[k - 1], tolerances[k - 1]) + ")"
+                 : std::string()));
+    }
+    lo = std::max(lo, w.lo[i]);
+    hi = std::min(hi, w.hi[i]);
+    if (lo > hi) {
+      throw std::invalid_argument(sync_name(k, anchors[k], tol) + " lies outside the window");
+    }
+    nodes.push_back({i, lo, hi});
+  }
+  nodes.push_back({n - 1, m - 1, m - 1});
+  // Reachable: some pair of frames of consecutive nodes is joined by steps of slopes in
+  // [1/size, size].
+  for (std::size_t k = 1; k < nodes.size(); ++k) {
+    const Node &a = nodes[k - 1], &b = nodes[k];
+    const long di = b.row - a.row;
+    const long lo = std::max<long>({b.lo - a.hi, 1, (di + size - 1) / size});
+    const long hi = std::min<long>(b.hi - a.lo, static_cast<long>(size) * di);
+    if (lo > hi) {
+      const std::string from = k == 1 ? std::string("the start (0, 0)")
+                                      : sync_name(k - 2, anchors[k - 2], tolerances[k - 2]);
+      const std::string to =
+          k + 1 == nodes.size()
+              ? "the end (" + std::to_string(n - 1) + ", " + std::to_string(m - 1) + ")"
+              : sync_name(k - 1, anchors[k - 1], tolerances[k - 1]);
+      throw std::invalid_argument(
+          to + " cannot be reached from " + from + ": " + std::to_string(di) +
+          " reference frames against " + std::to_string(std::max<long>(b.lo - a.hi, 0)) + ".." +
+          std::to_string(b.hi - a.lo) + " target frames, and the slopes span 1/" +
+          std::to_string(size) + " to " + std::to_string(size));
+    }
+  }
+  for (std::size_t k = 1; k + 1 < nodes.size(); ++k) {
+    w.lo[nodes[k].row] = nodes[k].lo;
+    w.hi[nodes[k].row] = nodes[k].hi;
+    if (rows) rows->push_back(nodes[k].row);
+  }
+  for (int i = 1; i < n; ++i) w.lo[i] = std::max(w.lo[i], w.lo[i - 1]);
+  for (int i = n - 2; i >= 0; --i) w.hi[i] = std::min(w.hi[i], w.hi[i + 1]);
   validate_window(w, n, m);
   return w;
 }

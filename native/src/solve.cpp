@@ -211,7 +211,14 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
   const Ends ends = constraints.ends.value_or(o.ends);
   const Ends reference_ends = constraints.reference_ends.value_or(o.reference_ends);
   DpOptions dp = o.dp;
-  if (constraints.anchors) dp.anchors = *constraints.anchors;
+  if (constraints.anchors) {
+    dp.anchors = *constraints.anchors;
+    dp.anchor_tolerances = constraints.anchor_tolerances.value_or(std::vector<double>{});
+  }
+  // Explicit anchors are the user's sync points: pinned unless given a tolerance.
+  if (!dp.anchors.empty() && dp.anchor_tolerances.empty()) {
+    dp.anchor_tolerances.assign(dp.anchors.size(), 0.0);
+  }
   if (constraints.window) dp.window = *constraints.window;
   const bool user_window = !dp.window.lo.empty() || !dp.window.hi.empty();
   if (user_window) validate_window(dp.window, n, m);
@@ -276,7 +283,12 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
     // With explicit anchors (the user's sync points) the slope penalty keeps the warp near their
     // timing, not an even speed; keyframe anchors are guesses and leave it at an even speed.
     if (dp.slope_penalty > 0 && !dp.anchors.empty() && !keyframe_anchors) {
-      dp.slope_prior = internal::anchor_prior(dp.anchors, n, m);
+      std::vector<std::pair<double, double>> hard;
+      for (std::size_t k = 0; k < dp.anchors.size(); ++k) {
+        if (dp.anchor_tolerances.empty() || dp.anchor_tolerances[k] == 0)
+          hard.push_back(dp.anchors[k]);
+      }
+      dp.slope_prior = internal::anchor_prior(hard, n, m);
     }
     // Free ends: the matched frames are unknown, so the even speed is the motions' own rate (a
     // take played as recorded), not the linear warp over the whole grid.

@@ -10,6 +10,7 @@
 #include "internal/anchors.hpp"
 #include "internal/banded.hpp"
 #include "internal/parallel.hpp"
+#include "internal/windows.hpp"
 
 namespace motion_align::internal {
 namespace {
@@ -296,6 +297,18 @@ Window multiresolution_window(const Grid& grid, const DpOptions& dp, Ends ends, 
       for (int i = g.n - 2; i >= 0; --i) window.hi[i] = std::min(window.hi[i], window.hi[i + 1]);
       window.lo[0] = 0;
       window.hi[g.n - 1] = g.m - 1;
+      // Sync points keep their whole interval at every level, whatever the coarser path did.
+      if (!dp.anchor_tolerances.empty()) {
+        const double sr = (g.n - 1.0) / (grid.n - 1), st = (g.m - 1.0) / (grid.m - 1);
+        for (std::size_t k = 0; k < dp.anchors.size() && k < dp.anchor_tolerances.size(); ++k) {
+          const int row =
+              std::clamp(static_cast<int>(std::lround(dp.anchors[k].first * sr)), 0, g.n - 1);
+          const auto [lo, hi] =
+              internal::sync_interval(dp.anchors[k].second * st, dp.anchor_tolerances[k] * st, g.m);
+          for (int i = 0; i <= row; ++i) window.lo[i] = std::min(window.lo[i], lo);
+          for (int i = row; i < g.n; ++i) window.hi[i] = std::max(window.hi[i], hi);
+        }
+      }
     }
     if (level == 0) break;
     DpOptions o = dp;
@@ -304,6 +317,21 @@ Window multiresolution_window(const Grid& grid, const DpOptions& dp, Ends ends, 
     for (auto& [a, b] : o.anchors) {
       a *= (g.n - 1.0) / (grid.n - 1);
       b *= (g.m - 1.0) / (grid.m - 1);
+    }
+    if (!o.anchor_tolerances.empty()) {  // a frame of play at least; points that meet, once
+      std::vector<std::pair<double, double>> kept;
+      std::vector<double> tolerances;
+      for (std::size_t k = 0; k < o.anchors.size() && k < o.anchor_tolerances.size(); ++k) {
+        const auto [a, b] = o.anchors[k];
+        if (!kept.empty() &&
+            (std::lround(a) <= std::lround(kept.back().first) || b - kept.back().second < 1.0)) {
+          continue;
+        }
+        kept.emplace_back(a, b);
+        tolerances.push_back(std::max(1.0, o.anchor_tolerances[k] * (g.m - 1.0) / (grid.m - 1)));
+      }
+      o.anchors = std::move(kept);
+      o.anchor_tolerances = std::move(tolerances);
     }
     if (o.prior_rate > 0) {  // the same speed in frames at a level of other frame counts
       o.prior_rate *= ((g.m - 1.0) / (grid.m - 1)) / ((g.n - 1.0) / (grid.n - 1));

@@ -318,3 +318,84 @@ TEST(Dp, FreeEndsSlopePenaltyKeepsTheOwnRate) {
   o.prior_rate = -1.0;
   EXPECT_THROW(ma::elastic_dp(q1, q2, o), std::invalid_argument);
 }
+
+// Sync points (DpOptions::anchor_tolerances): on random grids and random point sets, the path
+// has a node on each point's reference frame within its tolerance (hard points: within 0.5
+// target frames), with and without a slope penalty, on frame costs as on elastic features.
+TEST(Dp, SyncPointsAreKeptWithinTheirTolerance) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int checked = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 30 + static_cast<int>(unit(rng) * 60), m = 30 + static_cast<int>(unit(rng) * 60);
+    const ma::RowMatrix q1 = random_features(n - 1, 3, rng), q2 = random_features(m - 1, 3, rng);
+    ma::DpOptions o;
+    o.slope_penalty = trial % 2 ? 0.0 : 0.05;
+    // Points on a random increasing warp with slopes well inside [1/7, 7].
+    const int count = 1 + trial % 4;
+    double t = 0.0;
+    std::vector<double> rows, targets;
+    for (int k = 0; k < count; ++k) {
+      const double ref = (k + 1.0) * (n - 1) / (count + 1) + (unit(rng) - 0.5) * 2.0;
+      rows.push_back(std::round(ref));
+      t = (m - 1.0) * rows.back() / (n - 1) + (unit(rng) - 0.5) * 0.1 * (m - 1);
+      targets.push_back(std::clamp(t, 2.0, m - 3.0));
+    }
+    for (int k = 0; k < count; ++k) {
+      o.anchors.emplace_back(rows[k], targets[k]);
+      o.anchor_tolerances.push_back(unit(rng) < 0.5 ? 0.0 : std::floor(unit(rng) * 4.0));
+    }
+    ma::DpResult r;
+    try {
+      r = trial % 3 ? ma::elastic_dp(q1, q2, o)
+                    : ma::frame_cost_dp((q1 * q2.transpose()).array().abs().matrix(), o);
+    } catch (const std::invalid_argument&) {
+      continue;  // points drawn out of order or out of reach: refused (checked below)
+    }
+    for (int k = 0; k < count; ++k) {
+      const double at = r.warp(rows[k]);
+      const double allowed = o.anchor_tolerances[k] == 0 ? 0.5 : o.anchor_tolerances[k];
+      EXPECT_LE(std::abs(at - targets[k]), allowed + 1e-9)
+          << "trial " << trial << " point " << k << " (" << rows[k] << ", " << targets[k] << " +-"
+          << o.anchor_tolerances[k] << ")";
+      const bool node = std::any_of(r.path.begin(), r.path.end(),
+                                    [&](const auto& p) { return p.first == rows[k]; });
+      EXPECT_TRUE(node) << "trial " << trial << ": no node on reference frame " << rows[k];
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 40);
+}
+
+TEST(Dp, SyncPointsRefusedAreNamed) {
+  std::mt19937_64 rng(3);
+  const ma::RowMatrix q1 = random_features(59, 3, rng), q2 = random_features(49, 3, rng);
+  auto message = [&](std::vector<std::pair<double, double>> anchors,
+                     std::vector<double> tolerances) -> std::string {
+    ma::DpOptions o;
+    o.anchors = std::move(anchors);
+    o.anchor_tolerances = std::move(tolerances);
+    try {
+      ma::elastic_dp(q1, q2, o);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message({{30, 25}, {20, 30}}, {0, 0})
+                .find("sync point 1 (reference frame 20, target "
+                      "frame 30) is out of order"),
+            std::string::npos);
+  EXPECT_NE(message({{30, 25}, {31, 40}}, {0, 2})
+                .find("sync point 1 (reference frame 31, target "
+                      "frame 40 +-2) cannot be reached from sync "
+                      "point 0"),
+            std::string::npos);
+  EXPECT_NE(message({{58.6, 25}}, {0})
+                .find("sync point 0 (reference frame 58.6, target frame 25) "
+                      "must lie strictly inside"),
+            std::string::npos);
+  EXPECT_NE(message({{30, 25}}, {-1}).find("sync point 0"), std::string::npos);
+  EXPECT_NE(message({{30, 25}}, {0, 1}).find("one tolerance per anchor"), std::string::npos);
+  EXPECT_EQ(message({{30, 25}, {40, 30}}, {0, 3}), "");
+}

@@ -141,8 +141,8 @@ def test_tolerance_zero_splits_into_sub_grids(karate):
     [
         ({"anchors": [(200, 5)]}, "strictly inside the grid"),
         ({"anchors": [(50, 40), (40, 60)]}, "out of order"),
-        ({"anchors": [(1, 2, 3)]}, "pairs"),
-        ({"anchors": [(np.nan, 3)]}, "not finite"),
+        ({"anchors": [(1, 2, 3, 4)]}, r"sync point 0 \(1, 2, 3, 4\): expected"),
+        ({"anchors": [(np.nan, 3)]}, "must be finite"),
         ({"anchored": True, "tolerance": 1.5}, r"tolerance must be in \[0, 1\]"),
         ({"anchored": True, "tolerance": -0.1}, r"tolerance must be in \[0, 1\]"),
         ({"anchored": True, "keyframe_joints": ["Nope"]}, "unknown joint name.*'Nope'"),

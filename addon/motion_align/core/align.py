@@ -9,16 +9,19 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
+from .evidence import DIFFERENT_PERFORMERS_CONFIGURATIONS, weighted_warp
 from .motion import Motion
 from .native import _native
 from .options import (
     DEFAULTS,
     DIFFERENT_PERFORMERS,
     PERFORMERS,
-    anchor_pairs,
     enum_names,
     native_options,
     native_window,
+    sync_points,
     with_performers,
 )
 from .result import AlignResult, from_native
@@ -91,7 +94,10 @@ class Problem:
     ) -> None:
         self.reference, self.target = reference, target
         self.method, self.performers = method, performers
+        evidence = options.pop("sync_evidence", None)
+        self.sync_evidence = performers == "different" if evidence is None else bool(evidence)
         self.options = dict(options)
+        self._configurations: list[Problem] | None = None
         self._o = native_options(method, options.pop("joints", None), **options)
         ref_core, tgt_core = native_pair(reference, target, self._o)
         start = time.perf_counter()
@@ -120,8 +126,9 @@ class Problem:
         mapping are reused.
 
         Args:
-            anchors: (reference frame, target frame) pairs the path passes (DpOptions anchors),
-                in each motion's own frame numbering.
+            anchors: sync points (reference frame, target frame[, tolerance]), frames from 0
+                in each motion: the path passes each within +-tolerance target frames (none:
+                through it, within half a frame), free in between.
             window: (lo, hi) column bounds per reference frame.
             ends, reference_ends: "pinned", "free_start", "free_end", "free".
 
@@ -131,7 +138,7 @@ class Problem:
         c = _native.Constraints()
         o = self._o
         if anchors is not None:
-            c.anchors = anchor_pairs(anchors)
+            c.anchors, c.anchor_tolerances = sync_points(anchors)
         if window is not None:
             c.window = native_window(window)
         if ends is not None:
@@ -140,13 +147,71 @@ class Problem:
             c.reference_ends = _native.parse_ends(str(reference_ends))
         start = time.perf_counter()
         out = _native.solve(self._native, c)
+        samples, weights = out.warp, None
+        points = self._points(c)
+        if self.sync_evidence and points and window is None:
+            samples, weights = weighted_warp(
+                [p._through for p in self._evidence_problems()], points
+            )
         seconds = time.perf_counter() - start
         result = self._result(out, o, c, seconds)
-        warp = Warp(out.warp, energy=out.energy, result=result)
+        warp = Warp(samples, self.target.frames, energy=out.energy, result=result)
+        warp.sync_weights = (
+            None
+            if weights is None
+            else {
+                p.configuration: float(w)
+                for p, w in zip(self._evidence_problems(), weights, strict=True)
+            }
+        )
         warp.joint_warps = [Warp(w) for w in out.joint_warps]
         field = out.energy_field
         warp.energy_field = field if field.size else None
         return warp
+
+    @property
+    def configuration(self) -> str:
+        """Method, frame and mirror, as the sync evidence names a configuration."""
+        mirror = "mirrored" if self._native.mirrored else "not mirrored"
+        return f"{self.method}, {self.frame}, {mirror}"
+
+    def _points(self, c: Any) -> list[tuple[float, float, float]]:
+        """The sync points of a solve: its constraints', else the options' own."""
+        if c.anchors is not None:
+            return [(a, b, t) for (a, b), t in zip(c.anchors, c.anchor_tolerances, strict=True)]
+        dp = self._o.dp
+        return [(a, b, t) for (a, b), t in zip(dp.anchors, dp.anchor_tolerances, strict=True)]
+
+    def _through(self, points: list[tuple[float, float, float]]) -> Any:
+        """This configuration's warp samples through `points` (the sync evidence's solver)."""
+        c = _native.Constraints()
+        c.anchors = [(a, b) for a, b, _ in points]
+        c.anchor_tolerances = [t for _, _, t in points]
+        if not points:  # no point: the free warp, not the options' own points
+            c.anchors, c.anchor_tolerances = [], []
+        return np.asarray(_native.solve(self._native, c).warp.samples)
+
+    def _evidence_problems(self) -> list[Problem]:
+        """This problem and the other configurations the sync evidence weighs (prepared once,
+        on first use): DIFFERENT_PERFORMERS_CONFIGURATIONS with this problem's other options."""
+        if self._configurations is None:
+            preset = set(DIFFERENT_PERFORMERS) | {"frame", "mirror"}
+            base = {k: v for k, v in self.options.items() if k not in preset}
+            self._configurations = [self] + [
+                Problem(
+                    self.reference,
+                    self.target,
+                    config["method"],
+                    "same",
+                    {
+                        **base,
+                        **{k: v for k, v in config.items() if k != "method"},
+                        "sync_evidence": False,
+                    },
+                )
+                for config in DIFFERENT_PERFORMERS_CONFIGURATIONS
+            ]
+        return self._configurations
 
     def _result(self, out: Any, o: Any, c: Any, seconds: float) -> AlignResult:
         reference, target = self.reference, self.target

@@ -121,11 +121,16 @@ OPTIONS: tuple[Option, ...] = (
            "mean of per-joint warps", ("combine",), "combine", ALL, "method"),
     Option("anchored", "bool", "anchor the DP at the keyframe correspondences (paper 3.4)",
            ("anchored",), None, ALL, "anchors"),
-    Option("anchors", "anchors", "explicit anchors [(reference frame, target frame), ...] the "
-           "path passes", (), None, frozenset({"cli"}), "anchors"),
-    Option("tolerance", "float", "anchored DP: how far from each anchor the path may pass, as a "
-           "fraction of the target's frames (0: through it)", ("dp.tolerance",), None, ALL,
+    Option("anchors", "anchors", "sync points [(reference frame, target frame[, tolerance]), "
+           "...], frames from 0 in each motion: the path passes each within +-tolerance target "
+           "frames (none: through it), free in between", (), None, frozenset({"cli"}),
            "anchors"),
+    Option("sync_evidence", "bool", "with sync points, weigh other methods and frames by how "
+           "well each predicts every point from the others, and average their warps (default: on "
+           "for performers=different)", (), None, frozenset({"cli"}), "anchors"),
+    Option("tolerance", "float", "keyframe anchors (anchored): how far from each the path may "
+           "pass, as a fraction of the target's frames (0: through it)", ("dp.tolerance",), None,
+           ALL, "anchors"),
     Option("spread", "float", "anchored DP: how fast the corridor widens between anchors",
            ("dp.spread",), None, frozenset(), "anchors"),
     Option("anchor_checks", "bool", "check the keyframe anchors (confidence, spacing, energy, "
@@ -270,19 +275,38 @@ def _names(value: Any, what: str) -> list[str]:
     return names
 
 
-def anchor_pairs(value: Any) -> list[tuple[float, float]]:
-    """Anchors as (reference frame, target frame) pairs (ValueError otherwise)."""
+def sync_points(value: Any) -> tuple[list[tuple[float, float]], list[float]]:
+    """Sync points (align's ``anchors``) as (reference frame, target frame) pairs and their
+    tolerances in target frames: each point is (ref, tgt), pinned (tolerance 0), or
+    (ref, tgt, tolerance), a soft point the path passes within +-tolerance target frames of.
+    Frames count from 0, each in its own motion. ValueError names a malformed point."""
     if value is None:
-        return []
+        return [], []
     try:
-        array = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError("anchors must be (reference frame, target frame) pairs") from None
-    if array.size == 0:
-        return []
-    if array.ndim != 2 or array.shape[1] != 2:
-        raise ValueError(f"anchors must be (reference frame, target frame) pairs, got {value!r}")
-    return [(float(a), float(b)) for a, b in array]
+        points = list(value)
+    except TypeError:
+        raise ValueError(
+            "anchors must be (reference frame, target frame[, tolerance]) points"
+        ) from None
+    pairs, tolerances = [], []
+    for k, point in enumerate(points):
+        try:
+            numbers = [float(v) for v in point]
+        except (TypeError, ValueError):
+            numbers = []
+        if len(numbers) not in (2, 3):
+            raise ValueError(
+                f"sync point {k} {point!r}: expected (reference frame, target frame) or "
+                "(reference frame, target frame, tolerance)"
+            )
+        tolerance = numbers[2] if len(numbers) == 3 else 0.0
+        if not all(np.isfinite(numbers)) or tolerance < 0:
+            raise ValueError(
+                f"sync point {k} {point!r}: frames must be finite and the tolerance >= 0"
+            )
+        pairs.append((numbers[0], numbers[1]))
+        tolerances.append(tolerance)
+    return pairs, tolerances
 
 
 def native_window(value: Any) -> Any:
@@ -338,7 +362,7 @@ def native_options(method: str, joints: Sequence[str] | None, **options: Any) ->
     o.target_map = joint_map_overrides(values["target_map"], "target_map")
     n = o.normalize
     (n.scale, n.proportions, n.translation, n.heading) = normalize_steps(values["normalize"])
-    o.dp.anchors = anchor_pairs(values["anchors"])
+    o.dp.anchors, o.dp.anchor_tolerances = sync_points(values["anchors"])
     o.keyframe_joints = _names(values["keyframe_joints"], "keyframe_joints")
     if values["window"] is not None:
         o.dp.window = native_window(values["window"])

@@ -11,6 +11,7 @@ GRID = (225, 225, 225, 255)
 AXES = (120, 120, 120, 255)
 DIAGONAL = (170, 170, 170, 255)
 CURVE = (31, 119, 180, 255)
+SYNC = (250, 200, 40, 255)  # sync points: yellow
 KEYFRAME = (214, 39, 40, 255)
 
 
@@ -35,10 +36,13 @@ def warp_plot_rgba(
     size: int = 256,
     margin: int = 12,
     dashed_identity: bool = True,
+    sync_points: list | None = None,
 ) -> np.ndarray:
     """RGBA uint8 image (size x size x 4) of a warp: reference frames along x, target frames
     along y, both from 0 to their last frame; the linear correspondence dashed in grey, the warp in
-    blue, keyframes (reference frame, target frame) as red dots. Rows are top to bottom."""
+    blue, keyframes (reference frame, target frame) as red dots, sync points (reference frame,
+    target frame, tolerance) as yellow crosses with their tolerance as a bar. Rows are top to
+    bottom."""
     samples = np.asarray(samples, dtype=np.float64)
     if samples.ndim != 1 or samples.size < 2 or target_frames < 2:
         raise ValueError("warp_plot_rgba needs a warp of at least 2 samples")
@@ -71,4 +75,10 @@ def warp_plot_rgba(
         cx = margin + span * r / (samples.size - 1)
         cy = margin + span * t / (target_frames - 1)
         _line(img, cx - 2, cy, cx + 2, cy, KEYFRAME, 6)  # a 6 x 6 dot
+    for r, t, *tol in sync_points or []:
+        cx = margin + span * r / (samples.size - 1)
+        cy = margin + span * t / (target_frames - 1)
+        bar = max(span * (tol[0] if tol else 0.0) / (target_frames - 1), 5.0)
+        _line(img, cx, cy - bar, cx, cy + bar, SYNC, 2)
+        _line(img, cx - 5, cy, cx + 5, cy, SYNC, 2)
     return img

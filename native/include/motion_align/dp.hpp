@@ -55,6 +55,13 @@ struct DpOptions {
   double tolerance = 0.1;
   /// How fast the corridor widens away from an anchor (anchored_window). >= 0.
   double spread = 1.0;
+  /// Sync points: one tolerance per anchor (target frames, finite, >= 0), or empty. Given, each
+  /// anchor is a sync point: the path has a node on its reference frame (rounded) at a target
+  /// frame within +-tolerance of the anchor's (0: the nearest frame, so within 0.5), and is free
+  /// everywhere else (no corridor: `tolerance`, `spread` and `anchor_nodes` do not apply).
+  /// Points no path can join through the slopes are refused, named. align() makes explicit
+  /// anchors sync points (tolerance 0 unless given); keyframe anchors keep the corridor.
+  std::vector<double> anchor_tolerances;
   /// With anchors and tolerance > 0: the path has a node on each anchor's reference frame (no
   /// step jumps over it). False keeps only the corridor, so that a path the corridor contains is
   /// not bent (align() uses it for the keyframe anchors it checked itself).

@@ -66,6 +66,9 @@ struct Problem {
 struct Constraints {
   /// Anchors (reference frame, target frame): DpOptions::anchors (options.dp.anchors).
   std::optional<std::vector<std::pair<double, double>>> anchors;
+  /// Their tolerances in target frames (DpOptions::anchor_tolerances); unset or empty with
+  /// anchors given: 0 each (pinned).
+  std::optional<std::vector<double>> anchor_tolerances;
   /// The DP window (options.dp.window); an empty Window is the full grid.
   std::optional<Window> window;
   std::optional<Ends> ends;            ///< options.ends
