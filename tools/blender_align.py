@@ -4,6 +4,7 @@
         --reference A --target B [--reference-action X] [--target-action Y] \\
         [--targets B,C,D | --target-actions Y1,Y2] [--apply-to PROP,CAMERA] \\
         [--method srvt_r3] [--frame auto] [--stiffness 8] [--anchored] [--tolerance 0.1] \\
+        [--anchor REF:TGT[:TOL] ...] [--anchors POINTS|FILE.json] \\
         [--retime auto|remap|resample|time_curve] [--save OUT.blend] [--plot OUT.png]
 
 or with the bpy module from PyPI (which has no command line of its own to open a file):
@@ -13,7 +14,9 @@ or with the bpy module from PyPI (which has no command line of its own to open a
 Registers the add-on from this checkout (or uses the installed one), runs the
 ``motion_align.align`` operator exactly as the Align button does (``align_selected`` for
 --targets / --target-actions: one line per take), retimes the --apply-to objects through the
-target's warp, prints the summary, and saves the file and the warp plot if asked. Exits
+target's warp, prints the summary, and saves the file and the warp plot if asked. Sync points
+are the takes' pose markers of one name (as in the panel) and any --anchor / --anchors, in the
+takes' frames. Exits
 non-zero with the operator's message on failure.
 Without --reference / --target it uses the armatures chosen in the file's Motion Align panel.
 """
@@ -36,6 +39,7 @@ from motion_align.blender.vocabulary import (  # noqa: E402
     OPTIONS,
     blender_identifier,
 )
+from motion_align.core.options import parse_sync_points  # noqa: E402
 from motion_align.ui.align_settings import RETIME_ITEMS  # noqa: E402
 
 #: The operator's retime modes, spelled as every flag is (lower case).
@@ -78,6 +82,14 @@ def parser() -> argparse.ArgumentParser:
             kwargs["action"] = argparse.BooleanOptionalAction
         p.add_argument(opt.flag, **kwargs)
     p.add_argument(
+        "--anchor", action="append", default=[], metavar="REF:TGT[:TOL]",
+        help="a sync point in the takes' frames (repeatable), beside the takes' marker pairs",
+    )  # fmt: skip
+    p.add_argument(
+        "--anchors", default="", metavar="REF:TGT[:TOL],...|FILE.json",
+        help="sync points in the takes' frames, or a JSON file of them",
+    )  # fmt: skip
+    p.add_argument(
         "--retime", default=None, choices=RETIME_MODES,
         help="how the target plays in sync: remap (keys moved), resample (a key per frame) or "
         "time_curve (an NLA strip whose time follows the warp)",
@@ -116,7 +128,11 @@ def run(args: argparse.Namespace) -> int:
     """Aligns as the Align button does, prints the summary, saves what was asked for."""
     print(f"motion_align in Blender {bpy.app.version_string} (Python {sys.version.split()[0]})")
     common = dict(reference=args.reference, reference_action=args.reference_action)
-    common.update(operator_options(args))
+    try:
+        common.update(operator_options(args))
+    except ValueError as exc:  # a sync point that does not read
+        print(f"motion_align: {exc}", file=sys.stderr)
+        return 1
     settings = bpy.context.scene.motion_align
     try:
         if args.targets or args.target_actions:
@@ -177,6 +193,11 @@ def operator_options(args: argparse.Namespace) -> dict:
         out["method"] = performer_method("DIFFERENT")
     if args.retime:
         out["retime_mode"] = blender_identifier(args.retime)
+    points = parse_sync_points(args.anchors) if args.anchors else []
+    for text in args.anchor:
+        points += parse_sync_points(text)
+    if points:
+        out["anchors"] = ",".join(":".join(f"{v:g}" for v in p) for p in points)
     return out
 
 

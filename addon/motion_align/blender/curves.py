@@ -31,7 +31,12 @@ def redraw_plot(owner) -> bool:
     result = aligned_result(owner)
     if result is None or result.get("curve_error"):
         return False
-    warp_image(result["warp"], result.get("keyframes"), name_for=owner.name)
+    warp_image(
+        result["warp"],
+        None if result.get("sync_points") else result.get("keyframes"),
+        name_for=owner.name,
+        sync_points=result.get("sync_points"),
+    )
     curve = time_curve(owner)
     if curve is not None:
         _SEEN[owner.name] = _signature(curve)

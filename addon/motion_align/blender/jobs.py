@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -24,6 +25,7 @@ import bpy
 from .. import core
 from ..core.retime import TimeMap
 from . import compat
+from . import sync_points as sync
 from .actions import (
     ALIGNED_ACTION,
     FOLLOWS,
@@ -55,6 +57,7 @@ from .sampling import (
     TakePair,
     check_armature,
     check_range,
+    forget_samples,
     sample_pair,
     sample_take,
 )
@@ -147,6 +150,9 @@ class PreparedAlign:
     options: dict
     seconds_sampling: float
     retime_why: str = ""  #: why AUTO chose the mode ("" when it was chosen by hand)
+    #: The sync points (the takes' marker pairs and any given), as align()'s anchors.
+    anchors: list = field(default_factory=list)
+    points: list = field(default_factory=list)  #: the same as SyncPoints, in the takes' frames
 
     @property
     def reference(self) -> Take:
@@ -170,7 +176,14 @@ def prepare_align(
     arguments these are; `options` go to core.align)."""
     _check_mode(retime_mode)
     start = time.perf_counter()
+    given = options.pop("anchors", None) or []
     pair = sample_pair(scene, takes)
+    points = sync.sync_points(pair.reference_take.action, pair.target_take.action) + [
+        sync.SyncPoint(f"anchor {k + 1}", int(p[0]), int(p[1]), float(p[2]) if len(p) > 2 else 0.0)
+        for k, p in enumerate(given)
+    ]
+    points.sort(key=lambda p: (p.reference_frame, p.target_frame))
+    anchors = sync.anchors(points, pair.reference_range, pair.target_range)
     why = ""
     if retime_mode == "AUTO":
         retime_mode, why = chosen_mode(
@@ -189,6 +202,8 @@ def prepare_align(
         options,
         time.perf_counter() - start,
         why,
+        anchors,
+        points,
     )
 
 
@@ -215,17 +230,57 @@ def _joints_and_match(
     return (None if joints is None else list(joints)), match
 
 
-def compute_warp(prepared: PreparedAlign) -> tuple[core.Warp, float]:
-    """The warp of a prepared align and the seconds it took. Touches no bpy data."""
-    start = time.perf_counter()
-    warp = core.align(
-        prepared.pair.reference.motion,
-        prepared.pair.target.motion,
-        method=prepared.method,
-        joints=prepared.joints,
-        match=prepared.match,
-        **prepared.options,
+#: Prepared problems (core.Problem) by what they were prepared from: the sampled motions (the
+#: same objects while sampling's cache keeps them) and every option but the sync points. A
+#: re-solve after a marker moved prepares nothing.
+_PROBLEMS: OrderedDict[tuple, core.Problem] = OrderedDict()
+CACHE_PROBLEMS = 4
+
+
+def _problem_key(prepared: PreparedAlign) -> tuple:
+    pair = prepared.pair
+    return (
+        id(pair.reference.motion),
+        id(pair.target.motion),
+        prepared.method,
+        None if prepared.joints is None else tuple(prepared.joints),
+        prepared.match,
+        repr(sorted(prepared.options.items())),
     )
+
+
+def problem_of(prepared: PreparedAlign) -> core.Problem:
+    """The prepared problem of an align: from the cache when the takes were not sampled again
+    and the options are the same, else prepared (and kept). Touches no bpy data."""
+    key = _problem_key(prepared)
+    problem = _PROBLEMS.get(key)
+    if problem is None:
+        problem = core.prepare(
+            prepared.pair.reference.motion,
+            prepared.pair.target.motion,
+            method=prepared.method,
+            joints=prepared.joints,
+            match=prepared.match,
+            **prepared.options,
+        )
+        _PROBLEMS[key] = problem
+        while len(_PROBLEMS) > CACHE_PROBLEMS:
+            _PROBLEMS.popitem(last=False)
+    _PROBLEMS.move_to_end(key)
+    return problem
+
+
+def forget_problems() -> None:
+    """Empties the caches of sampled takes and prepared problems."""
+    _PROBLEMS.clear()
+    forget_samples()
+
+
+def compute_warp(prepared: PreparedAlign) -> tuple[core.Warp, float]:
+    """The warp of a prepared align (through its sync points) and the seconds it took: equal to
+    core.align with the same options and anchors. Touches no bpy data."""
+    start = time.perf_counter()
+    warp = problem_of(prepared).solve(anchors=prepared.anchors or None)
     return warp, time.perf_counter() - start
 
 
@@ -319,6 +374,8 @@ def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) 
             retime_mode=prepared.retime_mode,
             sampling=report.sampling,
             mapping=[[r.canonical, r.reference, r.target, r.source] for r in report.mapping],
+            sync_points=[list(a) for a in prepared.anchors],
+            sync_names=[p.name for p in prepared.points],
         )
 
     # Free ends: the warp runs over the matched frames; the target's frames outside them keep

@@ -17,12 +17,18 @@ def image_name(target_name: str | None = None) -> str:
 
 
 def warp_image(
-    warp: Warp, keyframes=None, size: int = 256, name_for: str | None = None
+    warp: Warp,
+    keyframes=None,
+    size: int = 256,
+    name_for: str | None = None,
+    sync_points=None,
 ) -> bpy.types.Image:
     """Draws the warp into the image image_name(name_for) (created if needed), packed into the
     .blend with a fake user, so that it is saved with the file and never reported as a modified
     image; returns it."""
-    rgba = warp_plot_rgba(warp.samples, warp.target_frames, keyframes, size=size)
+    rgba = warp_plot_rgba(
+        warp.samples, warp.target_frames, keyframes, size=size, sync_points=sync_points
+    )
     name = image_name(name_for)
     image = bpy.data.images.get(name)
     if image is None or tuple(image.size) != (size, size):

@@ -10,6 +10,8 @@ drivers, NLA ...). Either way the scene shows what it showed before: the take is
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import bpy
@@ -21,6 +23,43 @@ from .actions import TIME_TRACK, Playing, Take, action_range, take_of
 
 #: How `Sampled.path` names the fast path.
 FAST_PATH = "F-curves"
+#: How `Sampled.path` names a take sampled before and unchanged since (sample_take's cache).
+CACHED = "cached"
+#: Takes sampled on the fast path, by fingerprint (take_fingerprint): a re-solve after a sync
+#: point moved samples nothing. Numbers only, no Blender data (which undo may free).
+_SAMPLED: OrderedDict[tuple, Motion] = OrderedDict()
+CACHE_TAKES = 8
+
+
+def take_fingerprint(take: Take, frame_range: tuple[int, int]) -> tuple:
+    """Everything the fast path's positions depend on: the names, the range, the object's
+    matrix, the rest pose and every F-curve of the action (keys, handles, interpolation,
+    extrapolation, modifiers, mute). Two equal fingerprints sample alike."""
+    obj, action = take.obj, take.action
+    h = hashlib.blake2b(digest_size=16)
+    h.update(np.array(obj.matrix_world, dtype=np.float64).tobytes())
+    for bone in obj.data.bones:
+        h.update(bone.name.encode())
+        h.update(np.array(bone.matrix_local, dtype=np.float64).tobytes())
+    for fc in compat.action_fcurves(action, take.slot):
+        points = fc.keyframe_points
+        n = len(points)
+        h.update(f"{fc.data_path}[{fc.array_index}]{fc.mute}{fc.extrapolation}".encode())
+        h.update(f"{len(fc.modifiers)}:{n}".encode())
+        for name in ("co", "handle_left", "handle_right"):
+            values = np.empty(2 * n, dtype=np.float32)
+            points.foreach_get(name, values)
+            h.update(values.tobytes())
+        kinds = np.empty(n, dtype=np.int32)
+        points.foreach_get("interpolation", kinds)
+        h.update(kinds.tobytes())
+    slot = getattr(take.slot, "identifier", "")
+    return (obj.name, action.name, slot, tuple(frame_range), h.hexdigest())
+
+
+def forget_samples() -> None:
+    """Empties sample_take's cache (a file loaded: other data under the same names)."""
+    _SAMPLED.clear()
 
 
 def joint_names(obj: bpy.types.Object) -> list[str]:
@@ -92,6 +131,14 @@ def sample_take(scene: bpy.types.Scene, take: Take, frame_range: tuple[int, int]
     start, end = frame_range
     frames = np.arange(int(start), int(end) + 1, dtype=np.float64)
     reason = evaluate.obstacle(obj, take.action, take.slot, own_track=obj.get(TIME_TRACK))
+    key = (
+        None
+        if reason is not None
+        else (*take_fingerprint(take, (int(start), int(end))), _fps(scene))
+    )
+    if key is not None and key in _SAMPLED:
+        _SAMPLED.move_to_end(key)
+        return Sampled(_SAMPLED[key], (int(start), int(end)), CACHED)
     if reason is None:
         try:
             positions = evaluate.sample_action(obj, take.action, take.slot, frames)
@@ -107,6 +154,10 @@ def sample_take(scene: bpy.types.Scene, take: Take, frame_range: tuple[int, int]
             scene.frame_set(current, subframe=subframe)
         path = f"frame_set: {reason}"
     motion = Motion(positions, joint_names(obj), _fps(scene), parents=joint_parents(obj))
+    if key is not None and path == FAST_PATH:
+        _SAMPLED[key] = motion
+        while len(_SAMPLED) > CACHE_TAKES:
+            _SAMPLED.popitem(last=False)
     return Sampled(motion, (int(start), int(end)), path)
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..core.options import DEFAULTS, OPTIONS, with_performers
+from ..core.options import DEFAULTS, OPTIONS, parse_sync_points, with_performers
 
 
 def frames_range(text: str) -> tuple[int, int]:
@@ -37,8 +37,8 @@ def add_align_options(p: argparse.ArgumentParser) -> None:
             kwargs["type"] = split_names
             kwargs["metavar"] = "A,B,..."
         elif opt.kind == "anchors":
-            kwargs["type"] = anchor_list
-            kwargs["metavar"] = "REF:TGT,..."
+            kwargs["type"] = sync_point_list
+            kwargs["metavar"] = "REF:TGT[:TOL],...|FILE.json"
         elif opt.kind == "normalize":
             kwargs["type"] = normalize_arg
             kwargs["metavar"] = "all|none|STEP,..."
@@ -46,6 +46,12 @@ def add_align_options(p: argparse.ArgumentParser) -> None:
         if shown is not None and opt.kind not in ("names", "anchors"):
             kwargs["help"] = f"{opt.help} (default: {shown})"
         p.add_argument(opt.flag, **kwargs)
+        if opt.kind == "anchors":
+            p.add_argument(
+                "--anchor", action="append", type=sync_point_list, metavar="REF:TGT[:TOL]",
+                help="one sync point (repeatable; beside --anchors): reference frame, target "
+                "frame and a tolerance in target frames (none: through it)",
+            )  # fmt: skip
     p.add_argument(
         "--map",
         metavar="JSON",
@@ -55,14 +61,12 @@ def add_align_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def anchor_list(text: str) -> list[tuple[float, float]]:
+def sync_point_list(text: str) -> list[tuple[float, ...]]:
+    """--anchors / --anchor: points REF:TGT[:TOL] separated by commas, or a JSON file."""
     try:
-        pairs = [p.split(":") for p in text.split(",") if p.strip()]
-        return [(float(a), float(b)) for a, b in pairs]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected REF:TGT frame pairs separated by commas, got {text!r}"
-        ) from None
+        return parse_sync_points(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def split_names(text: str | None) -> list[str] | None:
@@ -118,6 +122,9 @@ def align_kwargs(args: argparse.Namespace) -> dict:
             value = getattr(args, opt.name, None)
             if value is not None:
                 kwargs[opt.name] = value
+    extra = [p for group in getattr(args, "anchor", None) or [] for p in group]
+    if extra:
+        kwargs["anchors"] = sorted([*(kwargs.get("anchors") or []), *extra], key=lambda p: p[0])
     if getattr(args, "map", None):
         kwargs.update(read_map(args.map))
     method, kwargs = with_performers(args.method, args.performers or "same", kwargs)

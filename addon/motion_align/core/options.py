@@ -309,6 +309,52 @@ def sync_points(value: Any) -> tuple[list[tuple[float, float]], list[float]]:
     return pairs, tolerances
 
 
+def parse_sync_points(text: str) -> list[tuple[float, ...]]:
+    """Sync points from the command line: "REF:TGT[:TOL]" points separated by commas, or the
+    path of a JSON file holding a list of [ref, tgt] / [ref, tgt, tolerance] points or of
+    {"reference": ref, "target": tgt, "tolerance": tol} objects (optionally under "anchors").
+    ValueError names what it cannot read."""
+    import json
+    import os
+
+    text = text.strip()
+    if text.lower().endswith(".json") or os.path.isfile(text):
+        try:
+            with open(text, encoding="utf-8") as f:
+                data = json.load(f)
+        except OSError as exc:
+            raise ValueError(f"{text}: cannot read sync points ({exc.strerror})") from None
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{text}: not JSON ({exc})") from None
+        if isinstance(data, dict):
+            data = data.get("anchors", data.get("sync_points"))
+        if not isinstance(data, list):
+            raise ValueError(f'{text}: expected a list of sync points (or {{"anchors": [...]}})')
+        points = []
+        for k, p in enumerate(data):
+            if isinstance(p, dict):
+                try:
+                    p = [p["reference"], p["target"], p.get("tolerance", 0.0)]
+                except KeyError as exc:
+                    raise ValueError(f"{text}: sync point {k} has no {exc.args[0]!r}") from None
+            points.append(tuple(p))
+        sync_points(points)  # checked here, named by file
+        return points
+    points = []
+    for k, part in enumerate(p for p in text.split(",") if p.strip()):
+        try:
+            values = tuple(float(v) for v in part.split(":"))
+        except ValueError:
+            values = ()
+        if len(values) not in (2, 3):
+            raise ValueError(
+                f"sync point {k} {part.strip()!r}: expected REF:TGT or REF:TGT:TOLERANCE frames"
+            )
+        points.append(values)
+    sync_points(points)
+    return points
+
+
 def native_window(value: Any) -> Any:
     """A (lo, hi) window as the bound Window (ValueError otherwise)."""
     try:

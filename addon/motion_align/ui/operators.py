@@ -25,8 +25,9 @@ from bpy.props import (
 )
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from ..blender import actions, curves, import_take, jobs, mapping
+from ..blender import actions, curves, import_take, jobs, mapping, sync_points
 from ..blender.plot import warp_image
+from ..core.options import parse_sync_points
 from . import align_settings
 from .align_settings import KEY_RETIME_ITEMS, RETIME_ITEMS, core_options
 from .properties import fill_ranges
@@ -219,6 +220,13 @@ class _Aligning(_FromSettings):
         name="Target Start", default=-1, description="-1: the target action's range"
     )
     target_end: IntProperty(name="Target End", default=-1, description="-1: the action's")
+    anchors: StringProperty(
+        name="Sync Points",
+        default="",
+        options={"SKIP_SAVE", "HIDDEN"},
+        description="sync points beside the takes' marker pairs (scripts, the headless tool): "
+        "REF:TGT[:TOL],... in the takes' frames",
+    )
 
     def takes(self, context) -> list[tuple[bpy.types.Object, bpy.types.Action | None]]:
         raise NotImplementedError
@@ -228,6 +236,8 @@ class _Aligning(_FromSettings):
         joint mapping."""
         options = core_options(self)
         options.pop("method")
+        if self.anchors.strip():
+            options["anchors"] = parse_sync_points(self.anchors)
         if options["match"] != "names":
             options.update(mapping_overrides(settings, reference, target))
         return options
@@ -263,7 +273,12 @@ class _Aligning(_FromSettings):
         s = context.scene.motion_align
         if report.match == "canonical":
             show_mapping(s, report.mapping, prepared.reference.obj, prepared.target.obj)
-        warp_image(report.warp, report.keyframes, name_for=prepared.target.obj.name)
+        warp_image(
+            report.warp,
+            None if prepared.anchors else report.keyframes,
+            name_for=prepared.target.obj.name,
+            sync_points=prepared.anchors,
+        )
         return report.summary()
 
     def _start(self, context) -> None:
@@ -403,6 +418,230 @@ class MOTIONALIGN_OT_align(_Aligning, bpy.types.Operator):
 
     def takes(self, context):
         return [(self.target_armature(context), _action(self.target_action))]
+
+
+class MOTIONALIGN_OT_adjust(_Aligning, bpy.types.Operator):
+    """Re-solve and retime the target whenever a sync point changes: drag a marker in the Action
+    editor or the timeline and watch both takes (Enter or Esc ends; the target then plays in the
+    panel's retime mode)"""
+
+    bl_idname = "motion_align.adjust"
+    bl_label = "Adjust"
+    bl_options = {"REGISTER", "UNDO"}
+
+    target: _armature_property("target")
+    target_action: _action_property("target")
+    interval: FloatProperty(
+        name="Interval", default=0.05, min=0.01, description="seconds between looks at markers"
+    )
+
+    def takes(self, context):
+        return [(self.target_armature(context), _action(self.target_action))]
+
+    def _align_once(self, context, retime_mode: str) -> str:
+        self.retime_mode = retime_mode
+        prepared = self._prepare(context, *self._jobs[0])
+        warp, seconds = jobs.compute_warp(prepared)
+        return self._finish_take(context, prepared, warp, seconds)
+
+    def _signature(self):
+        target, action = self._jobs[0]
+        return sync_points.signature(
+            *sync_points.panel_takes(
+                self._reference, target, action, _action(self.reference_action)
+            )
+        )
+
+    def invoke(self, context, _event):
+        self.take_settings(context)
+        self._final_mode = self.retime_mode
+        try:
+            self._start(context)
+            self._reference = _object(self.reference, context.scene.motion_align.reference)
+            self._seen = None
+            self._line = ""
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+            return {"CANCELLED"}
+        self._timer = context.window_manager.event_timer_add(self.interval, window=context.window)
+        context.window_manager.modal_handler_add(self)
+        context.workspace.status_text_set(
+            "Motion Align: adjusting - move a sync point's marker and the target follows; "
+            "Enter or Esc ends"
+        )
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        """Without a window (scripts, headless): one re-solve through the current points."""
+        self._start(context)
+        try:
+            self.report({"INFO"}, self._align_once(context, self.retime_mode))
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def _stop(self, context) -> set[str]:
+        context.window_manager.event_timer_remove(self._timer)
+        context.workspace.status_text_set(None)
+        try:
+            if self._seen is not None and self._final_mode != "TIME_CURVE":
+                self._line = self._align_once(context, self._final_mode)
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+        if self._line:
+            self.report({"INFO"}, self._line)
+        return {"FINISHED"}
+
+    def modal(self, context, event):
+        if event.type in {"ESC", "RET", "NUMPAD_ENTER"} and event.value == "PRESS":
+            return self._stop(context)
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        try:
+            seen = self._signature()
+        except Exception as exc:
+            return self._stop_with(context, exc)
+        if seen == self._seen:
+            return {"PASS_THROUGH"}
+        self._seen = seen
+        try:
+            # The time curve while adjusting: only the strip's time keys are rewritten.
+            self._line = self._align_once(context, "TIME_CURVE")
+            context.workspace.status_text_set(
+                f"Motion Align: adjusting ({len(seen)} sync points) - Enter or Esc ends"
+            )
+        except Exception as exc:  # a point out of reach: say so, keep adjusting
+            context.workspace.status_text_set(f"Motion Align: {error_text(exc)}")
+        for area in context.screen.areas:
+            area.tag_redraw()
+        return {"PASS_THROUGH"}
+
+    def _stop_with(self, context, exc: Exception) -> set[str]:
+        self._seen = None  # nothing more is written
+        self._stop(context)
+        self.report({"ERROR"}, error_text(exc))
+        return {"CANCELLED"}
+
+
+class MOTIONALIGN_OT_add_sync_point(_FromSettings, bpy.types.Operator):
+    """Mark the reference's current frame, then scrub to the target's matching pose and press
+    Enter: a pair of pose markers of a fresh name on both takes (Esc cancels)"""
+
+    bl_idname = "motion_align.add_sync_point"
+    bl_label = "Add Sync Point"
+    bl_options = {"REGISTER", "UNDO"}
+
+    reference: _armature_property("reference")
+    reference_action: _action_property("reference")
+    target: _armature_property("target")
+    target_action: _action_property("target")
+    reference_frame: IntProperty(
+        name="Reference Frame", default=-1, description="-1: the current frame when it starts"
+    )
+    target_frame: IntProperty(
+        name="Target Frame", default=-1, description="-1: the frame shown when confirmed"
+    )
+    tolerance: FloatProperty(
+        name="Tolerance", default=0.0, min=0.0, description="target frames the warp may miss by"
+    )
+
+    @classmethod
+    def poll(cls, context):
+        s = context.scene.motion_align
+        return not _in_the_viewport(context) or (s.reference is not None and s.target is not None)
+
+    def _takes(self, context):
+        reference, target = self.armatures(context)
+        return sync_points.panel_takes(
+            reference, target, _action(self.target_action), _action(self.reference_action)
+        ), target
+
+    def execute(self, context):
+        """From scripts: both frames given (reference_frame, target_frame)."""
+        try:
+            (ref_action, tgt_action), _ = self._takes(context)
+            if self.reference_frame < 0 or self.target_frame < 0:
+                raise ValueError("give reference_frame and target_frame (or add it from the panel)")
+            name = sync_points.add_sync_point(
+                ref_action, tgt_action, self.reference_frame, self.target_frame, self.tolerance
+            )
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"sync point '{name}': reference frame {self.reference_frame}, "
+                              f"target frame {self.target_frame}")  # fmt: skip
+        return {"FINISHED"}
+
+    def invoke(self, context, _event):
+        self.take_settings(context)
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            (self._ref_action, self._tgt_action), target = self._takes(context)
+            take = actions.take_of(target, self._tgt_action, "target")
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+            return {"CANCELLED"}
+        if self.reference_frame < 0:
+            self.reference_frame = context.scene.frame_current
+        # The target shows its original take while the animator looks for the matching pose.
+        self._playing = actions.Playing(take.obj, take.action, take.slot)
+        self._playing.__enter__()
+        context.window_manager.modal_handler_add(self)
+        context.workspace.status_text_set(
+            f"Motion Align: reference frame {self.reference_frame} marked - scrub to the target's "
+            "matching pose, Enter confirms, Esc cancels"
+        )
+        return {"RUNNING_MODAL"}
+
+    def _end(self, context) -> None:
+        self._playing.__exit__(None, None, None)
+        context.workspace.status_text_set(None)
+
+    def modal(self, context, event):
+        if event.value != "PRESS":
+            return {"PASS_THROUGH"}
+        if event.type in {"ESC", "RIGHTMOUSE"}:
+            self._end(context)
+            return {"CANCELLED"}
+        if event.type in {"RET", "NUMPAD_ENTER"}:
+            self._end(context)
+            self.target_frame = context.scene.frame_current
+            return self.execute(context)
+        return {"PASS_THROUGH"}
+
+
+class MOTIONALIGN_OT_remove_sync_point(_FromSettings, bpy.types.Operator):
+    """Remove this sync point's markers from both takes"""
+
+    bl_idname = "motion_align.remove_sync_point"
+    bl_label = "Remove Sync Point"
+    bl_options = {"REGISTER", "UNDO"}
+
+    name: StringProperty(name="Name", description="the markers' name")
+    reference: _armature_property("reference")
+    reference_action: _action_property("reference")
+    target: _armature_property("target")
+    target_action: _action_property("target")
+
+    def execute(self, context):
+        try:
+            reference, target = self.armatures(context)
+            ref_action, tgt_action = sync_points.panel_takes(
+                reference, target, _action(self.target_action), _action(self.reference_action)
+            )
+            sync_points.remove_sync_point(ref_action, tgt_action, self.name)
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, _event):
+        name = self.name
+        self.take_settings(context)
+        self.name = name
+        return self.execute(context)
 
 
 class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
@@ -903,6 +1142,9 @@ classes = (
     MOTIONALIGN_OT_import_take,
     MOTIONALIGN_OT_align,
     MOTIONALIGN_OT_align_selected,
+    MOTIONALIGN_OT_adjust,
+    MOTIONALIGN_OT_add_sync_point,
+    MOTIONALIGN_OT_remove_sync_point,
     MOTIONALIGN_OT_find_in_target,
     MOTIONALIGN_OT_apply_warp,
     MOTIONALIGN_OT_toggle_original,
@@ -922,6 +1164,8 @@ MENU_OPERATORS = (
     "motion_align.import_take",
     "motion_align.align",
     "motion_align.align_selected",
+    "motion_align.add_sync_point",
+    "motion_align.adjust",
     "motion_align.find_in_target",
     "motion_align.apply_warp",
     "motion_align.toggle_original",

@@ -1,11 +1,11 @@
 """The sidebar panel: View3D > Sidebar (N) > Motion Align, with sub-panels in the order of the
-work: Takes, Method, Retime, the Align buttons, Result, Joint Mapping, Tools."""
+work: Takes, Method, Retime, the Align buttons, Sync Points, Result, Joint Mapping, Tools."""
 
 from __future__ import annotations
 
 import bpy
 
-from ..blender import actions
+from ..blender import actions, sync_points
 from ..blender.plot import image_name
 from . import align_settings
 from .align_settings import WORDS
@@ -176,7 +176,6 @@ class MOTIONALIGN_PT_method(_Sub, bpy.types.Panel):
         layout.prop(s, "performers")
         layout.prop(s, "method")
         layout.prop(s, "frame")
-        layout.prop(s, "stiffness")
         layout.prop(s, "match")
         layout.prop(s, "joints_mode")
         layout.prop(s, "ends")
@@ -229,6 +228,52 @@ class MOTIONALIGN_PT_align(_Sub, bpy.types.Panel):
         layout.operator("motion_align.apply_warp", icon="LINKED")
         if s.target is not None and actions.time_track(s.target) is not None:
             layout.operator("motion_align.simplify_time_curve", icon="IPO_BEZIER")
+
+
+class MOTIONALIGN_PT_sync_points(_Sub, bpy.types.Panel):
+    """The animator's sync points (pose markers of one name on both takes) and how much the
+    timing may bend between them"""
+
+    bl_label = "Sync Points"
+    bl_idname = "MOTIONALIGN_PT_sync_points"
+
+    def draw(self, context):
+        s = context.scene.motion_align
+        layout = self.layout
+        col = layout.column()
+        col.use_property_split = True
+        col.use_property_decorate = False
+        col.prop(s, "stiffness")
+        if s.reference is None or s.target is None:
+            _wrapped(layout, "Choose both takes to see their sync points", "INFO")
+            return
+        try:
+            ref_action, tgt_action = sync_points.panel_takes(
+                s.reference, s.target, s.target_action, s.reference_action
+            )
+        except ValueError as exc:
+            _wrapped(layout, str(exc), "ERROR")
+            return
+        points = sync_points.sync_points(ref_action, tgt_action)
+        if not points:
+            _wrapped(layout, "None yet: pose markers of one name on both takes pair up", "INFO")
+        else:
+            grid = layout.grid_flow(row_major=True, columns=5, align=True)
+            for text in ("Name", "Ref", "Target", "Tolerance", ""):
+                grid.label(text=text)
+            for p in points:
+                grid.label(text=p.name)
+                grid.label(text=str(p.reference_frame))
+                grid.label(text=str(p.target_frame))
+                key = sync_points.tolerance_key(p.name)
+                if key in tgt_action:
+                    grid.prop(tgt_action, f'["{key}"]', text="")
+                else:
+                    grid.label(text="0")
+                grid.operator("motion_align.remove_sync_point", text="", icon="X").name = p.name
+        row = layout.row(align=True)
+        row.operator("motion_align.add_sync_point", icon="MARKER_HLT")
+        row.operator("motion_align.adjust", icon="TIME")
 
 
 class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
@@ -360,6 +405,7 @@ classes = (
     MOTIONALIGN_PT_method,
     MOTIONALIGN_PT_retime,
     MOTIONALIGN_PT_align,
+    MOTIONALIGN_PT_sync_points,
     MOTIONALIGN_PT_result,
     MOTIONALIGN_PT_batch,
     MOTIONALIGN_PT_mapping,
