@@ -5,14 +5,14 @@ marker and aligning again re-solves without sampling; the headless tool's --anch
 
 from __future__ import annotations
 
+import bpy
 import numpy as np
 import pytest
-from helpers import action_snapshot
-
-import bpy
 
 from motion_align.blender import actions, compat, jobs, sync_points
 from motion_align.blender.sampling import CACHED
+
+from helpers import action_snapshot
 
 HARD_FRAMES = 0.5  # a pinned point: the nearest target frame (tests/python/test_sync_points.py)
 
@@ -143,9 +143,8 @@ def test_an_unreachable_point_is_named(pair):
 
 
 def test_the_headless_tool_takes_anchors(pair, tmp_path):
-    from helpers import run_in_new_blender
-
     from conftest import ROOT, SAMPLES
+    from helpers import run_in_new_blender
 
     tool = ROOT / "tools" / "blender_align.py"
     plot = tmp_path / "plot.png"
