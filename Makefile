@@ -80,11 +80,14 @@ ifneq ($(HAVE_PY313),yes)
 endif
 
 # ... and the checks that need Blender's window (undo, the panel, Align Selected run modally
-# and stopped with a simulated Esc), on a virtual screen.
+# and stopped with a simulated Esc, Add Sync Point and Adjust driven by simulated keys), on a
+# virtual screen.
 test-blender-gui: build
 	@$(XVFB) $(BLENDER) --factory-startup --python tests/blender/gui_checks.py
 	@$(XVFB) $(BLENDER) --factory-startup --enable-event-simulate --python tests/blender/gui_modal.py \
 	  2>&1 | grep -v '^take '
+	@$(XVFB) $(BLENDER) --factory-startup --enable-event-simulate --python tests/blender/gui_sync.py \
+	  2>&1 | grep -E 'passed|FAILED|Error'
 
 # `pip install .` of the tracked sources (as a fresh clone has them, without the modules `make
 # build` puts in the package folder) in a new venv, then the installed package aligns.
