@@ -98,6 +98,7 @@ def after_enter():
     check("the target plays what it played before",
           actions.compat.object_action(s.target)[0] == state["played"])  # fmt: skip
     result = invoke("add_sync_point")
+    check("Add Sync Point runs modally again", result == {"RUNNING_MODAL"}, str(result))
     press("ESC", after_escape)
     return None
 

@@ -15,18 +15,29 @@ SYNC = (250, 200, 40, 255)  # sync points: yellow
 KEYFRAME = (214, 39, 40, 255)
 
 
-def _line(img: np.ndarray, x0: float, y0: float, x1: float, y1: float, color, width: int) -> None:
-    """Draws a line in pixel coordinates (y up) by dense sampling with a square brush."""
+def _polyline(img: np.ndarray, xs: np.ndarray, ys: np.ndarray, color, width: int) -> None:
+    """Draws the polyline through (xs, ys) in pixel coordinates (y up), every segment sampled
+    at half-pixel steps, with a square brush: all segments at once."""
     h, w = img.shape[:2]
-    steps = int(max(abs(x1 - x0), abs(y1 - y0)) * 2) + 2
-    xs = np.linspace(x0, x1, steps)
-    ys = np.linspace(y0, y1, steps)
+    xs, ys = np.asarray(xs, dtype=np.float64), np.asarray(ys, dtype=np.float64)
+    if xs.size == 1:
+        xs, ys = np.repeat(xs, 2), np.repeat(ys, 2)
+    steps = (np.maximum(np.abs(np.diff(xs)), np.abs(np.diff(ys))) * 2).astype(int) + 2
+    segment = np.repeat(np.arange(xs.size - 1), steps)
+    starts = np.cumsum(steps) - steps
+    t = (np.arange(steps.sum()) - starts[segment]) / (steps[segment] - 1)
+    px = xs[segment] + t * (xs[segment + 1] - xs[segment])
+    py = ys[segment] + t * (ys[segment + 1] - ys[segment])
     r = width // 2
-    for dx in range(-r, width - r):
-        for dy in range(-r, width - r):
-            cx = np.clip(np.rint(xs + dx).astype(int), 0, w - 1)
-            cy = np.clip(np.rint(ys + dy).astype(int), 0, h - 1)
-            img[h - 1 - cy, cx] = color
+    offsets = np.arange(-r, width - r)
+    cx = np.clip(np.rint(px[:, None] + offsets[None, :]).astype(int), 0, w - 1)
+    cy = np.clip(np.rint(py[:, None] + offsets[None, :]).astype(int), 0, h - 1)
+    img[h - 1 - cy[:, None, :], cx[:, :, None]] = color
+
+
+def _line(img: np.ndarray, x0: float, y0: float, x1: float, y1: float, color, width: int) -> None:
+    """Draws a line in pixel coordinates (y up)."""
+    _polyline(img, np.array([x0, x1]), np.array([y0, y1]), color, width)
 
 
 def warp_plot_rgba(
@@ -69,8 +80,7 @@ def warp_plot_rgba(
             )
     x = margin + span * np.arange(samples.size) / (samples.size - 1)
     y = margin + span * samples / (target_frames - 1)
-    for i in range(samples.size - 1):
-        _line(img, x[i], y[i], x[i + 1], y[i + 1], CURVE, 3)
+    _polyline(img, x, y, CURVE, 3)
     for r, t in keyframes or []:
         cx = margin + span * r / (samples.size - 1)
         cy = margin + span * t / (target_frames - 1)

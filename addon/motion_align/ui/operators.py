@@ -26,7 +26,6 @@ from bpy.props import (
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..blender import actions, curves, import_take, jobs, mapping, sync_points
-from ..blender.plot import warp_image
 from ..core.options import parse_sync_points
 from . import align_settings
 from .align_settings import KEY_RETIME_ITEMS, RETIME_ITEMS, core_options
@@ -273,12 +272,7 @@ class _Aligning(_FromSettings):
         s = context.scene.motion_align
         if report.match == "canonical":
             show_mapping(s, report.mapping, prepared.reference.obj, prepared.target.obj)
-        warp_image(
-            report.warp,
-            None if prepared.anchors else report.keyframes,
-            name_for=prepared.target.obj.name,
-            sync_points=prepared.anchors,
-        )
+        curves.redraw_plot(prepared.target.obj)  # from the result kept, the curve seen
         return report.summary()
 
     def _start(self, context) -> None:
