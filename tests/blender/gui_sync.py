@@ -151,8 +151,8 @@ def after_move():
 
 def after_adjust():
     target = bpy.context.scene.motion_align.target
-    check("Enter ends Adjust in the panel's retime mode",
-          actions.time_track(target) is None and actions.aligned_result(target) is not None)  # fmt: skip
+    ended = actions.time_track(target) is None and actions.aligned_result(target) is not None
+    check("Enter ends Adjust in the panel's retime mode", ended)
     for name, detail in state["failures"]:
         print(f"FAILED: {name} {detail}")
     print(f"{state['passed']} passed, {len(state['failures'])} failed", flush=True)
