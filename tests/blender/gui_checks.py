@@ -37,7 +37,12 @@ SAMPLE = os.path.join(ROOT, "blend_samples", "karate_rigify_pair.blend")
 ARGS = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
 SCREENSHOTS = ARGS[ARGS.index("--screenshots") + 1] if "--screenshots" in ARGS else None
 #: Scroll steps (of 50 px) before each README picture.
-PICTURES = (("panel_takes.png", 0), ("panel_result.png", 9), ("panel_mapping.png", 9))
+PICTURES = (
+    ("panel_takes.png", 0),
+    ("panel_result.png", 9),
+    ("panel_sync.png", 8),
+    ("panel_mapping.png", 1),
+)
 results: list[tuple[str, str | None]] = []
 
 
@@ -74,8 +79,31 @@ def undo_restores_the_previous_state() -> None:
     assert len(bpy.data.actions) == actions
 
 
+def add_sync_points() -> None:
+    """Two sync points where a free alignment puts the takes' correspondence (one a soft point
+    of tolerance 3): the README's pictures show them in the list and on the plot."""
+    import numpy as np
+
+    from motion_align.blender import sync_points
+
+    s = bpy.context.scene.motion_align
+    assert bpy.ops.motion_align.align(reference=s.reference.name, target=s.target.name) == {
+        "FINISHED"
+    }
+    result = actions.aligned_result(s.target)
+    (r0, r1), (t0, _) = result["reference_range"], result["target_range"]
+    samples = result["warp"].samples
+    ref_action, tgt_action = sync_points.panel_takes(s.reference, s.target)
+    for fraction, tolerance in ((0.35, 0.0), (0.7, 3.0)):
+        frame = round(r0 + fraction * (r1 - r0))
+        target = round(t0 + float(np.interp(frame - r0, np.arange(samples.size), samples)))
+        sync_points.add_sync_point(ref_action, tgt_action, frame, target, tolerance)
+    assert bpy.ops.motion_align.revert(target=s.target.name) == {"FINISHED"}
+
+
 def panel_draws_and_screenshot() -> None:
     scene = bpy.context.scene
+    add_sync_points()
     scene.motion_align.anchored = True
     assert bpy.ops.motion_align.align(
         reference=scene.motion_align.reference.name,
@@ -393,8 +421,15 @@ def labels_fit_the_sidebar() -> None:
                 cut.append(label)
         if width(align_settings.LABELS[opt.name]) > 0.4 * usable:
             cut.append(align_settings.LABELS[opt.name])
-    halves = ("Align", "Selected", "Original", "Revert")
+    halves = ("Align", "Selected", "Original", "Revert", "Add Point", "Adjust")
     cut += [t for t in halves if width(t) > usable / 2 - icon]
+    # A sync point: its name beside the remove button, its frames in 0.55 of a box's row.
+    if width("sync 10") > usable - 2 * icon:
+        cut.append("sync 10")
+    if width("1247 → 1000") > 0.55 * (usable - icon):
+        cut.append("1247 → 1000")
+    if width("Reference → target, ± frames") > usable:
+        cut.append("Reference → target, ± frames")
     rows = ("Apply Warp to Selected", "Simplify Time Curve", "Import Take", "Find in Target")
     cut += [t for t in rows if width(t) > usable - icon]
     # A wrapped line as long as the panel makes them, of the verdict's own words, in a box.

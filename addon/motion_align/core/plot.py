@@ -88,7 +88,7 @@ def warp_plot_rgba(
     for r, t, *tol in sync_points or []:
         cx = margin + span * r / (samples.size - 1)
         cy = margin + span * t / (target_frames - 1)
-        bar = max(span * (tol[0] if tol else 0.0) / (target_frames - 1), 5.0)
-        _line(img, cx, cy - bar, cx, cy + bar, SYNC, 2)
-        _line(img, cx - 5, cy, cx + 5, cy, SYNC, 2)
+        bar = max(span * (tol[0] if tol else 0.0) / (target_frames - 1), 8.0)
+        _line(img, cx, cy - bar, cx, cy + bar, SYNC, 4)
+        _line(img, cx - 8, cy, cx + 8, cy, SYNC, 4)
     return img

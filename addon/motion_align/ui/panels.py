@@ -258,21 +258,21 @@ class MOTIONALIGN_PT_sync_points(_Sub, bpy.types.Panel):
         if not points:
             _wrapped(layout, "None yet: pose markers of one name on both takes pair up", "INFO")
         else:
-            grid = layout.grid_flow(row_major=True, columns=5, align=True)
-            for text in ("Name", "Ref", "Target", "Tolerance", ""):
-                grid.label(text=text)
+            layout.label(text="Reference → target, ± frames")
             for p in points:
-                grid.label(text=p.name)
-                grid.label(text=str(p.reference_frame))
-                grid.label(text=str(p.target_frame))
+                box = layout.box()
+                row = box.row(align=True)
+                row.label(text=p.name, icon="MARKER")
+                row.operator("motion_align.remove_sync_point", text="", icon="X").name = p.name
+                split = box.split(factor=0.55, align=True)
+                split.label(text=f"{p.reference_frame} → {p.target_frame}")
                 key = sync_points.tolerance_key(p.name)
                 if key in tgt_action:
-                    grid.prop(tgt_action, f'["{key}"]', text="")
+                    split.prop(tgt_action, f'["{key}"]', text="±")
                 else:
-                    grid.label(text="0")
-                grid.operator("motion_align.remove_sync_point", text="", icon="X").name = p.name
+                    split.label(text="± 0")
         row = layout.row(align=True)
-        row.operator("motion_align.add_sync_point", icon="MARKER_HLT")
+        row.operator("motion_align.add_sync_point", text="Add Point", icon="MARKER_HLT")
         row.operator("motion_align.adjust", icon="TIME")
 
 
@@ -319,7 +319,9 @@ class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
             col.label(text=f"↑ target frame {t0} … {t1}")
             col.label(text="Blue: the warp")
             col.label(text="Grey dashes: no change")
-            if result.get("keyframes"):
+            if result.get("sync_points"):
+                col.label(text="Yellow: sync points")
+            elif result.get("keyframes"):
                 col.label(text="Red: keyframes")
 
 
