@@ -158,3 +158,24 @@ def test_find_prints_the_segments_and_align_frees_the_ends(tmp_path):
         "0",
     )
     assert r.returncode == 2 and "k must be an integer >= 1" in r.stderr
+
+
+def test_align_takes_sync_points_from_flags_and_a_file(tmp_path):
+    ref, tgt = str(DATA / "karate_right_arm_1.bvh"), str(DATA / "karate_right_arm_2.bvh")
+    points = tmp_path / "points.json"
+    points.write_text(json.dumps({"anchors": [{"reference": 60, "target": 75},
+                                              [140, 170, 2]]}))  # fmt: skip
+    for flags in (
+        ["--anchor", "60:75", "--anchor", "140:170:2"],
+        ["--anchors", "60:75,140:170:2"],
+        ["--anchors", str(points)],
+    ):
+        out = tmp_path / "w.json"
+        r = run("align", ref, tgt, "--warp-out", str(out), *flags)
+        assert r.returncode == 0, r.stderr
+        samples = json.loads(out.read_text())["samples"]
+        assert abs(samples[60] - 75) <= 0.5 and abs(samples[140] - 170) <= 2 + 1e-9, flags
+    r = run("align", ref, tgt, "--anchor", "60")
+    assert r.returncode == 2 and "sync point 0 '60'" in r.stderr, r.stderr
+    r = run("align", ref, tgt, "--anchors", "140:170,60:75")
+    assert r.returncode != 0 and "out of order" in r.stderr, r.stderr
