@@ -38,8 +38,8 @@ from motion_align.blender.vocabulary import (  # noqa: E402
     BY_NAME,
     OPTIONS,
     blender_identifier,
+    parse_sync_points,
 )
-from motion_align.core.options import parse_sync_points  # noqa: E402
 from motion_align.ui.align_settings import RETIME_ITEMS  # noqa: E402
 
 #: The operator's retime modes, spelled as every flag is (lower case).

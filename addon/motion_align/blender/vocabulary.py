@@ -10,6 +10,7 @@ from ..core.options import (
     OPTIONS,
     blender_identifier,
     from_blender_identifier,
+    parse_sync_points,
     with_performers,
 )
 
@@ -20,5 +21,6 @@ __all__ = [
     "OPTIONS",
     "blender_identifier",
     "from_blender_identifier",
+    "parse_sync_points",
     "with_performers",
 ]

@@ -26,7 +26,7 @@ from bpy.props import (
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..blender import actions, curves, import_take, jobs, mapping, sync_points
-from ..core.options import parse_sync_points
+from ..blender.vocabulary import parse_sync_points
 from . import align_settings
 from .align_settings import KEY_RETIME_ITEMS, RETIME_ITEMS, core_options
 from .properties import fill_ranges
