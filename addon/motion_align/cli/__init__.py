@@ -6,10 +6,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from . import align, batch, check, demo, distances, find, search, table
+from . import align, batch, check, demo, distances, find, group, search, table
 from . import map as map_command
 
-SUBCOMMANDS = (align, check, table, batch, distances, search, find, map_command, demo)
+SUBCOMMANDS = (align, check, table, batch, group, distances, search, find, map_command, demo)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -17,6 +17,7 @@ from .bvh import load_bvh, save_retimed_bvh
 from .c3d import load_c3d
 from .consistency import ConsistencyResult, ConsistencyRun, consistency_check
 from .find import Segment, find
+from .group import GroupAlignment, align_group
 from .library import DistanceMatrix, Hit, SearchIndex, SearchResult, distance_matrix, search
 from .motion import Event, Motion
 from .result import AlignResult, DroppedAnchor, Turn
@@ -43,6 +44,7 @@ __all__ = [
     "DistanceMatrix",
     "DroppedAnchor",
     "Event",
+    "GroupAlignment",
     "Hit",
     "JointMap",
     "Motion",
@@ -54,6 +56,7 @@ __all__ = [
     "Verdict",
     "Warp",
     "align",
+    "align_group",
     "align_many",
     "anchors_text",
     "canonical_motion",

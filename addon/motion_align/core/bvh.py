@@ -84,17 +84,20 @@ def write_point_bvh(
     p = motion.positions
     yup = np.stack([p[..., 0], p[..., 2], -p[..., 1]], axis=2)
     lines = ["HIERARCHY", "ROOT points", "{", "  OFFSET 0 0 0", "  CHANNELS 0"]
-    for name in motion.joint_names:
-        safe = "".join(ch if ch.isalnum() or ch in "._-:" else "_" for ch in name) or "point"
+    safe_names = [
+        "".join(ch if ch.isalnum() or ch in "._-:" else "_" for ch in name) or "point"
+        for name in motion.joint_names
+    ]
+    for safe in safe_names:
+        # A reader names an End Site "<joint>_end": a point of that name (a motion read from a
+        # BVH keeps its end sites as joints) goes without one, so that the names stay unique.
+        end_site = ["    End Site", "    {", "      OFFSET 0 0 0", "    }"]
         lines += [
             f"  JOINT {safe}",
             "  {",
             "    OFFSET 0 0 0",
             "    CHANNELS 3 Xposition Yposition Zposition",
-            "    End Site",
-            "    {",
-            "      OFFSET 0 0 0",
-            "    }",
+            *([] if f"{safe}_end" in safe_names else end_site),
             "  }",
         ]
     lines += ["}", "MOTION", f"Frames: {motion.frames}", f"Frame Time: {frame_time:.8g}"]
