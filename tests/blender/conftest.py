@@ -56,6 +56,16 @@ def addon():
     ma.unregister()
 
 
+@pytest.fixture(autouse=True)
+def fresh_caches():
+    """Every test samples and prepares afresh (the add-on's caches of sampled takes and
+    prepared problems are emptied; test_sync_points checks them)."""
+    from motion_align.blender import jobs
+
+    jobs.forget_problems()
+    yield
+
+
 @pytest.fixture
 def open_sample():
     """Opens a blend_samples file and returns (scene, reference, target)."""
