@@ -430,7 +430,8 @@ def labels_fit_the_sidebar() -> None:
         cut.append("1247 → 1000")
     if width("Reference → target, ± frames") > usable:
         cut.append("Reference → target, ± frames")
-    rows = ("Apply Warp to Selected", "Simplify Time Curve", "Import Take", "Find in Target")
+    rows = ("Apply Warp to Selected", "Simplify Time Curve", "Import Take", "Find in Target",
+            "To Their Common Timing")  # fmt: skip
     cut += [t for t in rows if width(t) > usable - icon]
     # A wrapped line as long as the panel makes them, of the verdict's own words, in a box.
     probe = "Check it: 71 % unexplained (good below 70 %)"[: panels.LINE_CHARACTERS]

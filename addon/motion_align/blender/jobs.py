@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import bpy
+import numpy as np
 
 from .. import core
 from ..core.retime import TimeMap
@@ -611,3 +612,145 @@ def reparameterize(
     )
     compat.assign_action(obj, writer.action, writer.slot)
     return writer.action.name, warp
+
+
+@dataclass
+class GroupReport:
+    """What common_timing did: each take's (armature, take, what it wrote), the group, the
+    template's scene frames, the template armature (if added) and the seconds."""
+
+    takes: list[tuple[str, str, str]]
+    group: core.GroupAlignment
+    frame_range: tuple[int, int]
+    template_object: str
+    seconds_sampling: float
+    seconds_align: float
+    seconds_retime: float
+
+    def summary(self) -> str:
+        info = self.group.info
+        return (
+            f"retimed {len(self.takes)} takes onto their common timing (frames "
+            f"{self.frame_range[0]}-{self.frame_range[1]}): {info['iterations']} rounds, spread "
+            f"{info['spread'][0]:.3g} -> {info['spread'][-1]:.3g}; sampling "
+            f"{1e3 * self.seconds_sampling:.0f} ms, align {1e3 * self.seconds_align:.0f} ms, "
+            f"retime {1e3 * self.seconds_retime:.0f} ms"
+            + (f"; template '{self.template_object}'" if self.template_object else "")
+        )
+
+
+def sample_group(
+    scene: bpy.types.Scene, takes: Sequence[tuple[bpy.types.Object, bpy.types.Action | None]]
+) -> tuple[list[Take], list[tuple[int, int]], list[core.Motion], float]:
+    """Each (armature, action) take checked and sampled over its action's range: the takes,
+    their ranges, their motions and the seconds."""
+    start = time.perf_counter()
+    if len(takes) < 2:
+        raise ValueError("a common timing needs two takes or more: select armatures, or list "
+                         "the target's actions")  # fmt: skip
+    out, ranges, motions = [], [], []
+    for obj, action in takes:
+        check_armature(obj, "take", needs_action=action is None)
+        take = take_of(obj, action, "take")
+        r = check_range(action_range(take.action), "take", take.action)
+        out.append(take)
+        ranges.append(r)
+        motions.append(sample_take(scene, take, r).motion)
+    return out, ranges, motions, time.perf_counter() - start
+
+
+def common_timing(
+    scene: bpy.types.Scene,
+    takes: Sequence[tuple[bpy.types.Object, bpy.types.Action | None]],
+    method: str = "srvt_r3",
+    retime_mode: str = "AUTO",
+    add_template: bool = False,
+    on_round=None,
+    **options: Any,
+) -> GroupReport:
+    """Retimes every take onto the group's mean timing (core.align_group: no take is the
+    reference), each in `retime_mode` as Align does (its original kept, Revert puts it back);
+    the scene's range becomes the template's, starting at the earliest take's first frame.
+    With `add_template` (takes of one rig), a copy of the first take's armature plays the
+    template (posed by bone name from its joint positions)."""
+    _check_mode(retime_mode)
+    options.pop("match", None)
+    options.pop("anchors", None)
+    sampled = sample_group(scene, takes)
+    start = time.perf_counter()
+    group = core.align_group(sampled[2], method, on_round=on_round, **options)
+    return write_common_timing(
+        scene, sampled, group, retime_mode, add_template, time.perf_counter() - start
+    )
+
+
+def write_common_timing(
+    scene: bpy.types.Scene,
+    sampled: tuple,
+    group: core.GroupAlignment,
+    retime_mode: str = "AUTO",
+    add_template: bool = False,
+    seconds_align: float = 0.0,
+) -> GroupReport:
+    """common_timing's second half: the sampled takes (sample_group) retimed through the
+    group's warps, the scene range, the template armature."""
+    _check_mode(retime_mode)
+    taken, ranges, _motions, seconds_sampling = sampled
+    start = time.perf_counter()
+    first = min(r[0] for r in ranges)
+    frames = group.template.frames
+    frame_range = (first, first + frames - 1)
+    written = []
+    for take, r, warp in zip(taken, ranges, group.warps, strict=True):
+        mode = retime_mode
+        if mode == "AUTO":
+            mode, _ = chosen_mode(take.action, r, take.slot)
+        timemap = TimeMap(warp, first, r[0])
+        summary = (
+            f"retimed {take.label} (frames {r[0]}-{r[1]}) onto the common timing of "
+            f"{len(taken)} takes (frames {frame_range[0]}-{frame_range[1]})"
+        )
+
+        def record(name: str, warp=warp, take=take, r=r, mode=mode, summary=summary) -> str:
+            return result_record(
+                warp, f"{summary}, wrote '{name}'", reference="", reference_action="",
+                target=take.obj.name, target_action=take.action.name,
+                reference_range=list(frame_range), target_range=list(r), retime_mode=mode,
+                group=[t.label for t in taken], sampling="", mapping=[],
+            )  # fmt: skip
+
+        remember_scene_range(take.obj, scene)
+        written.append(
+            (take.obj.name, take.action.name,
+             _retime_owner(take.obj, take.action, take.slot, timemap, mode, record))
+        )  # fmt: skip
+    template_object = ""
+    if add_template:
+        template_object = _template_armature(scene, taken[0], group, first).name
+    scene.frame_start, scene.frame_end = frame_range
+    return GroupReport(written, group, frame_range, template_object, seconds_sampling,
+                       seconds_align, time.perf_counter() - start)  # fmt: skip
+
+
+def _template_armature(scene, take: Take, group: core.GroupAlignment, first: int):
+    """A copy of `take`'s armature that plays the group's template from scene frame `first`."""
+    from ..core.retarget import pose_from_heads
+    from .import_take import rig_rest, write_take
+
+    obj = take.obj.copy()
+    obj.data = take.obj.data.copy()
+    obj.name = f"{take.obj.name}_template"
+    if obj.animation_data is not None:
+        obj.animation_data_clear()
+    scene.collection.objects.link(obj)
+    rig = rig_rest(obj)
+    template = group.template
+    # The sampled positions are in world space: the rig's own space for the pose fit.
+    inverse = np.linalg.inv(np.array(obj.matrix_world))
+    local = template.positions @ inverse[:3, :3].T + inverse[:3, 3]
+    posed = pose_from_heads(template.with_positions(local), rig)
+    frames = first + np.arange(template.frames, dtype=np.float64)
+    writer = write_take(obj, posed, rig, obj.name, frames)
+    writer.action.use_fake_user = True
+    compat.assign_action(obj, writer.action, writer.slot)
+    return obj

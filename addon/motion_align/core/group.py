@@ -16,7 +16,7 @@ protocol and simpler to keep in joint space, where the takes are compared (docs/
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -136,6 +136,7 @@ def align_group(
     names: Sequence[str] | None = None,
     runner: Runner = None,
     progress: bool = False,
+    on_round: Callable[[int, float], bool | None] | None = None,
     **options: Any,
 ) -> GroupAlignment:
     """Aligns a group of takes to their common timing.
@@ -152,6 +153,8 @@ def align_group(
         runner: what the alignments of a round run on, as for align_many (threads, an executor
             or a dask.distributed Client).
         progress: a progress bar per round.
+        on_round: called after each round with its number and the spread; returning False
+            stops after it (the last template kept: an animator's Esc).
         **options: align()'s options (performers="different" included).
 
     Returns:
@@ -204,6 +207,8 @@ def align_group(
         warps, old = _centred(warps, frames)
         current = reparameterize(current.with_positions(mean), Warp(old, frames))
         if change < convergence:
+            break
+        if on_round is not None and on_round(rounds, spreads[-1]) is False:
             break
     # The last round's warps lead to the template before its last averaging: align once more
     # to the final template so that warps and template belong together.

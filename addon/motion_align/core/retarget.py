@@ -239,6 +239,41 @@ def _through_canonical(take: Motion, rig: RigRest) -> PosedTake:
     )
 
 
+def pose_from_heads(motion: Motion, rig: RigRest) -> PosedTake:
+    """The channels that make `rig` pass through `motion`'s joints, where the joints are the
+    rig's own bone heads by bone name and the tails of its leaf bones as ``<bone>_end`` (as the
+    add-on samples an armature, in the rig's space): each bone aims at its child joints, the
+    root bones (no parent among the joints) are moved to their heads. A template of takes of
+    this rig plays on it so. ValueError when no joint is a bone of the rig."""
+    bone = {n: b for b, n in enumerate(rig.names)}
+    index = {n: j for j, n in enumerate(motion.joint_names)}
+    if not any(n in bone for n in motion.joint_names):
+        raise ValueError("pose_from_heads: no joint of the motion is a bone of the rig")
+    heads = [-1] * len(rig.names)
+    guides = []
+    for b, name in enumerate(rig.names):
+        if name not in index:
+            continue
+        p = rig.parents[b]
+        if p < 0 or rig.names[p] not in index:
+            heads[b] = index[name]
+        children = [c for c, q in enumerate(rig.parents) if q == b and rig.names[c] in index]
+        for c in children:
+            guides.append((b, rig.heads[c], index[rig.names[c]]))
+        if not children and f"{name}_end" in index:
+            guides.append((b, rig.tail(b)[:3], index[f"{name}_end"]))
+    tracks = motion.positions.reshape(motion.frames, -1)
+    location, rotation, _scale = _pose(rig, guides, heads, tracks)
+    count = len(rig.names)
+    posed = tuple(n for n in rig.names if n in index)
+    return PosedTake(
+        np.asarray(location).reshape(motion.frames, count, 3),
+        np.asarray(rotation).reshape(motion.frames, count, 4),
+        tuple(rig.names[b] for b in range(count) if heads[b] >= 0), posed, "names",
+        tuple((n, n) for n in posed), 1.0,
+    )  # fmt: skip
+
+
 def take_onto_rig(take: Motion, rig: RigRest, match: str = "auto") -> PosedTake:
     """The channels that make `rig` play `take` (a BVH motion): bones by name when the rig has
     the take's joints (NAMES_SHARE of them), else through the canonical body joints.

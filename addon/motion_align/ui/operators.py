@@ -693,6 +693,129 @@ class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
         return jobs.batch_takes(reference, objects, target, listed, ref_action)
 
 
+class MOTIONALIGN_OT_align_common(_FromSettings, bpy.types.Operator):
+    """Retime every selected armature (or every listed take of the target) onto the group's
+    common timing: no take is the reference; one undo step"""
+
+    bl_idname = "motion_align.align_common"
+    bl_label = "To Their Common Timing"
+    bl_options = {"REGISTER", "UNDO"}
+
+    targets: StringProperty(
+        name="Takes", description="Comma-separated armatures (empty: the selected ones)"
+    )
+    target: _armature_property("target")
+    target_actions: StringProperty(
+        name="Target Actions", description="Comma-separated actions of the target, as the takes"
+    )
+    add_template: BoolProperty(
+        name="Add Template",
+        default=False,
+        description="Add a copy of the first take's armature playing the group's mean motion",
+    )
+
+    def takes(self, context) -> list:
+        listed = [_action(n) for n in _names(self.target_actions)]
+        if listed:
+            target = _object(self.target, context.scene.motion_align.target)
+            if target is None:
+                raise ValueError("choose the target armature that plays the listed actions")
+            return [(target, a) for a in listed]
+        if self.targets:
+            return [(_object(n, None), None) for n in _names(self.targets)]
+        objects = [o for o in context.selected_objects if o.type == "ARMATURE"]
+        if len(objects) < 2:
+            raise ValueError("select two armatures or more (or list the target's actions)")
+        return [(o, None) for o in sorted(objects, key=lambda o: o.name)]
+
+    def _arguments(self) -> dict:
+        options = core_options(self)
+        return {"method": options.pop("method"), "retime_mode": self.retime_mode, **options}
+
+    def _finish(self, report) -> set[str]:
+        self.report({"INFO"}, report.summary())
+        for name, _take, _written in report.takes:
+            curves.redraw_plot(bpy.data.objects[name])
+        return {"FINISHED"}
+
+    @reports_errors
+    def execute(self, context):
+        report = jobs.common_timing(
+            context.scene, self.takes(context), add_template=self.add_template,
+            **self._arguments(),
+        )  # fmt: skip
+        return self._finish(report)
+
+    # Modal from the window: the group in a worker thread, its rounds in the status bar; Esc
+    # stops after the current round (its template kept).
+    def invoke(self, context, _event):
+        self.take_settings(context)
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            takes = self.takes(context)
+            self._takes, self._motions = takes, jobs.sample_group(context.scene, takes)
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+            return {"CANCELLED"}
+        self._stop, self._round, self._out = False, 0, {}
+        self._thread = threading.Thread(target=self._compute, daemon=True)
+        self._thread.start()
+        self._timer = context.window_manager.event_timer_add(0.05, window=context.window)
+        context.window_manager.modal_handler_add(self)
+        context.workspace.status_text_set(
+            f"Motion Align: common timing of {len(takes)} takes; Esc stops after this round"
+        )
+        return {"RUNNING_MODAL"}
+
+    def _on_round(self, number: int, spread: float):
+        self._round = number
+        return not self._stop
+
+    def _compute(self) -> None:
+        try:
+            _takes, _ranges, motions, _ = self._motions
+            options = self._arguments()
+            options.pop("retime_mode")
+            method = options.pop("method")
+            for key in ("match", "anchors"):
+                options.pop(key, None)
+            self._out["group"] = jobs.core.align_group(
+                motions, method, on_round=self._on_round, **options
+            )
+        except Exception as exc:
+            self._out["error"] = exc
+
+    def modal(self, context, event):
+        if event.type == "ESC" and event.value == "PRESS":
+            self._stop = True
+            return {"RUNNING_MODAL"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        if self._thread.is_alive():
+            context.workspace.status_text_set(
+                f"Motion Align: common timing of {len(self._takes)} takes, round "
+                f"{self._round + 1}{' (stopping)' if self._stop else ''}; Esc stops after it"
+            )
+            return {"RUNNING_MODAL"}
+        context.window_manager.event_timer_remove(self._timer)
+        context.workspace.status_text_set(None)
+        try:
+            if "error" in self._out:
+                raise self._out["error"]
+            report = jobs.write_common_timing(
+                context.scene, self._motions, self._out["group"], self.retime_mode,
+                self.add_template,
+            )  # fmt: skip
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+            return {"CANCELLED"}
+        return self._finish(report)
+
+
+align_settings.annotate(MOTIONALIGN_OT_align_common)
+
+
 class MOTIONALIGN_OT_find_in_target(_FromSettings, bpy.types.Operator):
     """Find where in the target take the reference's motion happens: set the target's custom
     range to the best segment (the report lists the others), then align"""
@@ -1136,6 +1259,7 @@ classes = (
     MOTIONALIGN_OT_import_take,
     MOTIONALIGN_OT_align,
     MOTIONALIGN_OT_align_selected,
+    MOTIONALIGN_OT_align_common,
     MOTIONALIGN_OT_adjust,
     MOTIONALIGN_OT_add_sync_point,
     MOTIONALIGN_OT_remove_sync_point,
@@ -1158,6 +1282,7 @@ MENU_OPERATORS = (
     "motion_align.import_take",
     "motion_align.align",
     "motion_align.align_selected",
+    "motion_align.align_common",
     "motion_align.add_sync_point",
     "motion_align.adjust",
     "motion_align.find_in_target",

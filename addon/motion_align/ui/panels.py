@@ -220,6 +220,7 @@ class MOTIONALIGN_PT_align(_Sub, bpy.types.Panel):
         row.scale_y = 1.4
         row.operator("motion_align.align", icon="PLAY")
         row.operator("motion_align.align_selected", text="Selected", icon="SEQ_SEQUENCER")
+        layout.operator("motion_align.align_common", icon="NLA")
         s = context.scene.motion_align
         showing = s.target is not None and actions.showing_original(s.target)
         row = layout.row(align=True)
