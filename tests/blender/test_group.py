@@ -6,9 +6,10 @@ from __future__ import annotations
 
 import bpy
 import numpy as np
-from helpers import action_snapshot
 
 from motion_align.blender import actions, compat, jobs
+
+from helpers import action_snapshot
 
 MEAN_IDENTITY = 1e-9  # the warps' mean is the identity by construction (normalised time)
 
