@@ -35,8 +35,6 @@ STRENGTH = 0.5
 def known_warps(path, count: int = 8, seed: int = 0, frames: int = 300):
     """(the take resampled to `frames`, its `count` noisy retimed copies, each copy's true warp
     copy -> take)."""
-    from scipy.ndimage import gaussian_filter1d
-
     take = ma.load_bvh(path).resampled(frames)
     height = float(np.ptp(take.positions[..., 2]))
     rng = np.random.default_rng(seed)
@@ -44,11 +42,22 @@ def known_warps(path, count: int = 8, seed: int = 0, frames: int = 300):
     for i in range(count):
         warp = ma.random_warp(frames, frames, strength=STRENGTH, seed=1000 * seed + i)
         copy = warp.apply(take)
-        noise = gaussian_filter1d(rng.normal(size=copy.positions.shape), SMOOTH_FRAMES, axis=0)
+        noise = smoothed(rng.normal(size=copy.positions.shape), SMOOTH_FRAMES)
         noise *= NOISE * height / noise.std()
         copies.append(copy.with_positions(copy.positions + noise))
         truths.append(warp)
     return take, copies, truths
+
+
+def smoothed(values: np.ndarray, sigma: float) -> np.ndarray:
+    """`values` smoothed along the first axis by a Gaussian of `sigma` samples (ends reflected),
+    in numpy alone (the Python 3.10 test venv has no scipy)."""
+    radius = int(4 * sigma)
+    x = np.arange(-radius, radius + 1)
+    kernel = np.exp(-0.5 * (x / sigma) ** 2)
+    kernel /= kernel.sum()
+    padded = np.pad(values, [(radius, radius)] + [(0, 0)] * (values.ndim - 1), mode="reflect")
+    return np.apply_along_axis(lambda v: np.convolve(v, kernel, mode="valid"), 0, padded)
 
 
 def relative_errors(group, copies, truths) -> tuple[float, float]:
