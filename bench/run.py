@@ -43,6 +43,8 @@ SECTIONS = [
     ("performers", "Two performers", [sys.executable, "bench/performers.py"], None),
     ("sync_points", "Sync points: two performers with 0, 1, 2 and 4 points",
      [sys.executable, "bench/sync_points.py"], None),
+    ("group", "Group timing: many takes onto their common timing",
+     [sys.executable, "bench/group.py"], None),
     ("partial", "Partial alignment: free ends and find()", [sys.executable, "bench/partial.py"],
      None),
     ("verdict", "The verdict's thresholds, on held-out captures", [sys.executable,
