@@ -114,12 +114,16 @@ def main() -> int:
         for name, heading, *_ in SECTIONS:
             if name not in only:
                 continue
-            start = page.find(f"\n## {heading}\n")
-            if start < 0:
-                continue
-            end = page.find("\n## ", start + 1)
             i = parts.index(f"## {heading}")
             new = "\n" + "\n".join(parts[i : i + 5]) + "\n"
+            start = page.find(f"\n## {heading}\n")
+            if start < 0:  # a new section: before the first later one the page has
+                later = [h for n, h, *_ in SECTIONS[[s[0] for s in SECTIONS].index(name) + 1 :]]
+                places = [page.find(f"\n## {h}\n") for h in later]
+                start = min([q for q in places if q >= 0], default=len(page.rstrip("\n")))
+                page = page[:start] + new + page[start:]
+                continue
+            end = page.find("\n## ", start + 1)
             page = page[:start] + new + (page[end:] if end >= 0 else "")
         note = (
             f"Sections re-measured on {datetime.date.today().isoformat()} (bench/run.py --only): "
