@@ -127,3 +127,19 @@ def test_the_evidence_says_what_it_weighed(pair):
     assert len(weights) == 5 and abs(sum(weights.values()) - 1) < 1e-9
     assert ma.align(reference, target, performers="different").sync_weights is None
     assert ma.align(reference, target, anchors=[(100, 110), (200, 190)]).sync_weights is None
+
+
+def test_the_evidence_takes_marker_data():
+    # C3D markers (no body frame for some configurations on some takes): whatever cannot be
+    # prepared is left out, the points still hold.
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a = ma.load_c3d(DATA / "c3d" / "c3dorg_sample00_mac_walk1.c3d")
+        b = ma.load_c3d(DATA / "c3d" / "c3dorg_sample03_gait_pig.c3d")
+    points = [(50, 40), (100, 75)]
+    warp = ma.align(a, b, performers="different", anchors=points)
+    assert warp.sync_weights and abs(sum(warp.sync_weights.values()) - 1) < 1e-9
+    for ref, tgt in points:
+        assert abs(warp.samples[ref] - tgt) <= HARD_FRAMES

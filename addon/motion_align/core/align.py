@@ -193,24 +193,26 @@ class Problem:
 
     def _evidence_problems(self) -> list[Problem]:
         """This problem and the other configurations the sync evidence weighs (prepared once,
-        on first use): DIFFERENT_PERFORMERS_CONFIGURATIONS with this problem's other options."""
+        on first use): DIFFERENT_PERFORMERS_CONFIGURATIONS with this problem's other options,
+        those these motions cannot take (a body frame without a body) left out."""
         if self._configurations is None:
             preset = set(DIFFERENT_PERFORMERS) | {"frame", "mirror"}
             base = {k: v for k, v in self.options.items() if k not in preset}
-            self._configurations = [self] + [
-                Problem(
-                    self.reference,
-                    self.target,
-                    config["method"],
-                    "same",
-                    {
-                        **base,
-                        **{k: v for k, v in config.items() if k != "method"},
-                        "sync_evidence": False,
-                    },
-                )
-                for config in DIFFERENT_PERFORMERS_CONFIGURATIONS
-            ]
+            self._configurations = [self]
+            for config in DIFFERENT_PERFORMERS_CONFIGURATIONS:
+                settings = {k: v for k, v in config.items() if k != "method"}
+                try:
+                    self._configurations.append(
+                        Problem(
+                            self.reference,
+                            self.target,
+                            config["method"],
+                            "same",
+                            {**base, **settings, "sync_evidence": False},
+                        )
+                    )
+                except ValueError:  # a configuration these motions cannot take (no body found)
+                    continue
         return self._configurations
 
     def _result(self, out: Any, o: Any, c: Any, seconds: float) -> AlignResult:
