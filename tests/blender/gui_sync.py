@@ -9,6 +9,7 @@
 - Adjust runs modally: a sync point's marker set to another frame re-solves and retimes the
   target at once (its pose at a frame changes, the warp passes the moved point), and Enter ends
   it with the target in the panel's retime mode.
+- To Their Common Timing runs modally (the group in a worker thread) and retimes every take.
 
 Prints "N passed, N failed" and exits with 1 if any check failed.
 """
@@ -153,6 +154,38 @@ def after_adjust():
     target = bpy.context.scene.motion_align.target
     ended = actions.time_track(target) is None and actions.aligned_result(target) is not None
     check("Enter ends Adjust in the panel's retime mode", ended)
+    # To Their Common Timing from the window: modal, the takes retimed when it ends.
+    from motion_align.blender import jobs
+
+    ref = bpy.data.objects["karate_1"]
+    names = [ref.name]
+    for i in range(2):
+        copy = ref.copy()
+        copy.name = f"group_take_{i}"
+        bpy.context.scene.collection.objects.link(copy)
+        jobs.reparameterize(copy, seed=i, strength=0.5)
+        names.append(copy.name)
+    state["group"] = names
+    win, area, region = context()
+    with bpy.context.temp_override(window=win, area=area, region=region):
+        result = bpy.ops.motion_align.align_common("INVOKE_DEFAULT", targets=",".join(names))
+    check("To Their Common Timing runs modally", result == {"RUNNING_MODAL"}, str(result))
+    state["group_started"] = time.monotonic()
+    bpy.app.timers.register(wait_for_the_group, first_interval=0.2)
+    return None
+
+
+def wait_for_the_group():
+    done = [actions.aligned_result(bpy.data.objects[n]) for n in state["group"]]
+    if not all(done) and time.monotonic() - state["group_started"] < 60:
+        return 0.2
+    check("the common timing retimes every take",
+          all(r is not None and r.get("group") == state["group"] for r in done))  # fmt: skip
+    finish()
+    return None
+
+
+def finish():
     for name, detail in state["failures"]:
         print(f"FAILED: {name} {detail}")
     print(f"{state['passed']} passed, {len(state['failures'])} failed", flush=True)
@@ -171,7 +204,7 @@ def guarded(fn):
 
 
 for _name in ("start", "step", "after_enter", "after_escape", "move_marker", "after_move",
-              "after_adjust"):  # fmt: skip
+              "after_adjust", "wait_for_the_group"):  # fmt: skip
     globals()[_name] = guarded(globals()[_name])
 motion_align.register()
 bpy.ops.wm.open_mainfile(filepath=os.path.join(ROOT, "blend_samples", "karate_pair.blend"))
