@@ -53,6 +53,14 @@ def test_same_name_markers_are_sync_points_and_the_keys_stay(pair):
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     assert abs(_warp_at(target, 400) - (round(free) + 12)) <= HARD_FRAMES
     assert actions.aligned_result(target)["sync_names"] == ["contact"]
+    # A pair made by hand gets its tolerance from the panel's button.
+    kw = dict(reference=ref.name, target=target.name)
+    assert bpy.ops.motion_align.sync_point_tolerance(name="contact", tolerance=2.0, **kw) == {
+        "FINISHED"
+    }
+    assert sync_points.sync_points(ref_action, tgt_action)[0].tolerance == 2.0
+    with pytest.raises(RuntimeError, match="has no marker 'nothing'"):
+        bpy.ops.motion_align.sync_point_tolerance(name="nothing", **kw)
     # A marker of one take alone is no sync point.
     ref_action.pose_markers.new("only here").frame = 500
     assert len(sync_points.sync_points(ref_action, tgt_action)) == 1

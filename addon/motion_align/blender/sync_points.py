@@ -96,6 +96,15 @@ def add_sync_point(
     return name
 
 
+def set_tolerance(target: bpy.types.Action, name: str, tolerance: float) -> None:
+    """Sets point `name`'s tolerance (target frames, >= 0) on the target take."""
+    if not tolerance >= 0:
+        raise ValueError(f"a sync point's tolerance must be >= 0, got {tolerance}")
+    if not any(m.name == name for m in target.pose_markers):
+        raise ValueError(f"the target take '{target.name}' has no marker '{name}'")
+    target[tolerance_key(name)] = float(tolerance)
+
+
 def remove_sync_point(reference: bpy.types.Action, target: bpy.types.Action, name: str) -> None:
     """Removes the markers named `name` from both takes, and its tolerance."""
     for action in (reference, target):

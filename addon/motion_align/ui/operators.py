@@ -606,6 +606,39 @@ class MOTIONALIGN_OT_add_sync_point(_FromSettings, bpy.types.Operator):
         return {"PASS_THROUGH"}
 
 
+class MOTIONALIGN_OT_sync_point_tolerance(_FromSettings, bpy.types.Operator):
+    """Give this sync point a tolerance (target frames the warp may miss it by; 0: pinned),
+    editable in the list from then on"""
+
+    bl_idname = "motion_align.sync_point_tolerance"
+    bl_label = "Sync Point Tolerance"
+    bl_options = {"REGISTER", "UNDO"}
+
+    name: StringProperty(name="Name", description="the markers' name")
+    tolerance: FloatProperty(name="Tolerance", default=0.0, min=0.0)
+    reference: _armature_property("reference")
+    target: _armature_property("target")
+    target_action: _action_property("target")
+
+    def execute(self, context):
+        try:
+            reference, target = self.armatures(context)
+            _ref_action, tgt_action = sync_points.panel_takes(
+                reference, target, _action(self.target_action)
+            )
+            sync_points.set_tolerance(tgt_action, self.name, self.tolerance)
+        except Exception as exc:
+            self.report({"ERROR"}, error_text(exc))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, _event):
+        name, tolerance = self.name, self.tolerance
+        self.take_settings(context)
+        self.name, self.tolerance = name, tolerance
+        return self.execute(context)
+
+
 class MOTIONALIGN_OT_remove_sync_point(_FromSettings, bpy.types.Operator):
     """Remove this sync point's markers from both takes"""
 
@@ -1262,6 +1295,7 @@ classes = (
     MOTIONALIGN_OT_align_common,
     MOTIONALIGN_OT_adjust,
     MOTIONALIGN_OT_add_sync_point,
+    MOTIONALIGN_OT_sync_point_tolerance,
     MOTIONALIGN_OT_remove_sync_point,
     MOTIONALIGN_OT_find_in_target,
     MOTIONALIGN_OT_apply_warp,

@@ -270,8 +270,9 @@ class MOTIONALIGN_PT_sync_points(_Sub, bpy.types.Panel):
                 key = sync_points.tolerance_key(p.name)
                 if key in tgt_action:
                     split.prop(tgt_action, f'["{key}"]', text="±")
-                else:
-                    split.label(text="± 0")
+                else:  # a marker pair made by hand: pinned until given a tolerance
+                    op = split.operator("motion_align.sync_point_tolerance", text="± 0")
+                    op.name = p.name
         row = layout.row(align=True)
         row.operator("motion_align.add_sync_point", text="Add Point", icon="MARKER_HLT")
         row.operator("motion_align.adjust", icon="TIME")
