@@ -58,3 +58,19 @@ def test_three_takes_get_their_common_timing(open_sample, tmp_path):
         assert bpy.ops.motion_align.revert(target=t.name) == {"FINISHED"}
     originals = [compat.object_action(t)[0] for t in takes]
     assert [action_snapshot(a) for a in originals] == before
+
+
+def test_a_rigs_takes_get_their_common_timing(open_sample):
+    _scene, ref, _target = open_sample("karate_pair.blend")
+    original = compat.object_action(ref)[0]
+    copies = []
+    for i in range(2):
+        copy = original.copy()
+        copy.name = f"karate_take_{i}"
+        copy.use_fake_user = True
+        copies.append(copy)
+    names = ",".join(a.name for a in (original, *copies))
+    assert bpy.ops.motion_align.align_common(target=ref.name, target_actions=names) == {"FINISHED"}
+    results = [actions.take_result(ref, a) for a in (original, *copies)]
+    assert all(r is not None for r in results)
+    assert compat.object_action(ref)[0].name == f"{copies[-1].name}_aligned"  # the last plays

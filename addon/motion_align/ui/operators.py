@@ -746,11 +746,27 @@ class MOTIONALIGN_OT_align_common(_FromSettings, bpy.types.Operator):
         default=False,
         description="Add a copy of the first take's armature playing the group's mean motion",
     )
+    use_rig_actions: BoolProperty(
+        name="Actions of the Target",
+        default=False,
+        description="The takes are the target's actions (animating its bones, name filtered)",
+    )
+    action_filter: StringProperty(name="Filter", description="Only actions containing this text")
+
+    def take_settings(self, context) -> None:
+        super().take_settings(context)
+        s = context.scene.motion_align
+        self.use_rig_actions = s.batch_source == "ACTIONS"
+        self.action_filter = s.batch_filter
 
     def takes(self, context) -> list:
         listed = [_action(n) for n in _names(self.target_actions)]
+        target = _object(self.target, context.scene.motion_align.target)
+        if self.use_rig_actions and not listed and target is not None:
+            listed = [
+                a for a in jobs.rig_actions(target) if self.action_filter.lower() in a.name.lower()
+            ]
         if listed:
-            target = _object(self.target, context.scene.motion_align.target)
             if target is None:
                 raise ValueError("choose the target armature that plays the listed actions")
             return [(target, a) for a in listed]
