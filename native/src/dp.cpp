@@ -143,20 +143,38 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
     penalty.r1 = r1.data();
     penalty.r2 = r2.data();
   }
+  // Sync points: their window (which validates and names them); hard ones only split the grid
+  // into independent sub-grids between them, as tolerance 0 does for the corridor's anchors.
   const bool sync = !options.anchor_tolerances.empty() && !options.anchors.empty();
-  const auto anchors = sync ? std::vector<std::pair<int, int>>{} : integer_anchors(options, n, m);
+  std::vector<std::pair<int, int>> anchors;
+  Window sync_win;
+  std::vector<int> sync_rows;
+  bool split = false;
+  if (sync) {
+    sync_win = internal::sync_window(
+        options.anchors, options.anchor_tolerances, n, m, options.neighbourhood,
+        options.window.lo.empty() ? full_window(n, m) : options.window, &sync_rows);
+    split = std::all_of(options.anchor_tolerances.begin(), options.anchor_tolerances.end(),
+                        [](double t) { return t == 0.0; });
+    if (split) {
+      for (int r : sync_rows) anchors.emplace_back(r, sync_win.lo[r]);
+    }
+  } else {
+    anchors = integer_anchors(options, n, m);
+    split = !anchors.empty() && options.tolerance == 0;
+  }
 
   Solution out;
   out.best = 0.0;
   if (options.keep_energy_field) out.field = RowMatrix::Constant(n, m, kNaN);
   double* field = options.keep_energy_field ? out.field.data() : nullptr;
 
-  if (anchors.empty() || options.tolerance > 0) {
+  if (!split) {
     Window window = options.window.lo.empty() ? full_window(n, m) : options.window;
     std::vector<int> must_rows;
     if (sync) {
-      window = internal::sync_window(options.anchors, options.anchor_tolerances, n, m,
-                                     options.neighbourhood, window, &must_rows);
+      window = std::move(sync_win);
+      must_rows = sync_rows;
     } else if (!anchors.empty()) {
       window = anchored_window(options.anchors, options.tolerance, options.spread, n, m, window);
       if (options.anchor_nodes) {
