@@ -615,7 +615,9 @@ class MOTIONALIGN_OT_sync_point_tolerance(_FromSettings, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     name: StringProperty(name="Name", description="the markers' name")
-    tolerance: FloatProperty(name="Tolerance", default=0.0, min=0.0)
+    tolerance: FloatProperty(
+        name="Tolerance", default=0.0, min=0.0, description="target frames the warp may miss by"
+    )
     reference: _armature_property("reference")
     target: _armature_property("target")
     target_action: _action_property("target")
