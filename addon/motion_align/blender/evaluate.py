@@ -5,7 +5,9 @@ falls back to ``frame_set`` (sampling.py)."""
 
 from __future__ import annotations
 
+import hashlib
 import re
+from dataclasses import dataclass
 
 import bpy
 import numpy as np
@@ -100,12 +102,42 @@ def _pose_values(bones, name: str, width: int) -> np.ndarray:
     return values.reshape(len(bones), width).astype(np.float64)
 
 
-def sample_action(
-    obj: bpy.types.Object, action: bpy.types.Action, slot, frames: np.ndarray
-) -> np.ndarray:
-    """World positions (F, N, 3) of sampling.joint_names(obj) (bone heads, then the tails of
-    leaf bones) at `frames`, with `action` evaluated on `obj`'s bones; call only when
-    obstacle() is None. Bones the action does not animate keep their current pose values.
+@dataclass
+class ActionInputs:
+    """Everything the fast path's positions depend on, read from Blender once: the evaluated
+    curves' keys (one buffer per attribute), their interpolation, offsets, extrapolation and
+    targets (channel, bone, component), the bones' current pose values, their rest matrices,
+    lengths, parents, rotation modes, connected and leaf bones, and the object's matrix."""
+
+    keys: dict[str, np.ndarray]
+    codes: np.ndarray
+    offsets: np.ndarray
+    extrapolations: list
+    targets: list[tuple[str, int, int]]
+    values: dict[str, np.ndarray]
+    rest: np.ndarray
+    lengths: np.ndarray
+    parents: list[int]
+    modes: list[str]
+    connected: list[int]
+    leaves: list[int]
+    matrix: np.ndarray
+
+    def digest(self) -> str:
+        """A hash of every input: two takes with equal digests sample alike (sampling's
+        cache key)."""
+        h = hashlib.blake2b(digest_size=16)
+        arrays = [*self.keys.values(), self.codes, self.offsets, *self.values.values(),
+                  self.rest, self.lengths, self.matrix]  # fmt: skip
+        for a in arrays:
+            h.update(np.ascontiguousarray(a).tobytes())
+        h.update(repr((self.extrapolations, self.targets, self.parents, self.modes,
+                       self.connected, self.leaves)).encode())  # fmt: skip
+        return h.hexdigest()
+
+
+def read_action(obj: bpy.types.Object, action: bpy.types.Action, slot) -> ActionInputs:
+    """The inputs of `action` evaluated on `obj` (call only when obstacle() is None).
     FrameSetNeeded when a curve has keys with easing interpolation."""
     bones = obj.pose.bones
     index = {b.name: i for i, b in enumerate(bones)}
@@ -141,36 +173,6 @@ def sample_action(
         else:
             keys["handle_left"][2 * a : 2 * b] = keys["co"][2 * a : 2 * b]
             keys["handle_right"][2 * a : 2 * b] = keys["co"][2 * a : 2 * b]
-    frames = np.asarray(frames, dtype=np.float64)
-    if chosen:
-        sampled = animation.evaluate_curves(
-            keys["co"],
-            keys["handle_left"],
-            keys["handle_right"],
-            codes,
-            offsets,
-            [animation.EXTRAPOLATIONS[fc.extrapolation] for fc, *_ in chosen],
-            frames,
-        )
-    else:
-        sampled = np.empty((frames.size, 0))
-    targets = [(name, bone, component) for _, name, bone, component in chosen]
-    per_frame = {
-        name: np.repeat(v[None], frames.size, axis=0) for name, v in values.items()
-    }  # (F, B, width)
-    for column, (name, bone, component) in enumerate(targets):
-        per_frame[name][:, bone, component] = sampled[:, column]
-    connected = [i for i, b in enumerate(bones) if b.bone.use_connect]
-    per_frame["location"][:, connected] = 0.0  # Blender ignores a connected bone's location
-    modes = [b.rotation_mode for b in bones]
-    rotation = np.zeros((frames.size, n, 4))
-    for b, mode in enumerate(modes):
-        if mode == "QUATERNION":
-            rotation[:, b] = per_frame["rotation_quaternion"][:, b]
-        elif mode == "AXIS_ANGLE":
-            rotation[:, b] = per_frame["rotation_axis_angle"][:, b]
-        else:
-            rotation[:, b, :3] = per_frame["rotation_euler"][:, b]
     data_bones = obj.data.bones
     rest = np.empty(16 * n, dtype=np.float32)
     lengths = np.empty(n, dtype=np.float32)
@@ -178,16 +180,72 @@ def sample_action(
     for i, bone in enumerate(bone_order):
         rest[16 * i : 16 * i + 16] = np.array(bone.matrix_local, dtype=np.float32).ravel()
         lengths[i] = bone.length
-    parents = [index[b.parent.name] if b.parent is not None else -1 for b in bones]
-    leaves = [i for i, b in enumerate(bones) if not b.children]
+    return ActionInputs(
+        keys=keys,
+        codes=codes,
+        offsets=offsets,
+        extrapolations=[animation.EXTRAPOLATIONS[fc.extrapolation] for fc, *_ in chosen],
+        targets=[(name, bone, component) for _, name, bone, component in chosen],
+        values=values,
+        rest=rest.reshape(n, 4, 4),
+        lengths=lengths,
+        parents=[index[b.parent.name] if b.parent is not None else -1 for b in bones],
+        modes=[b.rotation_mode for b in bones],
+        connected=[i for i, b in enumerate(bones) if b.bone.use_connect],
+        leaves=[i for i, b in enumerate(bones) if not b.children],
+        matrix=np.array(obj.matrix_world, dtype=np.float64),
+    )
+
+
+def positions(inputs: ActionInputs, frames: np.ndarray) -> np.ndarray:
+    """World positions (F, N, 3) of sampling.joint_names(obj) (bone heads, then the tails of
+    leaf bones) at `frames`, from the inputs read_action gave. Touches no Blender data."""
+    frames = np.asarray(frames, dtype=np.float64)
+    if inputs.targets:
+        sampled = animation.evaluate_curves(
+            inputs.keys["co"],
+            inputs.keys["handle_left"],
+            inputs.keys["handle_right"],
+            inputs.codes,
+            inputs.offsets,
+            inputs.extrapolations,
+            frames,
+        )
+    else:
+        sampled = np.empty((frames.size, 0))
+    per_frame = {
+        name: np.repeat(v[None], frames.size, axis=0) for name, v in inputs.values.items()
+    }  # (F, B, width)
+    for column, (name, bone, component) in enumerate(inputs.targets):
+        per_frame[name][:, bone, component] = sampled[:, column]
+    per_frame["location"][:, inputs.connected] = 0.0  # Blender ignores a connected bone's location
+    n = len(inputs.modes)
+    rotation = np.zeros((frames.size, n, 4))
+    for b, mode in enumerate(inputs.modes):
+        if mode == "QUATERNION":
+            rotation[:, b] = per_frame["rotation_quaternion"][:, b]
+        elif mode == "AXIS_ANGLE":
+            rotation[:, b] = per_frame["rotation_axis_angle"][:, b]
+        else:
+            rotation[:, b, :3] = per_frame["rotation_euler"][:, b]
     return animation.pose_positions(
-        rest.reshape(n, 4, 4),
-        lengths,
-        parents,
-        modes,
-        np.array(obj.matrix_world, dtype=np.float64),
+        inputs.rest,
+        inputs.lengths,
+        inputs.parents,
+        inputs.modes,
+        inputs.matrix,
         per_frame["location"],
         rotation,
         per_frame["scale"],
-        leaves,
+        inputs.leaves,
     )
+
+
+def sample_action(
+    obj: bpy.types.Object, action: bpy.types.Action, slot, frames: np.ndarray
+) -> np.ndarray:
+    """World positions (F, N, 3) of sampling.joint_names(obj) (bone heads, then the tails of
+    leaf bones) at `frames`, with `action` evaluated on `obj`'s bones; call only when
+    obstacle() is None. Bones the action does not animate keep their current pose values.
+    FrameSetNeeded when a curve has keys with easing interpolation."""
+    return positions(read_action(obj, action, slot), frames)

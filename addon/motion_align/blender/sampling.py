@@ -10,7 +10,6 @@ drivers, NLA ...). Either way the scene shows what it showed before: the take is
 
 from __future__ import annotations
 
-import hashlib
 from collections import OrderedDict
 from dataclasses import dataclass
 
@@ -25,36 +24,12 @@ from .actions import TIME_TRACK, Playing, Take, action_range, take_of
 FAST_PATH = "F-curves"
 #: How `Sampled.path` names a take sampled before and unchanged since (sample_take's cache).
 CACHED = "cached"
-#: Takes sampled on the fast path, by fingerprint (take_fingerprint): a re-solve after a sync
-#: point moved samples nothing. Numbers only, no Blender data (which undo may free).
+#: Takes sampled on the fast path, by a hash of everything their positions depend on
+#: (evaluate.ActionInputs.digest, read once for the sampling itself), the range and the fps: a
+#: re-solve after a sync point moved evaluates nothing. Numbers only, no Blender data (which
+#: undo may free).
 _SAMPLED: OrderedDict[tuple, Motion] = OrderedDict()
 CACHE_TAKES = 8
-
-
-def take_fingerprint(take: Take, frame_range: tuple[int, int]) -> tuple:
-    """Everything the fast path's positions depend on: the names, the range, the object's
-    matrix, the rest pose and every F-curve of the action (keys, handles, interpolation,
-    extrapolation, modifiers, mute). Two equal fingerprints sample alike."""
-    obj, action = take.obj, take.action
-    h = hashlib.blake2b(digest_size=16)
-    h.update(np.array(obj.matrix_world, dtype=np.float64).tobytes())
-    for bone in obj.data.bones:
-        h.update(bone.name.encode())
-        h.update(np.array(bone.matrix_local, dtype=np.float64).tobytes())
-    for fc in compat.action_fcurves(action, take.slot):
-        points = fc.keyframe_points
-        n = len(points)
-        h.update(f"{fc.data_path}[{fc.array_index}]{fc.mute}{fc.extrapolation}".encode())
-        h.update(f"{len(fc.modifiers)}:{n}".encode())
-        for name in ("co", "handle_left", "handle_right"):
-            values = np.empty(2 * n, dtype=np.float32)
-            points.foreach_get(name, values)
-            h.update(values.tobytes())
-        kinds = np.empty(n, dtype=np.int32)
-        points.foreach_get("interpolation", kinds)
-        h.update(kinds.tobytes())
-    slot = getattr(take.slot, "identifier", "")
-    return (obj.name, action.name, slot, tuple(frame_range), h.hexdigest())
 
 
 def forget_samples() -> None:
@@ -131,20 +106,19 @@ def sample_take(scene: bpy.types.Scene, take: Take, frame_range: tuple[int, int]
     start, end = frame_range
     frames = np.arange(int(start), int(end) + 1, dtype=np.float64)
     reason = evaluate.obstacle(obj, take.action, take.slot, own_track=obj.get(TIME_TRACK))
-    key = (
-        None
-        if reason is not None
-        else (*take_fingerprint(take, (int(start), int(end))), _fps(scene))
-    )
-    if key is not None and key in _SAMPLED:
-        _SAMPLED.move_to_end(key)
-        return Sampled(_SAMPLED[key], (int(start), int(end)), CACHED)
+    key = None
     if reason is None:
         try:
-            positions = evaluate.sample_action(obj, take.action, take.slot, frames)
-            path = FAST_PATH
+            inputs = evaluate.read_action(obj, take.action, take.slot)
         except evaluate.FrameSetNeeded as exc:
             reason = str(exc)
+    if reason is None:
+        key = (inputs.digest(), int(start), int(end), _fps(scene))
+        if key in _SAMPLED:
+            _SAMPLED.move_to_end(key)
+            return Sampled(_SAMPLED[key], (int(start), int(end)), CACHED)
+        positions = evaluate.positions(inputs, frames)
+        path = FAST_PATH
     if reason is not None:
         current, subframe = scene.frame_current, scene.frame_subframe
         try:
