@@ -673,7 +673,42 @@ class MOTIONALIGN_OT_remove_sync_point(_FromSettings, bpy.types.Operator):
         return self.execute(context)
 
 
-class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
+class _TargetTakes:
+    """The batch's choice of takes on the target, shared by Align Selected and To Their Common
+    Timing: listed actions, or (the panel's batch source) every take of the target, filtered."""
+
+    target: _armature_property("target")
+    target_actions: StringProperty(
+        name="Target Actions",
+        description="Comma-separated actions of the target, as the takes, one after the other",
+    )
+    use_rig_actions: BoolProperty(
+        name="Actions of the Target",
+        default=False,
+        description="Every take of the target (actions animating its bones, name filtered)",
+    )
+    action_filter: StringProperty(name="Filter", description="Only actions containing this text")
+
+    def take_settings(self, context) -> None:
+        super().take_settings(context)
+        s = context.scene.motion_align
+        self.use_rig_actions = s.batch_source == "ACTIONS"
+        self.action_filter = s.batch_filter
+
+    def listed_takes(self, target) -> list:
+        """The target's actions given by name, else with use_rig_actions its takes (ValueError
+        without a target then)."""
+        listed = [_action(n) for n in _names(self.target_actions)]
+        if self.use_rig_actions and not listed:
+            if target is None:
+                raise ValueError("choose the target armature whose takes are aligned")
+            listed = [
+                a for a in jobs.rig_actions(target) if self.action_filter.lower() in a.name.lower()
+            ]
+        return listed
+
+
+class MOTIONALIGN_OT_align_selected(_TargetTakes, _Aligning, bpy.types.Operator):
     """Align every selected armature (or every listed take of the target) to the reference, one
     after the other, in one undo step"""
 
@@ -685,23 +720,6 @@ class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
         name="Targets",
         description="Comma-separated armatures (empty: the selected ones, or the listed actions)",
     )
-    target: _armature_property("target")
-    target_actions: StringProperty(
-        name="Target Actions",
-        description="Comma-separated actions of the target to align, one after the other",
-    )
-    use_rig_actions: BoolProperty(
-        name="Actions of the Target",
-        default=False,
-        description="Align every take of the target (actions animating its bones, name filtered)",
-    )
-    action_filter: StringProperty(name="Filter", description="Only actions containing this text")
-
-    def take_settings(self, context) -> None:
-        super().take_settings(context)
-        s = context.scene.motion_align
-        self.use_rig_actions = s.batch_source == "ACTIONS"
-        self.action_filter = s.batch_filter
 
     def takes(self, context):
         s = context.scene.motion_align
@@ -710,13 +728,7 @@ class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
             raise ValueError("choose a reference armature")
         target = _object(self.target, s.target)
         ref_action = _action(self.reference_action)
-        listed = [_action(n) for n in _names(self.target_actions)]
-        if self.use_rig_actions and not listed:
-            if target is None:
-                raise ValueError("choose the target armature whose takes are aligned")
-            listed = [
-                a for a in jobs.rig_actions(target) if self.action_filter.lower() in a.name.lower()
-            ]
+        listed = self.listed_takes(target)
         if self.targets:
             objects = [_object(n, None) for n in _names(self.targets)]
         elif listed:
@@ -728,7 +740,7 @@ class MOTIONALIGN_OT_align_selected(_Aligning, bpy.types.Operator):
         return jobs.batch_takes(reference, objects, target, listed, ref_action)
 
 
-class MOTIONALIGN_OT_align_common(_FromSettings, bpy.types.Operator):
+class MOTIONALIGN_OT_align_common(_TargetTakes, _FromSettings, bpy.types.Operator):
     """Retime every selected armature (or every listed take of the target) onto the group's
     common timing: no take is the reference; one undo step"""
 
@@ -739,38 +751,18 @@ class MOTIONALIGN_OT_align_common(_FromSettings, bpy.types.Operator):
     targets: StringProperty(
         name="Takes", description="Comma-separated armatures (empty: the selected ones)"
     )
-    target: _armature_property("target")
-    target_actions: StringProperty(
-        name="Target Actions", description="Comma-separated actions of the target, as the takes"
-    )
     add_template: BoolProperty(
         name="Add Template",
         default=False,
         description="Add a copy of the first take's armature playing the group's mean motion",
     )
-    use_rig_actions: BoolProperty(
-        name="Actions of the Target",
-        default=False,
-        description="The takes are the target's actions (animating its bones, name filtered)",
-    )
-    action_filter: StringProperty(name="Filter", description="Only actions containing this text")
-
-    def take_settings(self, context) -> None:
-        super().take_settings(context)
-        s = context.scene.motion_align
-        self.use_rig_actions = s.batch_source == "ACTIONS"
-        self.action_filter = s.batch_filter
 
     def takes(self, context) -> list:
-        listed = [_action(n) for n in _names(self.target_actions)]
         target = _object(self.target, context.scene.motion_align.target)
-        if self.use_rig_actions and not listed and target is not None:
-            listed = [
-                a for a in jobs.rig_actions(target) if self.action_filter.lower() in a.name.lower()
-            ]
+        if target is None and _names(self.target_actions):
+            raise ValueError("choose the target armature that plays the listed actions")
+        listed = self.listed_takes(target) if target is not None else []
         if listed:
-            if target is None:
-                raise ValueError("choose the target armature that plays the listed actions")
             return [(target, a) for a in listed]
         if self.targets:
             return [(_object(n, None), None) for n in _names(self.targets)]
