@@ -27,8 +27,10 @@ import traceback
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bpy  # noqa: E402
+from gui_window import window_context  # noqa: E402
 
 import motion_align  # noqa: E402
 from motion_align.blender import actions  # noqa: E402
@@ -52,13 +54,6 @@ def check(name: str, fn) -> None:
         results.append((name, None))
     except Exception:  # report every failure, keep going
         results.append((name, traceback.format_exc()))
-
-
-def window_context():
-    win = bpy.context.window_manager.windows[0]
-    area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
-    region = next(r for r in area.regions if r.type == "WINDOW")
-    return win, area, region
 
 
 def undo_restores_the_previous_state() -> None:

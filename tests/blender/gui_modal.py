@@ -20,21 +20,16 @@ import traceback
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bpy  # noqa: E402
+from gui_window import window_context as context  # noqa: E402
 
 import motion_align  # noqa: E402
 from motion_align.blender import actions, jobs  # noqa: E402
 
 TAKES = 8
 state: dict = {"failures": [], "passed": 0}
-
-
-def context():
-    win = bpy.context.window_manager.windows[0]
-    area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
-    region = next(r for r in area.regions if r.type == "WINDOW")
-    return win, area, region
 
 
 def aligned() -> list[str]:

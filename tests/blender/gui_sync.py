@@ -23,22 +23,17 @@ import traceback
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bpy  # noqa: E402
 import numpy as np  # noqa: E402
+from gui_window import window_context as context  # noqa: E402
 
 import motion_align  # noqa: E402
 from motion_align.blender import actions, sync_points  # noqa: E402
 
 REFERENCE_FRAME, STEPS = 60, 7  # the point marked, and the arrow presses to the target's frame
 state: dict = {"failures": [], "passed": 0}
-
-
-def context():
-    win = bpy.context.window_manager.windows[0]
-    area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
-    region = next(r for r in area.regions if r.type == "WINDOW")
-    return win, area, region
 
 
 def check(name: str, condition: bool, detail: str = "") -> None:
