@@ -25,7 +25,7 @@ import numpy as np
 from .batch import align_many
 from .distribute import Clip, Runner, check_clip, load_clip, names_of
 from .motion import Motion
-from .rig import canonical_motion
+from .rig import canonical_motion, pose_distance
 from .warp import Warp, reparameterize
 
 #: Largest relative change of the spread (the mean pose distance of the takes to the template)
@@ -86,12 +86,11 @@ def _floor_fit(moving: np.ndarray, fixed: np.ndarray) -> np.ndarray:
     return out
 
 
-def _spread(positions: np.ndarray, template: np.ndarray) -> np.ndarray:
-    """Mean joint distance of each take's placed positions (T, K, J, 3) to the template, each
-    frame centred on its joints' mean (as rig.pose_distance)."""
-    p = positions - positions.mean(axis=2, keepdims=True)
-    t = template - template.mean(axis=1, keepdims=True)
-    return np.linalg.norm(p - t[None], axis=3).mean(axis=(1, 2))
+def _spread(like: Motion, positions: np.ndarray, template: np.ndarray) -> np.ndarray:
+    """rig.pose_distance of each take's placed positions (T, K, J, 3) to the template (K, J,
+    3), on `like`'s joints."""
+    mean = like.with_positions(template)
+    return np.array([pose_distance(like.with_positions(p), mean) for p in positions])
 
 
 def _on_common_joints(takes: list[Motion], joints: Sequence[str] | None) -> list[Motion]:
@@ -184,7 +183,7 @@ def align_group(
         resampled = [t.resampled(frames) for t in takes]
         placed = np.array([_floor_fit(r.positions, resampled[0].positions) for r in resampled])
         mean = placed.mean(axis=0)
-        current = resampled[int(np.argmin(_spread(placed, mean)))]
+        current = resampled[int(np.argmin(_spread(resampled[0], placed, mean)))]
     frames = current.frames
     spreads: list[float] = []
     change = np.inf
@@ -201,7 +200,7 @@ def align_group(
             ]
         )
         mean = aligned.mean(axis=0)
-        spreads.append(float(_spread(aligned, mean).mean()))
+        spreads.append(float(_spread(current, aligned, mean).mean()))
         if len(spreads) > 1:
             change = abs(spreads[-2] - spreads[-1]) / max(spreads[-2], 1e-12)
         warps, old = _centred(warps, frames)
@@ -221,7 +220,7 @@ def align_group(
             for w, t in zip(warps, takes, strict=True)
         ]
     )
-    spread = _spread(aligned, current.positions)
+    spread = _spread(current, aligned, current.positions)
     phase = float(
         np.mean([np.mean((w.samples / (w.target_frames - 1) - np.linspace(0, 1, frames)) ** 2)
                  for w in warps])
