@@ -151,7 +151,9 @@ class Problem:
         points = self._points(c)
         if self.sync_evidence and points and window is None:
             samples, weights = weighted_warp(
-                [p._through for p in self._evidence_problems()], points
+                [p._through for p in self._evidence_problems()],
+                points,
+                np.asarray(out.warp.samples),
             )
         seconds = time.perf_counter() - start
         result = self._result(out, o, c, seconds)

@@ -46,10 +46,15 @@ def leave_one_out_miss(
 def weighted_warp(
     solvers: Sequence[Callable[[list], np.ndarray]],
     points: Sequence[tuple[float, float, float]],
+    first: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The evidence-weighted mean of the warps through `points` of each configuration
-    (`solvers[c](points)` gives its samples), and the weights (summing to 1)."""
-    warps = [solve(list(points)) for solve in solvers]
+    (`solvers[c](points)` gives its samples; `first`, when given, is the first one's, already
+    solved), and the weights (summing to 1)."""
+    warps = [
+        first if c == 0 and first is not None else solve(list(points))
+        for c, solve in enumerate(solvers)
+    ]
     misses = np.array([leave_one_out_miss(solve, points) for solve in solvers])
     weights = 1.0 / (PLAY_FRAMES + misses)
     weights /= weights.sum()
