@@ -4,7 +4,9 @@ random warps) with 0, 1, 2 and 4 sync points at the true correspondences of each
 (evenly spaced: at a third and two thirds for two), exact (pinned) and placed 3 frames off
 (alternately early and late) as soft points of tolerance 3; performers="different" with its
 sync evidence, beside the same points as constraints only (sync_evidence=False). Measured also
-on held-out segments (starting 2.5 s later) and seeds the tests do not use.
+on held-out segments (starting 2.5 s later) and seeds the tests do not use, and on another
+lab's captures no test tunes to: the C3D gait pairs of bench/events.py with one labelled event
+(the middle matched one) given as a sync point, the other events scored (ms).
 
     python bench/sync_points.py
 """
@@ -103,7 +105,53 @@ def main() -> int:
                 if off == 0 and evidence:
                     seconds = seconds_
             print(f"| {count} | {' | '.join(cells)} | {1e3 * seconds:.0f} |", flush=True)
+    events_table()
     return 0
+
+
+def events_table() -> None:
+    """The C3D gait pairs (bench/events.py: five people, four labs, cut to the same strides):
+    each pair's mean error (ms) on its labelled events but the middle one, without and with
+    that one as a sync point."""
+    import warnings
+
+    import events
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        pairs = events.cases()
+    print(
+        "\nC3D gait pairs (other labs' captures, their labelled events), one event as a sync "
+        "point; mean error on the other events, ms (worst pair; pairs worse with it)\n"
+    )
+    print("| configuration | no point | one labelled event as a sync point |")
+    print("|---|---:|---:|")
+    for label, options in (
+        ("default", {}),
+        ('performers="different"', {"performers": "different"}),
+    ):
+        scores = {False: [], True: []}
+        for _name, reference, target, _ in pairs:
+            matched = events.matched(reference.events, target.events)
+            k = len(matched) // 2
+            held = matched[:k] + matched[k + 1 :]
+            if not held:
+                continue
+            for use in (False, True):
+                anchors = [tuple(map(float, matched[k]))] if use else None
+                warp = ma.align(reference, target, anchors=anchors, **options)
+                frames = np.arange(warp.reference_frames)
+                ms = [
+                    abs(np.interp(x, frames, warp.samples) - y) / target.fps * 1e3 for x, y in held
+                ]
+                scores[use].append(np.mean(ms))
+        without, with_point = np.array(scores[False]), np.array(scores[True])
+        worse = int((with_point > without + 1e-9).sum())
+        print(
+            f"| {label} | {without.mean():.1f} ({without.max():.1f}) | {with_point.mean():.1f} "
+            f"({with_point.max():.1f}; {worse} of {len(without)} worse) |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":
