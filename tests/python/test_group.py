@@ -22,7 +22,12 @@ import group as protocol  # bench/group.py: one protocol for the bench and here
 #: Relative warps against direct pairwise alignment's error on the same pairs (the issue's
 #: bound); measured 0.82x (4.78 % against 5.85 %) on the walk, 8 copies of 300 frames.
 RELATIVE_RATIO = 1.2
-MEAN_IDENTITY_PERCENT = 1.0  # the warps' mean: the identity within 1 % (exact by construction)
+#: The warps' mean against the identity (%): the issue asks 1 %; exact by construction,
+#: measured 5e-15.
+MEAN_IDENTITY_PERCENT = 1e-9
+#: The template's distance to the noiseless take against the nearest copy's: measured 0.59
+#: (0.54 against 0.91).
+TEMPLATE_RATIO = 0.75
 TRANSITIVE = 1e-9  # target frames
 ROUNDS = 10
 
@@ -42,7 +47,7 @@ def test_known_warps_are_recovered(walk_group):
     mean = np.mean([w.samples / (w.target_frames - 1) for w in group.warps], axis=0)
     assert 100 * np.abs(mean - np.linspace(0, 1, frames)).max() <= MEAN_IDENTITY_PERCENT
     template = protocol.distance_to(take, group.template)
-    assert template < min(protocol.distance_to(take, c) for c in copies)
+    assert template <= TEMPLATE_RATIO * min(protocol.distance_to(take, c) for c in copies)
 
 
 def test_relative_warps_are_transitive(walk_group):
