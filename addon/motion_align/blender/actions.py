@@ -437,6 +437,7 @@ def revert(target: bpy.types.Object, scene=None) -> str:
     scene = scene if scene is not None else bpy.context.scene
     before = target.get(SCENE_RANGE)
     if before is not None:
+        before = [int(v) for v in before]  # copied: deleting the property frees its array
         del target[SCENE_RANGE]
         aligned = tuple(result["reference_range"]) if result else None
         if aligned is None or (scene.frame_start, scene.frame_end) == aligned:
