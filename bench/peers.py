@@ -62,9 +62,9 @@ def main() -> int:
     print("|---:|---:|---:|---:|---:|---:|---:|---:|")
     srvt = _native.SrvtOptions()
     srvt.smoothing, srvt.speed_guard = 0, 1e-3
-    model, samples = _native.DpOptions(), _native.DpOptions()
-    model.neighbourhood = samples.neighbourhood = 7
-    samples.features_on_frames = True
+    model, on_frames = _native.DpOptions(), _native.DpTerms()
+    model.neighbourhood = 7
+    on_frames.features_on_frames = True
     for n in SIZES:
         ref = motion.resampled(n)
         tgt = ma.reparameterize(ref, ma.random_warp(n, n, strength=0.5, seed=1))
@@ -76,10 +76,10 @@ def main() -> int:
         cells = _native.elastic_dp(q1c, q2c, model).cells
         # fdasrsf's discretisation: its SRVF samples, linear between frames, for both DPs.
         s1, s2 = np.ascontiguousarray(f1.T), np.ascontiguousarray(f2.T)
-        ours = timed(lambda a=s1, b=s2: _native.elastic_dp(a, b, samples), REPEATS[n])
+        ours = timed(lambda a=s1, b=s2: _native.elastic_dp(a, b, model, on_frames), REPEATS[n])
         theirs = timed(lambda a=f1, b=f2: cf.optimum_reparam_curve(a, b), REPEATS[n])
         dtw = timed(lambda a=c1, b=c2: dtw_ndim.warping_path(a, b, use_c=True), REPEATS[n])
-        gam_ours = _native.elastic_dp(s1, s2, samples).warp.samples / (n - 1)
+        gam_ours = _native.elastic_dp(s1, s2, model, on_frames).warp.samples / (n - 1)
         gam_theirs = cf.optimum_reparam_curve(f1, f2)
         e_ours, e_theirs = energy(f1, f2, gam_ours), energy(f1, f2, gam_theirs)
         t_cells, t_ours, t_theirs = median_ms(cells_model), median_ms(ours), median_ms(theirs)

@@ -233,8 +233,11 @@ def fixed_weight(lam: float):
         from motion_align.core.options import native_options, with_performers
 
         method, opts = with_performers(None, "different" if different else "same", {})
-        o = native_options(method, None, stiffness=0, **opts)
-        o.dp.slope_penalty = lam
+        # The slope penalty is stiffness x mismatch^2: the stiffness that gives lam here.
+        probe = native_options(method, None, stiffness=1, **opts)
+        mismatch = _native.prepare(*native_pair(reference, target, probe), probe).mismatch
+        stiffness = lam / mismatch**2 if mismatch > 0 else 0.0
+        o = native_options(method, None, stiffness=stiffness, **opts)
         out = _native.align(*native_pair(reference, target, o), o)
         return ma.Warp(out.warp)
 

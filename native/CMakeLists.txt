@@ -12,7 +12,7 @@ add_library(motion_align_core STATIC
   src/align.cpp
   src/prepare.cpp
   src/solve.cpp
-  src/solver.cpp
+  src/grid_dp.cpp
   src/bvh.cpp
   src/keyframes.cpp
   src/names.cpp

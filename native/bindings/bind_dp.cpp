@@ -23,20 +23,28 @@ void bind_dp(py::module_& m) {
       .def_readwrite("anchor_tolerances", &DpOptions::anchor_tolerances)
       .def_readwrite("tolerance", &DpOptions::tolerance)
       .def_readwrite("spread", &DpOptions::spread)
-      .def_readwrite("anchor_nodes", &DpOptions::anchor_nodes)
       .def_readwrite("keep_energy_field", &DpOptions::keep_energy_field)
       .def_readwrite("threads", &DpOptions::threads)
-      .def_readwrite("features_on_frames", &DpOptions::features_on_frames)
-      .def_readwrite("free_target_start", &DpOptions::free_target_start)
-      .def_readwrite("free_target_end", &DpOptions::free_target_end)
-      .def_readwrite("free_reference_start", &DpOptions::free_reference_start)
-      .def_readwrite("free_reference_end", &DpOptions::free_reference_end)
-      .def_readwrite("free_end_weight", &DpOptions::free_end_weight)
-      .def_readwrite("slope_penalty", &DpOptions::slope_penalty)
-      .def_readwrite("slope_prior", &DpOptions::slope_prior)
       .def("is_valid", [](const DpOptions& o) {
         std::string error;
         const bool ok = o.IsValid(&error);
+        return py::make_tuple(ok, error);
+      });
+  py::class_<DpTerms>(m, "DpTerms")
+      .def(py::init<>())
+      .def_readwrite("anchor_nodes", &DpTerms::anchor_nodes)
+      .def_readwrite("features_on_frames", &DpTerms::features_on_frames)
+      .def_readwrite("free_target_start", &DpTerms::free_target_start)
+      .def_readwrite("free_target_end", &DpTerms::free_target_end)
+      .def_readwrite("free_reference_start", &DpTerms::free_reference_start)
+      .def_readwrite("free_reference_end", &DpTerms::free_reference_end)
+      .def_readwrite("free_end_weight", &DpTerms::free_end_weight)
+      .def_readwrite("slope_penalty", &DpTerms::slope_penalty)
+      .def_readwrite("slope_prior", &DpTerms::slope_prior)
+      .def_readwrite("prior_rate", &DpTerms::prior_rate)
+      .def("is_valid", [](const DpTerms& t) {
+        std::string error;
+        const bool ok = t.IsValid(&error);
         return py::make_tuple(ok, error);
       });
   py::class_<DpResult>(m, "DpResult")
@@ -52,13 +60,15 @@ void bind_dp(py::module_& m) {
       .def_readonly("target_range", &DpResult::target_range);
   m.def(
       "elastic_dp",
-      [](const py::object& q1, const py::object& q2, const DpOptions& options) {
+      [](const py::object& q1, const py::object& q2, const DpOptions& options,
+         const DpTerms& terms) {
         const RowMatrix a = to_matrix(q1, "q1");
         const RowMatrix b = to_matrix(q2, "q2");
         py::gil_scoped_release release;
-        return elastic_dp(a, b, options);
+        return elastic_dp(a, b, options, terms);
       },
-      py::arg("q1"), py::arg("q2"), py::arg("options") = DpOptions{});
+      py::arg("q1"), py::arg("q2"), py::arg("options") = DpOptions{},
+      py::arg("terms") = DpTerms{});
 }
 
 }  // namespace motion_align::bindings

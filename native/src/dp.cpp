@@ -67,10 +67,10 @@ std::vector<std::pair<int, int>> integer_anchors(const DpOptions& options, int n
 // The prior's slope dgamma/dt (in unit time) on each of the n - 1 reference intervals: a
 // constant rate (target frames per reference frame), else from its samples (n fractional target
 // frames, strictly increasing from 0 to m - 1), or 1 everywhere.
-Eigen::VectorXd prior_slopes(const DpOptions& options, int n, int m) {
-  const std::vector<double>& prior = options.slope_prior;
-  if (options.prior_rate > 0) {
-    return Eigen::VectorXd::Constant(n - 1, options.prior_rate * (n - 1.0) / (m - 1.0));
+Eigen::VectorXd prior_slopes(const DpTerms& terms, int n, int m) {
+  const std::vector<double>& prior = terms.slope_prior;
+  if (terms.prior_rate > 0) {
+    return Eigen::VectorXd::Constant(n - 1, terms.prior_rate * (n - 1.0) / (m - 1.0));
   }
   Eigen::VectorXd p = Eigen::VectorXd::Ones(n - 1);
   if (prior.empty()) return p;
@@ -92,9 +92,9 @@ Eigen::VectorXd prior_slopes(const DpOptions& options, int n, int m) {
 
 // int (sqrt(gamma') - sqrt(p'))^2 dt along a path on an n x m grid, p the prior.
 double path_penalty(const std::vector<std::pair<int, int>>& path, int n, int m,
-                    const DpOptions& options) {
+                    const DpTerms& terms) {
   const double h1 = 1.0 / (n - 1), h2 = 1.0 / (m - 1);
-  const Eigen::VectorXd p = prior_slopes(options, n, m);
+  const Eigen::VectorXd p = prior_slopes(terms, n, m);
   double total = 0.0;
   for (std::size_t q = 1; q < path.size(); ++q) {
     const int i0 = path[q - 1].first, i1 = path[q].first;
@@ -110,8 +110,8 @@ double path_penalty(const std::vector<std::pair<int, int>>& path, int n, int m,
 // `whole` views the (n-1) x (m-1) scores; `sub(i0, j0, sn, sm)` views a sub-grid of them.
 // `energy_scale` is the unit of the slope penalty.
 template <typename SubView>
-Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOptions& options,
-               double energy_scale, const internal::FreeEnds& ends = {}) {
+Solution run_dp(const GridView& whole, SubView&& sub, DpCost cost, const DpOptions& options,
+                const DpTerms& terms, double energy_scale, const internal::FreeEnds& ends = {}) {
   const int n = whole.n;
   const int m = whole.m;
   const std::vector<Slope> slopes = slope_neighbourhood(options.neighbourhood);
@@ -119,7 +119,7 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
     validate_window(options.window, n, m);
   }
   std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options.IsValid(&error) || !terms.IsValid(&error)) throw std::invalid_argument(error);
   const double h1 = 1.0 / (n - 1);
   const double h2 = 1.0 / (m - 1);
   std::vector<std::vector<StencilTerm>> stencils;
@@ -128,13 +128,13 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
   // cost.
   internal::SlopePenalty penalty;
   Eigen::VectorXd r1, r2;
-  if (options.slope_penalty > 0) {
-    penalty.weight = (cost == DpCost::Frame ? 1.0 : 0.5) * options.slope_penalty * energy_scale;
+  if (terms.slope_penalty > 0) {
+    penalty.weight = (cost == DpCost::Frame ? 1.0 : 0.5) * terms.slope_penalty * energy_scale;
     for (const Slope& s : slopes) {
       penalty.slope.push_back((s.b * h2) / (s.a * h1));
       penalty.span.push_back(s.a * h1);
     }
-    const Eigen::VectorXd p = prior_slopes(options, n, m);
+    const Eigen::VectorXd p = prior_slopes(terms, n, m);
     r1 = r2 = Eigen::VectorXd::Zero(n);
     for (int i = 1; i < n; ++i) {
       r1[i] = r1[i - 1] + h1 * std::sqrt(p[i - 1]);
@@ -177,7 +177,7 @@ Solution solve(const GridView& whole, SubView&& sub, DpCost cost, const DpOption
       must_rows = sync_rows;
     } else if (!anchors.empty()) {
       window = anchored_window(options.anchors, options.tolerance, options.spread, n, m, window);
-      if (options.anchor_nodes) {
+      if (terms.anchor_nodes) {
         for (const auto& a : anchors) must_rows.push_back(a.first);
       }
     }
@@ -295,21 +295,21 @@ Eigen::VectorXd norm_prefix(const Eigen::VectorXd& norm2, double h) {
 
 /// The options' free ends for the kernel (prefix sums kept alive by the caller); checks that
 /// they go with the rest of the options.
-internal::FreeEnds free_ends_of(const DpOptions& options, const Eigen::VectorXd& p1,
-                                const Eigen::VectorXd& p2) {
+internal::FreeEnds free_ends_of(const DpOptions& options, const DpTerms& terms,
+                                const Eigen::VectorXd& p1, const Eigen::VectorXd& p2) {
   internal::FreeEnds e;
-  if (!options.free_ends()) return e;
+  if (!terms.free_ends()) return e;
   if (!options.anchors.empty())
     throw std::invalid_argument("elastic_dp: free ends do not go with anchors");
   if (options.keep_energy_field)
     throw std::invalid_argument("elastic_dp: free ends do not keep an energy field");
-  if (options.features_on_frames)
+  if (terms.features_on_frames)
     throw std::invalid_argument("elastic_dp: free ends need features on frame intervals");
-  e.target_start = options.free_target_start;
-  e.target_end = options.free_target_end;
-  e.reference_start = options.free_reference_start;
-  e.reference_end = options.free_reference_end;
-  e.tau = options.free_end_weight;
+  e.target_start = terms.free_target_start;
+  e.target_end = terms.free_target_end;
+  e.reference_start = terms.free_reference_start;
+  e.reference_end = terms.free_reference_end;
+  e.tau = terms.free_end_weight;
   e.p1 = p1.data();
   e.p2 = p2.data();
   return e;
@@ -317,24 +317,24 @@ internal::FreeEnds free_ends_of(const DpOptions& options, const Eigen::VectorXd&
 
 DpResult finish_elastic(Solution s, const Eigen::VectorXd& q1_norm2,
                         const Eigen::VectorXd& q2_norm2, int n, int m, bool keep_field,
-                        const DpOptions& options = {}) {
+                        const DpTerms& terms) {
   const double h1 = 1.0 / (n - 1);
   const double h2 = 1.0 / (m - 1);
   DpResult r;
   r.energy_scale = h1 * q1_norm2.sum() + h2 * q2_norm2.sum();
   r.path = std::move(s.path);
   // The kernel's best is cross - penalty / 2: the cross term alone gives the data energy.
-  r.regularization = options.slope_penalty * r.energy_scale * path_penalty(r.path, n, m, options);
+  r.regularization = terms.slope_penalty * r.energy_scale * path_penalty(r.path, n, m, terms);
   s.best += 0.5 * r.regularization;
   r.energy = std::max(0.0, r.energy_scale - 2.0 * s.best);
   r.reference_range = {r.path.front().first, r.path.back().first};
   r.target_range = {r.path.front().second, r.path.back().second};
-  if (options.free_ends()) {
+  if (terms.free_ends()) {
     // The matched parts only: S over them, cross = best + tau S.
     const Eigen::VectorXd p1 = norm_prefix(q1_norm2, h1), p2 = norm_prefix(q2_norm2, h2);
     const double matched = p1[r.reference_range.second] - p1[r.reference_range.first] +
                            p2[r.target_range.second] - p2[r.target_range.first];
-    const double cross = s.best + options.free_end_weight * matched;
+    const double cross = s.best + terms.free_end_weight * matched;
     r.energy_scale = matched;
     r.energy = std::max(0.0, matched - 2.0 * cross);
     std::vector<std::pair<int, int>> local = r.path;
@@ -364,20 +364,20 @@ DpResult finish_elastic(Solution s, const Eigen::VectorXd& q1_norm2,
   return r;
 }
 
-DpResult finish_frame(Solution s, bool keep_field, double mean_cost, const DpOptions& options,
-                      int n, int m) {
+DpResult finish_frame(Solution s, bool keep_field, double mean_cost, const DpTerms& terms, int n,
+                      int m) {
   DpResult r;
   r.energy_scale = mean_cost;
   r.path = std::move(s.path);
-  r.regularization = options.slope_penalty * mean_cost * path_penalty(r.path, n, m, options);
+  r.regularization = terms.slope_penalty * mean_cost * path_penalty(r.path, n, m, terms);
   s.best += r.regularization;  // the kernel's best is -(cost + penalty) (+ tau L)
   r.reference_range = {r.path.front().first, r.path.back().first};
   r.target_range = {r.path.front().second, r.path.back().second};
-  if (options.free_ends()) {
+  if (terms.free_ends()) {
     // The matched parts only: their cost (best = tau L - cost) and length L.
     const double length = 0.5 * ((r.reference_range.second - r.reference_range.first) / (n - 1.0) +
                                  (r.target_range.second - r.target_range.first) / (m - 1.0));
-    r.energy = std::max(0.0, options.free_end_weight * length - s.best);
+    r.energy = std::max(0.0, terms.free_end_weight * length - s.best);
     r.energy_scale = mean_cost * length;
     std::vector<std::pair<int, int>> local = r.path;
     for (auto& [a, b] : local) {
@@ -397,21 +397,21 @@ DpResult finish_frame(Solution s, bool keep_field, double mean_cost, const DpOpt
 
 // Free ends of a frame-cost DP: the matched length (dt + dgamma) / 2 as prefix sums over the
 // nodes, rewarded at tau = free_end_weight (the kernel subtracts tau times the measure).
-internal::FreeEnds frame_free_ends(const DpOptions& options, Eigen::VectorXd& p1,
-                                   Eigen::VectorXd& p2, int n, int m) {
+internal::FreeEnds frame_free_ends(const DpOptions& options, const DpTerms& terms,
+                                   Eigen::VectorXd& p1, Eigen::VectorXd& p2, int n, int m) {
   internal::FreeEnds e;
-  if (!options.free_ends()) return e;
+  if (!terms.free_ends()) return e;
   if (!options.anchors.empty())
     throw std::invalid_argument("frame_cost_dp: free ends do not go with anchors");
   if (options.keep_energy_field)
     throw std::invalid_argument("frame_cost_dp: free ends do not keep an energy field");
   p1 = Eigen::VectorXd::LinSpaced(n, 0.0, 0.5);
   p2 = Eigen::VectorXd::LinSpaced(m, 0.0, 0.5);
-  e.target_start = options.free_target_start;
-  e.target_end = options.free_target_end;
-  e.reference_start = options.free_reference_start;
-  e.reference_end = options.free_reference_end;
-  e.tau = -options.free_end_weight;
+  e.target_start = terms.free_target_start;
+  e.target_end = terms.free_target_end;
+  e.reference_start = terms.free_reference_start;
+  e.reference_end = terms.free_reference_end;
+  e.tau = -terms.free_end_weight;
   e.p1 = p1.data();
   e.p2 = p2.data();
   return e;
@@ -433,7 +433,8 @@ void check_features(const RowMatrix& q1, const RowMatrix& q2) {
 }  // namespace
 
 DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
-                         const Eigen::VectorXd& q2_norm2, const DpOptions& options) {
+                         const Eigen::VectorXd& q2_norm2, const DpOptions& options,
+                         const DpTerms& terms) {
   if (gram.rows() < 1 || gram.cols() < 1) {
     throw std::invalid_argument("elastic_dp: features need at least 2 frames on each side");
   }
@@ -448,11 +449,12 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
   const int m = static_cast<int>(gram.cols()) + 1;
   const Eigen::VectorXd p1 = norm_prefix(q1_norm2, 1.0 / (n - 1));
   const Eigen::VectorXd p2 = norm_prefix(q2_norm2, 1.0 / (m - 1));
-  Solution s = solve(
+  Solution s = run_dp(
       full_view(gram.data(), gram.cols(), n, m),
       [&](int i0, int j0, int sn, int sm) { return full_gram_view(gram, i0, j0, sn, sm); },
-      DpCost::Elastic, options, p1[n - 1] + p2[m - 1], free_ends_of(options, p1, p2));
-  return finish_elastic(std::move(s), q1_norm2, q2_norm2, n, m, options.keep_energy_field, options);
+      DpCost::Elastic, options, terms, p1[n - 1] + p2[m - 1],
+      free_ends_of(options, terms, p1, p2));
+  return finish_elastic(std::move(s), q1_norm2, q2_norm2, n, m, options.keep_energy_field, terms);
 }
 
 namespace {
@@ -472,9 +474,10 @@ Eigen::VectorXd interval_norms(const RowMatrix& q, bool on_frames) {
 
 }  // namespace
 
-DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options) {
+DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options,
+                    const DpTerms& terms) {
   check_features(q1, q2);
-  const bool on_frames = options.features_on_frames;
+  const bool on_frames = terms.features_on_frames;
   if (on_frames && (q1.rows() < 2 || q2.rows() < 2)) {
     throw std::invalid_argument("elastic_dp: features on frames need at least 2 frames each");
   }
@@ -485,18 +488,18 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   const Eigen::VectorXd norms2 = interval_norms(q2, on_frames);
   const Eigen::VectorXd p1 = norm_prefix(norms1, 1.0 / (n - 1));
   const Eigen::VectorXd p2 = norm_prefix(norms2, 1.0 / (m - 1));
-  const internal::FreeEnds ends = free_ends_of(options, p1, p2);
+  const internal::FreeEnds ends = free_ends_of(options, terms, p1, p2);
   const bool narrow = !options.window.lo.empty() &&
                       window_cells(options.window) < static_cast<std::int64_t>(n) * m / 2;
   if (!narrow) {
     const RowMatrix gram = q1 * q2.transpose();
-    Solution s = solve(
+    Solution s = run_dp(
         full_view(gram.data(), gram.cols(), n, m, 0, 0, on_frames),
         [&](int i0, int j0, int sn, int sm) {
           return full_view(gram.data(), gram.cols(), sn, sm, i0, j0, on_frames);
         },
-        cost, options, p1[n - 1] + p2[m - 1], ends);
-    return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field, options);
+        cost, options, terms, p1[n - 1] + p2[m - 1], ends);
+    return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field, terms);
   }
   // A narrow window: compute G = q1 q2^T only where the DP reads it (linear memory).
   BandedMatrix band = banded_layout(options.window, options.neighbourhood, n, m, on_frames);
@@ -506,14 +509,14 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
     Eigen::Map<Eigen::VectorXd>(band.data.data() + band.offset[r], width) =
         q2.middleRows(c0, width) * q1.row(r).transpose();
   }
-  Solution s = solve(
+  Solution s = run_dp(
       band_view(band, on_frames),
       [&](int i0, int j0, int sn, int sm) { return band_view(band, on_frames, i0, j0, sn, sm); },
-      cost, options, p1[n - 1] + p2[m - 1], ends);
-  return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field, options);
+      cost, options, terms, p1[n - 1] + p2[m - 1], ends);
+  return finish_elastic(std::move(s), norms1, norms2, n, m, options.keep_energy_field, terms);
 }
 
-DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
+DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options, const DpTerms& terms) {
   if (cost.rows() < 1 || cost.cols() < 1) {
     throw std::invalid_argument("frame_cost_dp: needs at least 2 frames on each side");
   }
@@ -523,15 +526,16 @@ DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options) {
   const int n = static_cast<int>(cost.rows()) + 1;
   const int m = static_cast<int>(cost.cols()) + 1;
   Eigen::VectorXd p1, p2;
-  const internal::FreeEnds ends = frame_free_ends(options, p1, p2, n, m);
-  Solution s = solve(
+  const internal::FreeEnds ends = frame_free_ends(options, terms, p1, p2, n, m);
+  Solution s = run_dp(
       full_view(score.data(), score.cols(), n, m),
       [&](int i0, int j0, int sn, int sm) { return full_gram_view(score, i0, j0, sn, sm); },
-      DpCost::Frame, options, cost.mean(), ends);
-  return finish_frame(std::move(s), options.keep_energy_field, cost.mean(), options, n, m);
+      DpCost::Frame, options, terms, cost.mean(), ends);
+  return finish_frame(std::move(s), options.keep_energy_field, cost.mean(), terms, n, m);
 }
 
-DpResult internal::frame_cost_dp(const BandedMatrix& cost, const DpOptions& options) {
+DpResult internal::frame_cost_dp(const BandedMatrix& cost, const DpOptions& options,
+                                 const DpTerms& terms) {
   if (cost.rows < 1 || cost.cols < 1 || cost.data.size() != cost.size()) {
     throw std::invalid_argument("frame_cost_dp: banded cost of the wrong size");
   }
@@ -547,12 +551,12 @@ DpResult internal::frame_cost_dp(const BandedMatrix& cost, const DpOptions& opti
   const int n = cost.rows + 1, m = cost.cols + 1;
   const double mean = score.data.empty() ? 0.0 : total / static_cast<double>(score.data.size());
   Eigen::VectorXd p1, p2;
-  const internal::FreeEnds ends = frame_free_ends(options, p1, p2, n, m);
-  Solution s = solve(
+  const internal::FreeEnds ends = frame_free_ends(options, terms, p1, p2, n, m);
+  Solution s = run_dp(
       band_view(score, false),
       [&](int i0, int j0, int sn, int sm) { return band_view(score, false, i0, j0, sn, sm); },
-      DpCost::Frame, options, mean, ends);
-  return finish_frame(std::move(s), options.keep_energy_field, mean, options, n, m);
+      DpCost::Frame, options, terms, mean, ends);
+  return finish_frame(std::move(s), options.keep_energy_field, mean, terms, n, m);
 }
 
 }  // namespace motion_align

@@ -165,6 +165,10 @@ bool DpOptions::IsValid(std::string* error) const {
   }
   if (!(std::isfinite(spread) && spread >= 0)) return fail(error, "spread must be finite and >= 0");
   if (threads < 0) return fail(error, "threads must be >= 0");
+  return true;
+}
+
+bool DpTerms::IsValid(std::string* error) const {
   if (!(std::isfinite(free_end_weight) && free_end_weight >= 0)) {
     return fail(error, "free_end_weight must be finite and >= 0");
   }

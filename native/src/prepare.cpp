@@ -9,7 +9,7 @@
 
 #include "internal/joint_pairs.hpp"
 #include "internal/joint_sets.hpp"
-#include "internal/solver.hpp"
+#include "internal/grid_dp.hpp"
 #include "motion_align/problem.hpp"
 
 namespace motion_align {
@@ -274,13 +274,15 @@ void canonical_time_warping(Variant& v, const AlignOptions& o, std::int64_t* cel
   const int k =
       std::min<int>(o.ctw.dimensions, static_cast<int>(std::min(x.cols(), y.cols())) / 3 * 3);
   if (k < 3 || o.ctw.iterations == 0) return;
-  DpOptions dp = o.dp;
-  dp.anchors.clear();
-  dp.window = {};
-  dp.keep_energy_field = false;
+  internal::DpPlan plan;
+  plan.options = o.dp;
+  plan.options.anchors.clear();
+  plan.options.anchor_tolerances.clear();
+  plan.options.window = {};
+  plan.options.keep_energy_field = false;
   const auto solve_joints = [&](const internal::Grid& g) {
     internal::LevelResult r =
-        internal::solve_grid(g, dp, Combine::Stacked, o.ends, o.reference_ends);
+        internal::grid_dp(g, plan, Combine::Stacked, o.ends, o.reference_ends);
     *cells += r.cells;
     return r;
   };

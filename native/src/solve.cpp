@@ -8,7 +8,7 @@
 
 #include "internal/anchors.hpp"
 #include "internal/coarse_to_fine.hpp"
-#include "internal/solver.hpp"
+#include "internal/grid_dp.hpp"
 #include "motion_align/problem.hpp"
 
 namespace motion_align {
@@ -210,7 +210,12 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
   const int n = problem.reference_frames, m = problem.target_frames;
   const Ends ends = constraints.ends.value_or(o.ends);
   const Ends reference_ends = constraints.reference_ends.value_or(o.reference_ends);
-  DpOptions dp = o.dp;
+  // The plan of this solve: the caller's DP options under the constraints, and the terms derived
+  // from the stiffness, the anchors and the ends; o.dp itself is only read.
+  internal::DpPlan plan;
+  plan.options = o.dp;
+  DpOptions& dp = plan.options;
+  DpTerms& terms = plan.terms;
   if (constraints.anchors) {
     dp.anchors = *constraints.anchors;
     dp.anchor_tolerances = constraints.anchor_tolerances.value_or(std::vector<double>{});
@@ -254,8 +259,8 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
   } else {
     const Grid grid = grid_of(problem);
     // The stiffness' penalty, on top of any fixed one of the DP options.
-    dp.slope_penalty += stiffness_of(o) * problem.mismatch * problem.mismatch;
-    result.slope_penalty = dp.slope_penalty;
+    terms.slope_penalty = stiffness_of(o) * problem.mismatch * problem.mismatch;
+    result.slope_penalty = terms.slope_penalty;
     // Anchors: explicit ones as given (nodes of the path); keyframes checked (bounding the
     // corridor only) or, without anchor_checks, every reachable one a node (the paper's).
     const bool keyframe_anchors = o.anchored && dp.anchors.empty();
@@ -269,11 +274,9 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
         result.keyframe_confidence.push_back(k.confidence);
       }
       if (check_anchors) {
-        AlignOptions checks = o;
-        checks.dp = dp;
-        dp.anchors = internal::checked_anchors(n, m, checks, problem.keyframes,
-                                               coarse_check(grid, dp), &result);
-        dp.anchor_nodes = false;
+        dp.anchors = internal::checked_anchors(n, m, o, problem.keyframes, coarse_check(grid, dp),
+                                               &result);
+        terms.anchor_nodes = false;
       } else {
         dp.anchors = internal::feasible_anchors(result.keyframes, n, m, dp.neighbourhood);
         result.keyframe_confidence.assign(dp.anchors.size(), 1.0);
@@ -282,18 +285,18 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
     }
     // With explicit anchors (the user's sync points) the slope penalty keeps the warp near their
     // timing, not an even speed; keyframe anchors are guesses and leave it at an even speed.
-    if (dp.slope_penalty > 0 && !dp.anchors.empty() && !keyframe_anchors) {
+    if (terms.slope_penalty > 0 && !dp.anchors.empty() && !keyframe_anchors) {
       std::vector<std::pair<double, double>> hard;
       for (std::size_t k = 0; k < dp.anchors.size(); ++k) {
         if (dp.anchor_tolerances.empty() || dp.anchor_tolerances[k] == 0)
           hard.push_back(dp.anchors[k]);
       }
-      dp.slope_prior = internal::anchor_prior(hard, n, m);
+      terms.slope_prior = internal::anchor_prior(hard, n, m);
     }
     // Free ends: the matched frames are unknown, so the even speed is the motions' own rate (a
     // take played as recorded), not the linear warp over the whole grid.
-    if (dp.slope_penalty > 0 && dp.anchors.empty() && free_ends(ends, reference_ends)) {
-      dp.prior_rate = problem.reference_fps > 0 && problem.target_fps > 0
+    if (terms.slope_penalty > 0 && dp.anchors.empty() && free_ends(ends, reference_ends)) {
+      terms.prior_rate = problem.reference_fps > 0 && problem.target_fps > 0
                           ? problem.target_fps / problem.reference_fps
                           : 1.0;
     }
@@ -310,7 +313,7 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
         return c > o.coarse_to_fine_cells ||
                internal::dp_bytes(ln, lm, c, o) > o.max_memory_mb * 1024 * 1024;
       };
-      dp.window = internal::multiresolution_window(grid, dp, ends, reference_ends, level_too_big,
+      dp.window = internal::multiresolution_window(grid, plan, ends, reference_ends, level_too_big,
                                                    o.band, &result.coarse_levels, &result.cells);
     } else {
       internal::check_memory(n, m, o, user_window ? window_cells(dp.window) : cells);
@@ -321,17 +324,17 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
     // the edge, and so would keep a wrong anchor); the penalty then runs with the anchors kept.
     const bool corridor_check = check_anchors && !coarse && !user_window &&
                                 (grid.frame_cost || o.combine == Combine::Stacked);
-    DpOptions checking = dp;
-    if (corridor_check) checking.slope_penalty = 0.0;
-    LevelResult solved = internal::solve_grid(grid, checking, o.combine, ends, reference_ends);
+    internal::DpPlan checking = plan;
+    if (corridor_check) checking.terms.slope_penalty = 0.0;
+    LevelResult solved = internal::grid_dp(grid, checking, o.combine, ends, reference_ends);
     if (corridor_check) {
-      while (!checking.anchors.empty()) {
+      while (!checking.options.anchors.empty()) {
         DpResult probe;
         probe.path = solved.path;
         probe.window = solved.window;
         const int row = internal::window_edge_row(probe, m);
         if (row < 0) break;
-        auto& anchors = checking.anchors;
+        auto& anchors = checking.options.anchors;
         std::size_t nearest = 0;
         for (std::size_t a = 1; a < anchors.size(); ++a) {
           if (std::abs(anchors[a].first - row) < std::abs(anchors[nearest].first - row)) {
@@ -344,13 +347,13 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
         result.keyframe_confidence.erase(result.keyframe_confidence.begin() +
                                          static_cast<long>(nearest));
         result.cells += solved.cells;  // the discarded DP's work
-        solved = internal::solve_grid(grid, checking, o.combine, ends, reference_ends);
+        solved = internal::grid_dp(grid, checking, o.combine, ends, reference_ends);
       }
-      dp.anchors = checking.anchors;
+      dp.anchors = checking.options.anchors;
       result.keyframes = dp.anchors;
-      if (dp.slope_penalty > 0) {
+      if (terms.slope_penalty > 0) {
         result.cells += solved.cells;
-        solved = internal::solve_grid(grid, dp, o.combine, ends, reference_ends);
+        solved = internal::grid_dp(grid, plan, o.combine, ends, reference_ends);
       }
     }
     // ctw's refinement: the joints' own features inside +-refine_band target frames of the path.
@@ -371,10 +374,10 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
       for (int i = n - 2; i >= 0; --i) band.hi[i] = std::min(band.hi[i], band.hi[i + 1]);
       band.lo[0] = 0;
       band.hi[n - 1] = m - 1;
-      DpOptions refine = dp;
-      refine.window = band;
-      refine.keep_energy_field = false;
-      solved = internal::solve_grid(internal::elastic_grid(problem.joint_q1, problem.joint_q2),
+      internal::DpPlan refine = plan;
+      refine.options.window = band;
+      refine.options.keep_energy_field = false;
+      solved = internal::grid_dp(internal::elastic_grid(problem.joint_q1, problem.joint_q2),
                                     refine, Combine::Stacked, ends, reference_ends);
     }
     result.warp = solved.warp;

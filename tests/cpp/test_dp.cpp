@@ -168,8 +168,9 @@ TEST(Dp, FeaturesOnFramesMatchBruteForce) {
     const double best = brute_force(q1, q2, size, &best_path, path_energy_on_frames, n, m);
     ma::DpOptions options;
     options.neighbourhood = size;
-    options.features_on_frames = true;
-    const ma::DpResult dp = ma::elastic_dp(q1, q2, options);
+    ma::DpTerms terms;
+    terms.features_on_frames = true;
+    const ma::DpResult dp = ma::elastic_dp(q1, q2, options, terms);
     EXPECT_NEAR(dp.energy, best, kEnergyTolerance) << "trial " << trial;
     EXPECT_NEAR(path_energy_on_frames(q1, q2, dp.path), dp.energy, kEnergyTolerance);
     EXPECT_EQ(dp.path, best_path) << "trial " << trial;
@@ -264,12 +265,13 @@ TEST(Dp, FreeTargetEndsFindTheSegment) {
   // As SRVTs of the segment would be: on the reference's own time, scaled by sqrt(gamma').
   const ma::RowMatrix q1 = std::sqrt(60.0 / 149.0) * q2.middleRows(30, 60);
   ma::DpOptions o;
-  o.free_target_start = o.free_target_end = true;
+  ma::DpTerms t;
+  t.free_target_start = t.free_target_end = true;
   ma::DpResult r;
   double tau = 0.0;
   for (int round = 0; round < 20; ++round) {
-    o.free_end_weight = tau;
-    r = ma::elastic_dp(q1, q2, o);
+    t.free_end_weight = tau;
+    r = ma::elastic_dp(q1, q2, o, t);
     const double next = 0.5 * (r.energy_scale - r.energy) / r.energy_scale;
     if (next <= tau + 1e-12) break;
     tau = next;
@@ -279,7 +281,7 @@ TEST(Dp, FreeTargetEndsFindTheSegment) {
   EXPECT_LT(r.energy, 1e-4 * r.energy_scale);  // identical features: no energy left
   EXPECT_EQ(r.warp.target_frames(), 61);
   o.anchors = {{10.0, 40.0}};
-  EXPECT_THROW(ma::elastic_dp(q1, q2, o), std::invalid_argument);
+  EXPECT_THROW(ma::elastic_dp(q1, q2, o, t), std::invalid_argument);
   o.anchors.clear();
   // A frame cost with free target ends: zero on the segment's diagonal, a small reward for the
   // matched length: the path runs along the segment.
@@ -289,8 +291,8 @@ TEST(Dp, FreeTargetEndsFindTheSegment) {
       cost(k, l) = (q2.row(30 + k) - q2.row(l)).squaredNorm();
     }
   }
-  o.free_end_weight = 0.01 * cost.mean();
-  const ma::DpResult f = ma::frame_cost_dp(cost, o);
+  t.free_end_weight = 0.01 * cost.mean();
+  const ma::DpResult f = ma::frame_cost_dp(cost, o, t);
   EXPECT_EQ(f.target_range, std::make_pair(30, 90));
   EXPECT_EQ(f.reference_range, std::make_pair(0, 60));
   EXPECT_LT(f.energy, 1e-12);
@@ -305,18 +307,18 @@ TEST(Dp, FreeEndsSlopePenaltyKeepsTheOwnRate) {
   ma::RowMatrix q2(150, 3);
   for (Eigen::Index k = 0; k < q2.rows(); ++k) q2.row(k) << noise(rng), noise(rng), noise(rng);
   const ma::RowMatrix q1 = std::sqrt(60.0 / 149.0) * q2.middleRows(30, 60);
-  ma::DpOptions o;
-  o.free_target_start = o.free_target_end = true;
-  o.free_end_weight = 0.2;
-  o.slope_penalty = 5.0;
-  const ma::DpResult pulled = ma::elastic_dp(q1, q2, o);
-  o.prior_rate = 1.0;
-  const ma::DpResult own = ma::elastic_dp(q1, q2, o);
+  ma::DpTerms t;
+  t.free_target_start = t.free_target_end = true;
+  t.free_end_weight = 0.2;
+  t.slope_penalty = 5.0;
+  const ma::DpResult pulled = ma::elastic_dp(q1, q2, {}, t);
+  t.prior_rate = 1.0;
+  const ma::DpResult own = ma::elastic_dp(q1, q2, {}, t);
   EXPECT_EQ(own.target_range, std::make_pair(30, 90));
   EXPECT_GT(pulled.target_range.second - pulled.target_range.first, 60);
   EXPECT_LT(own.regularization, pulled.regularization);
-  o.prior_rate = -1.0;
-  EXPECT_THROW(ma::elastic_dp(q1, q2, o), std::invalid_argument);
+  t.prior_rate = -1.0;
+  EXPECT_THROW(ma::elastic_dp(q1, q2, {}, t), std::invalid_argument);
 }
 
 // Sync points (DpOptions::anchor_tolerances): on random grids and random point sets, the path
@@ -330,7 +332,8 @@ TEST(Dp, SyncPointsAreKeptWithinTheirTolerance) {
     const int n = 30 + static_cast<int>(unit(rng) * 60), m = 30 + static_cast<int>(unit(rng) * 60);
     const ma::RowMatrix q1 = random_features(n - 1, 3, rng), q2 = random_features(m - 1, 3, rng);
     ma::DpOptions o;
-    o.slope_penalty = trial % 2 ? 0.0 : 0.05;
+    ma::DpTerms terms;
+    terms.slope_penalty = trial % 2 ? 0.0 : 0.05;
     // Points on a random increasing warp with slopes well inside [1/7, 7].
     const int count = 1 + trial % 4;
     double t = 0.0;
@@ -347,8 +350,8 @@ TEST(Dp, SyncPointsAreKeptWithinTheirTolerance) {
     }
     ma::DpResult r;
     try {
-      r = trial % 3 ? ma::elastic_dp(q1, q2, o)
-                    : ma::frame_cost_dp((q1 * q2.transpose()).array().abs().matrix(), o);
+      r = trial % 3 ? ma::elastic_dp(q1, q2, o, terms)
+                    : ma::frame_cost_dp((q1 * q2.transpose()).array().abs().matrix(), o, terms);
     } catch (const std::invalid_argument&) {
       continue;  // points drawn out of order or out of reach: refused (checked below)
     }

@@ -140,7 +140,7 @@ struct AlignOptions {
   FeatureFrame frame = FeatureFrame::Auto;
   /// How much the timing may bend, >= 0, or -1 for the method's default (MethodTraits::
   /// stiffness): a penalty on the warp's local slope away from 1, lambda int (sqrt(gamma') - 1)^2
-  /// dt (DpOptions::slope_penalty = stiffness x mismatch^2, in units of the energy scale), where
+  /// dt (DpTerms::slope_penalty = stiffness x mismatch^2, in units of the energy scale), where
   /// the mismatch is the normalised energy an unconstrained alignment leaves without it
   /// (Problem::mismatch; on at most estimate_cells cells). A take and a retimed copy of itself
   /// leave 0.01-0.1, two takes or two people 0.45-0.6 (measured, docs/measurements.md): the former

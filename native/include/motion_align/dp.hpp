@@ -37,7 +37,9 @@ void validate_window(const Window& window, int reference_frames, int target_fram
 /// Number of cells of the window (sum of its row widths).
 std::int64_t window_cells(const Window& window);
 
-/// Options of the dynamic program.
+/// Options of the dynamic program: what a caller chooses (align() passes AlignOptions::dp on as
+/// given). What a solve derives for each DP it runs (free ends, the stiffness' penalty and its
+/// prior, anchor nodes) is DpTerms, kept apart.
 struct DpOptions {
   /// Slope neighbourhood size K (steps (a, b) coprime, 1 <= a, b <= K). Default 7: 35 slopes.
   int neighbourhood = 7;
@@ -47,40 +49,52 @@ struct DpOptions {
   /// coordinates and strictly inside the grid (fractional frames are rounded to the nearest).
   /// Empty: no anchors.
   std::vector<std::pair<double, double>> anchors;
-  /// With anchors: the path has a node on each anchor's reference frame (see anchor_nodes), within
-  /// max(1, tolerance * (M - 1)) target frames (+1 for rounding) of the anchor, in a corridor
-  /// that widens between anchors (see anchored_window). 0 splits the grid into
-  /// independent sub-grids between consecutive anchors, which the path crosses exactly at the
-  /// anchors. In [0, 1].
+  /// With anchors: the path has a node on each anchor's reference frame (see
+  /// DpTerms::anchor_nodes), within max(1, tolerance * (M - 1)) target frames (+1 for rounding)
+  /// of the anchor, in a corridor that widens between anchors (see anchored_window). 0 splits the
+  /// grid into independent sub-grids between consecutive anchors, which the path crosses exactly
+  /// at the anchors. In [0, 1].
   double tolerance = 0.1;
   /// How fast the corridor widens away from an anchor (anchored_window). >= 0.
   double spread = 1.0;
   /// Sync points: one tolerance per anchor (target frames, finite, >= 0), or empty. Given, each
   /// anchor is a sync point: the path has a node on its reference frame (rounded) at a target
   /// frame within +-tolerance of the anchor's (0: the nearest frame, so within 0.5), and is free
-  /// everywhere else (no corridor: `tolerance`, `spread` and `anchor_nodes` do not apply).
+  /// everywhere else (no corridor: `tolerance`, `spread` and DpTerms::anchor_nodes do not apply).
   /// Points no path can join through the slopes are refused, named. align() makes explicit
   /// anchors sync points (tolerance 0 unless given); keyframe anchors keep the corridor.
   std::vector<double> anchor_tolerances;
-  /// With anchors and tolerance > 0: the path has a node on each anchor's reference frame (no
-  /// step jumps over it). False keeps only the corridor, so that a path the corridor contains is
-  /// not bent (align() uses it for the keyframe anchors it checked itself).
-  bool anchor_nodes = true;
   /// Keep the accumulated energy of every cell in DpResult::energy_field (N x M).
   bool keep_energy_field = false;
   /// Threads for the independent sub-grids of tolerance-0 anchors, and in align() for the
   /// per-joint DPs (0 = hardware concurrency).
   int threads = 0;
+
+  /// Whether the options that do not depend on the grid are in range (neighbourhood in 1..16,
+  /// tolerance in [0, 1], spread finite and >= 0, threads >= 0); the window and the anchors are
+  /// checked against the grid by the DP. On false, `error` (if not null) says why.
+  bool IsValid(std::string* error) const;
+};
+
+/// The terms of one DP besides its data, and where its path may start and end: what align()'s
+/// solve sets for each DP it runs (from the stiffness, the ends, the anchors it checked), never
+/// the caller's DpOptions. A caller of the DP functions below poses its own problem with them;
+/// the defaults are the paper's DP.
+struct DpTerms {
+  /// With anchors and tolerance > 0: the path has a node on each anchor's reference frame (no
+  /// step jumps over it). False keeps only the corridor, so that a path the corridor contains is
+  /// not bent (align() uses it for the keyframe anchors it checked itself).
+  bool anchor_nodes = true;
   /// elastic_dp only: the features are sampled at the frames (N x d and M x d, linear in
   /// between) instead of constant on frame intervals ((N-1) x d); the energy is exact for that
   /// model too.
   bool features_on_frames = false;
-  /// Free ends (elastic_dp only, features on intervals, no anchors, no energy field): the path
-  /// may start at any target frame of the first reference frame (free_target_start) or at any
-  /// reference frame of the first target frame (free_reference_start), and end likewise on the
-  /// last reference frame or the last target frame. The DP then maximises cross - tau * S over
-  /// the matched parts, with S = int |q1|^2 + int |q2|^2 over them and tau = free_end_weight;
-  /// align() finds the tau of the smallest normalised energy (E / S) by Dinkelbach's iteration.
+  /// Free ends (features on intervals, no anchors, no energy field): the path may start at any
+  /// target frame of the first reference frame (free_target_start) or at any reference frame of
+  /// the first target frame (free_reference_start), and end likewise on the last reference frame
+  /// or the last target frame. The elastic DP then maximises cross - tau * S over the matched
+  /// parts, with S = int |q1|^2 + int |q2|^2 over them and tau = free_end_weight; align() finds
+  /// the tau of the smallest normalised energy (E / S) by Dinkelbach's iteration.
   bool free_target_start = false;
   bool free_target_end = false;
   bool free_reference_start = false;
@@ -95,7 +109,7 @@ struct DpOptions {
   /// over the step; with the identity prior, fdasrsf's `lam`; no extra DP state), with lambda =
   /// slope_penalty x the energy scale (DpResult::energy_scale: int |q1|^2 + int |q2|^2, or the
   /// mean cost), so that it is dimensionless. >= 0 and finite; 0: none (the paper's DP).
-  /// AlignOptions::stiffness sets it. DpResult::energy stays the data term;
+  /// align() sets it from AlignOptions::stiffness. DpResult::energy stays the data term;
   /// DpResult::regularization is the penalty.
   double slope_penalty = 0.0;
   /// The prior warp p of the slope penalty: N fractional target frames, strictly increasing from
@@ -112,9 +126,8 @@ struct DpOptions {
     return free_target_start || free_target_end || free_reference_start || free_reference_end;
   }
 
-  /// Whether the options that do not depend on the grid are in range (neighbourhood in 1..16,
-  /// tolerance in [0, 1], spread finite and >= 0, threads >= 0); the window and the anchors are
-  /// checked against the grid by the DP. On false, `error` (if not null) says why.
+  /// Whether the terms are in range (free_end_weight, slope_penalty and prior_rate finite and
+  /// >= 0). On false, `error` (if not null) says why.
   bool IsValid(std::string* error) const;
 };
 
@@ -135,7 +148,7 @@ struct DpResult {
   /// Cells whose optimal predecessor was computed (the DP's work).
   std::int64_t cells = 0;
   /// The slope penalty of the path, lambda int (sqrt(gamma') - sqrt(p'))^2 dt
-  /// (DpOptions::slope_penalty; 0 without one), in the unit of `energy`, which does not include
+  /// (DpTerms::slope_penalty; 0 without one), in the unit of `energy`, which does not include
   /// it.
   double regularization = 0.0;
   /// With keep_energy_field: N x M, the energy of the best path from (0, 0) to each cell (same
@@ -157,19 +170,22 @@ struct DpResult {
 /// G is computed only where the DP reads it (memory linear in the window). Throws
 /// std::invalid_argument for empty or mismatched features, non-finite values, an invalid window
 /// or infeasible anchors.
-DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options = {});
+DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& options = {},
+                    const DpTerms& terms = {});
 
 /// The same from the cross-Gram matrix G = q1 q2^T ((N-1) x (M-1)) and the squared norms of the
 /// features on each interval, |q1_k|^2 (N-1) and |q2_l|^2 (M-1), which give the reported energy.
 DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
-                         const Eigen::VectorXd& q2_norm2, const DpOptions& options = {});
+                         const Eigen::VectorXd& q2_norm2, const DpOptions& options = {},
+                         const DpTerms& terms = {});
 
 /// Frame-cost DP: `cost` is (N-1) x (M-1), finite and >= 0, the cost between reference interval
 /// k and target interval l; the path minimises int C(t, gamma(t)) (dt + dgamma) / 2 with the same
 /// slope neighbourhood (so the warp stays strictly increasing). Free ends as for elastic_dp, with
-/// the length reward of DpOptions::free_end_weight; `energy` and `energy_scale` are then those
+/// the length reward of DpTerms::free_end_weight; `energy` and `energy_scale` are then those
 /// of the matched parts (the cost integral and its length).
-DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options = {});
+DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options = {},
+                       const DpTerms& terms = {});
 /// The warp through increasing path nodes, linear in between.
 Warp warp_from_path(const std::vector<std::pair<int, int>>& path);
 

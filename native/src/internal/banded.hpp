@@ -31,7 +31,7 @@ BandedMatrix banded_layout(const Window& window, int neighbourhood, int referenc
                            int target_frames, bool on_frames = false);
 
 /// The same on costs stored in a band (banded_layout of options.window, which must be set).
-DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options);
+DpResult frame_cost_dp(const BandedMatrix& cost, const DpOptions& options, const DpTerms& terms);
 
 /// The same costs, only over the band of `costs` (a banded_layout), whose data it fills.
 void gram_frame_costs(const Motion& reference, const Motion& target, BandedMatrix& costs);

@@ -44,7 +44,7 @@ struct Solution {
   Window window;
 };
 
-/// Free ends of a kernel pass (DpOptions::free_*): where the path may start and end, and the
+/// Free ends of a kernel pass (DpTerms::free_*): where the path may start and end, and the
 /// cost tau of the matched parts' measure, as prefix sums over the nodes (p1: n values, p2: m
 /// values; p[0] = 0): the features' squared norms (elastic, tau >= 0), or minus the length (frame
 /// cost: a reward for length).
@@ -56,7 +56,7 @@ struct FreeEnds {
   bool any() const { return target_start || target_end || reference_start || reference_end; }
 };
 
-/// The slope penalty of a kernel pass (DpOptions::slope_penalty): a step from row k to row i of
+/// The slope penalty of a kernel pass (DpTerms::slope_penalty): a step from row k to row i of
 /// slope m (in unit time) costs weight * int_{t_k}^{t_i} (sqrt(m) - sqrt(p(t)))^2 dt, p the prior's
 /// slope, constant on each reference interval: weight * (m (t_i - t_k) - 2 sqrt(m) (r1[i] - r1[k])
 /// + (r2[i] - r2[k])), with r1, r2 the prefix sums over the nodes of h1 sqrt(p) and h1 p.

@@ -1,9 +1,9 @@
 // What solve() and prepare()'s estimates run: the DPs of a problem at one resolution (a grid),
-// the coarser grids of the multiresolution strategy, and free ends by Dinkelbach's iteration.
+// its coarser versions, and free ends by Dinkelbach's iteration. The multiresolution strategy
+// that stacks the coarser grids is coarse_to_fine.hpp's.
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -40,9 +40,15 @@ Grid coarse_grid(const Grid& grid, int nc, int mc);
 /// least 16 nodes, never more than the grid's).
 std::pair<int, int> coarse_size(const Grid& grid, std::int64_t cells);
 
-/// One solve of a grid: the DP (or per-joint DPs, combined) with `dp`'s window, anchors and slope
-/// penalty, and the ends (Dinkelbach's iteration over DPs when any is free; per-joint methods
-/// first find the matched ranges on all joints stacked, then align each joint inside them).
+/// A DP as a solve runs it: the caller's options, with the window and anchors the solve gave
+/// them, and the terms it derived (the stiffness' penalty and prior, anchor nodes; the ends are
+/// grid_dp's argument). The caller's AlignOptions::dp is only read.
+struct DpPlan {
+  DpOptions options;
+  DpTerms terms;
+};
+
+/// What grid_dp found on one grid.
 struct LevelResult {
   Warp warp = Warp::identity(2);
   double energy = 0.0;
@@ -57,16 +63,12 @@ struct LevelResult {
   std::pair<int, int> reference_range{0, 0};
   std::pair<int, int> target_range{0, 0};
 };
-LevelResult solve_grid(const Grid& grid, const DpOptions& dp, Combine combine, Ends ends,
-                       Ends reference_ends);
-
-/// The band of the multiresolution strategy: the grid solved on grids halved while
-/// `too_big(n, m)` (dp's anchors scaled, free ends kept; at least one halving), each finer one
-/// inside +-`band` target frames of the coarser path; returns the finest grid's window and adds
-/// the coarse levels and their cells to `levels` and `cells_done`.
-Window multiresolution_window(const Grid& grid, const DpOptions& dp, Ends ends, Ends reference_ends,
-                              const std::function<bool(int, int)>& too_big, int band, int* levels,
-                              std::int64_t* cells_done);
+/// The DPs of a grid: the DP (or per-joint DPs, combined) with the plan's window, anchors and
+/// slope penalty, and the ends (Dinkelbach's iteration over DPs when any is free; per-joint
+/// methods first find the matched ranges on all joints stacked, then align each joint inside
+/// them).
+LevelResult grid_dp(const Grid& grid, const DpPlan& plan, Combine combine, Ends ends,
+                    Ends reference_ends);
 
 /// The piecewise-linear warp through (0, 0), the anchors and (n-1, m-1), on n reference frames:
 /// the slope penalty's prior when there are anchors (their timing, not an even speed).
