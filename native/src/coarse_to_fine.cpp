@@ -115,8 +115,6 @@ Window multiresolution_window(const Grid& grid, const DpPlan& plan, Ends ends, E
   return window;
 }
 
-
-
 double dp_bytes(int n, int m, std::int64_t cells, const AlignOptions& options) {
   double bytes = 8.0 * static_cast<double>(cells) + static_cast<double>(cells) +
                  8.0 * (options.dp.neighbourhood + 2) * m;

@@ -452,8 +452,7 @@ DpResult elastic_dp_gram(const RowMatrix& gram, const Eigen::VectorXd& q1_norm2,
   Solution s = run_dp(
       full_view(gram.data(), gram.cols(), n, m),
       [&](int i0, int j0, int sn, int sm) { return full_gram_view(gram, i0, j0, sn, sm); },
-      DpCost::Elastic, options, terms, p1[n - 1] + p2[m - 1],
-      free_ends_of(options, terms, p1, p2));
+      DpCost::Elastic, options, terms, p1[n - 1] + p2[m - 1], free_ends_of(options, terms, p1, p2));
   return finish_elastic(std::move(s), q1_norm2, q2_norm2, n, m, options.keep_energy_field, terms);
 }
 

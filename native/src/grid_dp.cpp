@@ -59,8 +59,7 @@ LevelResult per_joint(const Grid& grid, const DpPlan& plan, Combine combine) {
   joint_dp.threads = 1;  // parallel over joints instead
   joint_dp.keep_energy_field = false;
   parallel_for(joints, plan.options.threads, [&](int j) {
-    solved[j] =
-        elastic_dp(q1.middleCols(3 * j, 3), q2.middleCols(3 * j, 3), joint_dp, plan.terms);
+    solved[j] = elastic_dp(q1.middleCols(3 * j, 3), q2.middleCols(3 * j, 3), joint_dp, plan.terms);
   });
   std::vector<double> weight(joints);
   for (int j = 0; j < joints; ++j) {

@@ -7,9 +7,9 @@
 #include <limits>
 #include <stdexcept>
 
+#include "internal/grid_dp.hpp"
 #include "internal/joint_pairs.hpp"
 #include "internal/joint_sets.hpp"
-#include "internal/grid_dp.hpp"
 #include "motion_align/problem.hpp"
 
 namespace motion_align {

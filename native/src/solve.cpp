@@ -274,8 +274,8 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
         result.keyframe_confidence.push_back(k.confidence);
       }
       if (check_anchors) {
-        dp.anchors = internal::checked_anchors(n, m, o, problem.keyframes, coarse_check(grid, dp),
-                                               &result);
+        dp.anchors =
+            internal::checked_anchors(n, m, o, problem.keyframes, coarse_check(grid, dp), &result);
         terms.anchor_nodes = false;
       } else {
         dp.anchors = internal::feasible_anchors(result.keyframes, n, m, dp.neighbourhood);
@@ -297,8 +297,8 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
     // take played as recorded), not the linear warp over the whole grid.
     if (terms.slope_penalty > 0 && dp.anchors.empty() && free_ends(ends, reference_ends)) {
       terms.prior_rate = problem.reference_fps > 0 && problem.target_fps > 0
-                          ? problem.target_fps / problem.reference_fps
-                          : 1.0;
+                             ? problem.target_fps / problem.reference_fps
+                             : 1.0;
     }
     // Long clips: solve coarser grids first, then exactly inside a band around their path.
     const std::int64_t cells = static_cast<std::int64_t>(n) * m;
@@ -377,8 +377,8 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
       internal::DpPlan refine = plan;
       refine.options.window = band;
       refine.options.keep_energy_field = false;
-      solved = internal::grid_dp(internal::elastic_grid(problem.joint_q1, problem.joint_q2),
-                                    refine, Combine::Stacked, ends, reference_ends);
+      solved = internal::grid_dp(internal::elastic_grid(problem.joint_q1, problem.joint_q2), refine,
+                                 Combine::Stacked, ends, reference_ends);
     }
     result.warp = solved.warp;
     result.energy = solved.energy;
