@@ -38,11 +38,11 @@ def measure(name: str, reference: ma.Motion, target: ma.Motion, **options) -> st
     height = float(np.ptp(reference.positions[0, :, 2])) / 100  # distances in % of the height
     before = canonical_pose_distance(reference, target, linear) / height
     after = canonical_pose_distance(reference, target, forward) / height
-    info = forward.info
+    result = forward.result
     return (
-        f"| {name} | {options.get('method', 'srvt_r3')} | {info['match']} | "
-        f"{len(info['joints'])} | {gap:.3f} % | {before:.2f} % | {after:.2f} % | "
-        f"{100 * (1 - after / before):.0f} % | {1e3 * info['seconds']:.1f} ms |"
+        f"| {name} | {options.get('method', 'srvt_r3')} | {result.match} | "
+        f"{len(result.joints)} | {gap:.3f} % | {before:.2f} % | {after:.2f} % | "
+        f"{100 * (1 - after / before):.0f} % | {1e3 * result.seconds:.1f} ms |"
     )
 
 

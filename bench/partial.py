@@ -81,7 +81,7 @@ def cases():
 def errors(warp: ma.Warp, first: int, last: int, truth: ma.Warp) -> tuple[float, float, float]:
     """Start and end errors (% of the embedded clip) and the warp's L1 error on the matched part
     (against the true warp, in % of the clip)."""
-    t0, t1 = warp.info["target_range"]
+    t0, t1 = warp.result.target_range
     length = last - first + 1
     found = warp.samples + t0
     true = truth.samples + first

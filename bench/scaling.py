@@ -36,7 +36,7 @@ times.sort()
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 print(json.dumps({{"seconds": times[len(times) // 2], "peak_mb": peak / 1024,
                    "dp_mb": (peak - base) / 1024, "error": ma.l1_error(w, psi.inverse()),
-                   "cells": w.info["cells"]}}))
+                   "cells": w.result.cells}}))
 """
 
 

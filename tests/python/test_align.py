@@ -38,9 +38,9 @@ def test_result_carries_energy_and_info(karate):
     target = ma.reparameterize(karate, ma.random_warp(100, karate.frames, seed=2))
     w = ma.align(karate, target)
     assert w.energy > 0
-    assert w.info["method"] == "srvt_r3" and w.info["combine"] == "stacked"
-    assert w.info["joints"] == karate.joint_names
-    assert w.info["cells"] > 0 and w.info["seconds"] > 0
+    assert w.result.method == "srvt_r3" and w.result.combine == "stacked"
+    assert list(w.result.joints) == karate.joint_names
+    assert w.result.cells > 0 and w.result.seconds > 0
     inv = w.inverse()
     assert (inv.reference_frames, inv.target_frames) == (100, karate.frames)
 
@@ -48,7 +48,7 @@ def test_result_carries_energy_and_info(karate):
 def test_joints_subset_by_name(karate):
     names = ["RightArm", "RightForearm", "RightHand"]
     w = ma.align(karate, karate, joints=names)
-    assert w.info["joints"] == names
+    assert list(w.result.joints) == names
 
 
 def test_joint_order_is_matched_by_name(karate):
@@ -125,11 +125,11 @@ def test_unnamed_motions_of_different_joint_counts_are_refused(options):
         ma.pose_distance(five, ma.Motion(six.positions[:50]))
     # As many joints: joint by joint, by index, as before; names may pick some of them.
     same = ma.Motion(six.positions[:, :5])
-    used = ma.align(five, same, **options).info
-    assert used["target_joints"] == used["reference_joints"]
-    assert all(name in same.joint_names for name in used["target_joints"])
+    used = ma.align(five, same, **options).result
+    assert used.target_joints == used.reference_joints
+    assert all(name in same.joint_names for name in used.target_joints)
     picked = ma.align(five, same, joints=["joint1", "joint3"])
-    assert picked.info["joints"] == ["joint1", "joint3"]
+    assert picked.result.joints == ("joint1", "joint3")
 
 
 def test_unknown_joint_names(karate):

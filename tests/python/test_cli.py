@@ -9,7 +9,7 @@ import sys
 
 import motion_align as ma
 
-from conftest import DATA, ROOT
+from conftest import DATA, NEEDS_MATPLOTLIB, ROOT
 
 
 def run(*args: str, cwd=None) -> subprocess.CompletedProcess:
@@ -46,8 +46,11 @@ def test_align_writes_warp_and_bvh(tmp_path):
         str(bvh_path),
     )
     assert r.returncode == 0, r.stderr
-    line = r.stdout.splitlines()[0]
-    assert "238 frames" in line and "202 frames" in line and "energy" in line and "ms" in line
+    what, summary = r.stdout.splitlines()[:2]
+    assert "238 frames" in what and "202 frames" in what
+    assert "energy" in summary and "ms" in summary and "DP cells" in summary
+    # The summary printed is the result's own (the headless tool and the panel show it too).
+    assert summary == ma.Warp.load(warp_path).result.summary()
     data = json.loads(warp_path.read_text())
     assert data["format"] == "motion_align.warp"
     assert data["reference_frames"] == 202 and data["target_frames"] == 238
@@ -95,6 +98,7 @@ def test_errors_are_one_line_and_exit_2(tmp_path):
     assert r.returncode == 2 and "LO:HI" in r.stderr
 
 
+@NEEDS_MATPLOTLIB
 def test_demo(tmp_path):
     r = run("demo", "--data", str(DATA), "--out", str(tmp_path / "out"))
     assert r.returncode == 0, r.stderr

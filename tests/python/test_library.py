@@ -84,10 +84,12 @@ def test_motion_and_warp_pickle_compactly(motions):
     warp = ma.align(motions[0], motions[1], combine="median")
     data = pickle.dumps(warp)
     joint_bytes = sum(w.samples.nbytes for w in warp.joint_warps)
-    assert len(data) < warp.samples.nbytes + joint_bytes + 2 * PICKLE_OVERHEAD + len(str(warp.info))
+    assert len(data) < warp.samples.nbytes + joint_bytes + 2 * PICKLE_OVERHEAD + len(
+        str(warp.result.to_dict())
+    )
     back = pickle.loads(data)
     assert np.array_equal(back.samples, warp.samples) and back.energy == warp.energy
-    assert back.info == warp.info and len(back.joint_warps) == len(warp.joint_warps)
+    assert back.result == warp.result and len(back.joint_warps) == len(warp.joint_warps)
 
 
 # --- align_many on executors ------------------------------------------------------------------

@@ -27,7 +27,7 @@ def test_coarse_to_fine_matches_the_full_dp(long_pair, method):
     ref, tgt, psi = long_pair
     full = ma.align(ref, tgt, method=method, coarse_to_fine="off")
     coarse = ma.align(ref, tgt, method=method, coarse_to_fine="on")
-    assert coarse.info["coarse_levels"] >= 1 and full.info["coarse_levels"] == 0
+    assert coarse.result.coarse_levels >= 1 and full.result.coarse_levels == 0
     truth = psi.inverse()
     assert abs(ma.l1_error(coarse, truth) - ma.l1_error(full, truth)) <= COARSE_GAP_POINTS
     assert ma.l1_error(coarse, full) <= COARSE_GAP_POINTS
@@ -36,9 +36,9 @@ def test_coarse_to_fine_matches_the_full_dp(long_pair, method):
 
 def test_auto_switches_above_the_threshold(long_pair):
     ref, tgt, _ = long_pair
-    assert ma.align(ref, tgt).info["coarse_levels"] == 0  # 1247^2 < 4M cells
+    assert ma.align(ref, tgt).result.coarse_levels == 0  # 1247^2 < 4M cells
     w = ma.align(ref, tgt, coarse_to_fine_cells=500_000)
-    assert w.info["coarse_levels"] >= 1
+    assert w.result.coarse_levels >= 1
 
 
 def test_memory_guard_refuses_with_a_pointer_to_coarse_to_fine(long_pair):
@@ -46,7 +46,7 @@ def test_memory_guard_refuses_with_a_pointer_to_coarse_to_fine(long_pair):
     with pytest.raises(ValueError, match=r"needs about \d+ MB.*coarse_to_fine"):
         ma.align(ref, tgt, coarse_to_fine="off", max_memory_mb=1)
     # "auto" picks what fits: coarse-to-fine, recursively, until every level is under the limit.
-    assert ma.align(ref, tgt, max_memory_mb=1).info["coarse_levels"] >= 2
+    assert ma.align(ref, tgt, max_memory_mb=1).result.coarse_levels >= 2
 
 
 @pytest.mark.parametrize(

@@ -97,12 +97,12 @@ def test_anchored_is_as_accurate_and_visits_fewer_cells(consistency, method):
     total_dp = total_anchored = 0
     for r_dp, r_an in zip(dp, anchored, strict=True):
         for a, b in zip(r_dp.runs, r_an.runs, strict=True):
-            total_dp += a.warp.info["cells"]
-            total_anchored += b.warp.info["cells"]
+            total_dp += a.warp.result.cells
+            total_anchored += b.warp.result.cells
             # Without a kept anchor it is the plain DP and its check; with stiffness the corridor
             # check and the final DP are two DPs in the corridor.
-            if b.warp.info["keyframes"] and not b.warp.result.slope_penalty:
-                assert b.warp.info["cells"] < a.warp.info["cells"]
+            if b.warp.result.keyframes and not b.warp.result.slope_penalty:
+                assert b.warp.result.cells < a.warp.result.cells
     assert total_anchored < ANCHORED_CELLS_FRACTION * total_dp
 
 
@@ -122,7 +122,7 @@ def test_explicit_anchors_are_passed_exactly(karate):
     w = ma.align(karate, target, anchors=anchors, tolerance=0.0)
     for i, j in anchors:
         assert w.samples[i] == pytest.approx(j)
-    assert w.info["anchored"] and w.info["keyframes"] == [[30.0, 20.0], [80.0, 75.0]]
+    assert w.result.anchored and w.result.keyframes == ((30.0, 20.0), (80.0, 75.0))
     loose = ma.align(karate, target, anchors=anchors, tolerance=0.05)
     for i, j in anchors:
         assert abs(loose.samples[i] - j) <= 0.05 * (target.frames - 1) + 1
@@ -132,7 +132,7 @@ def test_tolerance_zero_splits_into_sub_grids(karate):
     target = ma.reparameterize(karate, ma.random_warp(110, karate.frames, seed=8))
     full = ma.align(karate, target)
     split = ma.align(karate, target, anchored=True, tolerance=0.0)
-    assert split.info["cells"] < full.info["cells"] / 2
+    assert split.result.cells < full.result.cells / 2
     assert_valid_warp(split, karate.frames, target.frames)
 
 
@@ -169,15 +169,15 @@ def test_bad_anchor_options(karate, options, message):
 def test_keyframes_report_their_joints(samples):
     m = samples["karate_right_arm_1.bvh"]
     w = ma.align(m, samples["karate_right_arm_2.bvh"], method="keyframes")
-    assert w.info["keyframe_joints"][0].startswith("Right")
-    assert 1 <= len(w.info["keyframes"]) <= 3
+    assert w.result.keyframe_joints[0].startswith("Right")
+    assert 1 <= len(w.result.keyframes) <= 3
     extrema = ma.align(m, m.resampled(150), method="keyframes", keyframe_events="extrema")
     assert_valid_warp(extrema, m.frames, 150)
 
 
 def test_gram_uses_the_paper_joint_set(samples):
     w = ma.align(samples["cmu_07_01_walk.bvh"], samples["cmu_08_02_walk.bvh"], method="gram")
-    assert w.info["joints"] == [
+    assert list(w.result.joints) == [
         "LeftUpLeg",
         "LeftLeg",
         "LeftFoot",

@@ -33,7 +33,7 @@ def test_free_ends_recover_an_embedded_clip(cases):
         start_error, end_error, l1 = protocol.errors(warp, first, last, truth)
         assert start_error <= END_PERCENT and end_error <= END_PERCENT, (name, first, last)
         assert l1 <= WARP_PERCENT, name
-        assert warp.info["ends"] == "free" and 0 <= warp.info["normalized_energy"] < 1
+        assert warp.result.ends == "free" and 0 <= warp.result.normalized_energy < 1
 
 
 def test_pinned_ends_bend_the_warp_instead(cases):
@@ -41,7 +41,7 @@ def test_pinned_ends_bend_the_warp_instead(cases):
     worse = 0
     for _, reference, target, first, last, truth in cases:
         warp = ma.align(reference, target)
-        assert warp.info["target_range"] == [0, target.frames - 1]
+        assert warp.result.target_range == (0, target.frames - 1)
         worse += max(protocol.errors(warp, first, last, truth)[:2]) > END_PERCENT
     assert worse >= len(cases) // 2
 
@@ -49,23 +49,21 @@ def test_pinned_ends_bend_the_warp_instead(cases):
 def test_one_free_end_leaves_the_other_pinned(cases):
     _, reference, target, *_ = cases[1]
     warp = ma.align(reference, target, ends="free_start")
-    assert warp.info["target_range"][1] == target.frames - 1
+    assert warp.result.target_range[1] == target.frames - 1
     warp = ma.align(reference, target, ends="free_end")
-    assert warp.info["target_range"][0] == 0
+    assert warp.result.target_range[0] == 0
 
 
 def test_the_reference_may_leave_frames_unmatched(cases):
     """Swapped roles: the embedded clip as the reference, the clip as the target."""
     _, clip, embedding, first, last, _ = cases[2]
     warp = ma.align(embedding, clip, reference_ends="free")
-    r0, r1 = warp.info["reference_range"]
+    r0, r1 = warp.result.reference_range
     length = last - first + 1
     assert abs(r0 - first) <= END_PERCENT / 100 * length  # measured: 0
     assert abs(r1 - last) <= END_PERCENT / 100 * length
-    assert warp.reference_frames == r1 - r0 + 1 and warp.info["target_range"] == [
-        0,
-        clip.frames - 1,
-    ]
+    assert warp.reference_frames == r1 - r0 + 1
+    assert warp.result.target_range == (0, clip.frames - 1)
 
 
 def test_find_locates_clips_in_a_long_capture():
@@ -135,7 +133,7 @@ def test_the_keyframe_method_extends_its_keyframes_with_free_ends(cases):
     mean rate, a coarse guess (measured on the cases: ends 19 % / 33 % off on average)."""
     _, reference, target, *_ = cases[0]
     warp = ma.align(reference, target, method="keyframes", ends="free")
-    t0, t1 = warp.info["target_range"]
+    t0, t1 = warp.result.target_range
     assert 0 <= t0 < t1 <= target.frames - 1 and warp.target_frames == t1 - t0 + 1
 
 

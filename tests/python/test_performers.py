@@ -56,9 +56,9 @@ def test_whole_salsa_takes_are_in_sync(lead, follow):
 def test_the_salsa_partner_is_found_mirrored():
     _, lead, follow = protocol.segments()[0]
     warp = ma.align(lead, follow, performers="different")
-    assert warp.info["mirrored"] and warp.info["frame"] == "height"
-    assert warp.info["method"] == "ctw" and warp.info["performers"] == "different"
-    assert warp.info["ctw_rounds"] >= 1 and 0 < warp.info["ctw_correlations"][0] <= 1
+    assert warp.result.mirrored and warp.result.frame == "height"
+    assert warp.result.method == "ctw" and warp.result.performers == "different"
+    assert warp.result.ctw_rounds >= 1 and 0 < warp.result.ctw_correlations[0] <= 1
 
 
 @pytest.mark.parametrize("name", ["karate_right_arm_1.bvh", "cmu_07_01_walk.bvh"])

@@ -60,7 +60,7 @@ def protocol(motion: ma.Motion, **options) -> tuple[float, int]:
             warp = ma.Warp.identity(k)
         else:
             warp = ma.align(reference, ma.reparameterize(reference, psi), **options)
-            cells += warp.info["cells"]
+            cells += warp.result.cells
         errors.append(ma.l1_error(warp, psi.inverse()))
     return float(np.mean(errors)), cells
 
@@ -129,8 +129,8 @@ def test_anchors_the_whole_motion_disagrees_with_are_refused(method):
     reference, target, truth, arm = shifted_arm()
     plain = ma.align(reference, target, method=method)
     anchored = ma.align(reference, target, method=method, anchored=True, keyframe_joints=arm)
-    energy = [d for d in anchored.info["dropped_anchors"] if d["reason"] == "energy"]
-    assert energy and all(d["energy_rise"] > 0.005 for d in energy)
+    energy = [d for d in anchored.result.dropped_anchors if d.reason == "energy"]
+    assert energy and all(d.energy_rise > 0.005 for d in energy)
     assert ma.l1_error(anchored, truth) <= ANCHORED_VS_DP * ma.l1_error(plain, truth)
     # Forced through them (the paper's anchored DP), it is several times worse (35-38x measured).
     forced = ma.align(reference, target, method=method, anchored=True, keyframe_joints=arm,
@@ -145,7 +145,7 @@ def test_anchors_whose_corridor_bends_the_path_are_dropped_and_the_dp_runs_again
     plain = ma.align(reference, target)
     w = ma.align(reference, target, anchored=True, keyframe_joints=arm,
                  anchor_energy_rise=float("inf"))  # fmt: skip
-    assert "corridor" in {d["reason"] for d in w.info["dropped_anchors"]}
+    assert "corridor" in {d.reason for d in w.result.dropped_anchors}
     assert ma.l1_error(w, truth) <= ANCHORED_VS_DP * ma.l1_error(plain, truth)
 
 
@@ -153,8 +153,8 @@ def test_user_anchors_are_kept_as_given():
     reference, target, _, _ = shifted_arm()
     wrong = [(40.0, 20.0), (100.0, 60.0)]
     w = ma.align(reference, target, anchors=wrong, tolerance=0.0)
-    assert w.info["keyframes"] == [list(a) for a in wrong]
-    assert w.info["dropped_anchors"] == []
+    assert w.result.keyframes == tuple(tuple(a) for a in wrong)
+    assert w.result.dropped_anchors == ()
     assert w.samples[40] == pytest.approx(20.0) and w.samples[100] == pytest.approx(60.0)
 
 
@@ -162,13 +162,13 @@ def test_the_warp_says_which_anchors_were_used_and_why_others_were_not():
     walk = ma.load_bvh(DATA / "cmu_07_01_walk.bvh").resampled(150)
     target = ma.reparameterize(walk, ma.random_warp(150, 150, strength=0.5, seed=4))
     w = ma.align(walk, target, anchored=True)
-    used, dropped = w.info["keyframes"], w.info["dropped_anchors"]
+    used, dropped = w.result.keyframes, w.result.dropped_anchors
     assert used and dropped
-    assert len(w.info["keyframe_confidence"]) == len(used)
-    assert all(c >= ma.DEFAULT_OPTIONS["anchor_confidence"] for c in w.info["keyframe_confidence"])
+    assert len(w.result.keyframe_confidence) == len(used)
+    assert all(c >= ma.DEFAULT_OPTIONS["anchor_confidence"] for c in w.result.keyframe_confidence)
     spacing = ma.DEFAULT_OPTIONS["anchor_spacing"] * 149
     assert all(b[0] - a[0] >= spacing for a, b in itertools.pairwise(used))
-    assert {d["reason"] for d in dropped} <= {
+    assert {d.reason for d in dropped} <= {
         "weak",
         "crowded",
         "unreachable",
@@ -176,8 +176,8 @@ def test_the_warp_says_which_anchors_were_used_and_why_others_were_not():
         "corridor",
     }
     for d in dropped:
-        assert 0 <= d["reference_frame"] <= 149 and 0 <= d["target_frame"] <= 149
-        assert 0 < d["confidence"] <= 1
+        assert 0 <= d.reference_frame <= 149 and 0 <= d.target_frame <= 149
+        assert 0 < d.confidence <= 1
 
 
 def test_keyframes_are_the_same_whichever_motion_is_the_reference():
@@ -185,5 +185,5 @@ def test_keyframes_are_the_same_whichever_motion_is_the_reference():
     b = ma.load_bvh(DATA / "cmu_131_02_start_walk_stop.bvh")
     forward = ma.align(a, b, method="keyframes")
     backward = ma.align(b, a, method="keyframes")
-    assert forward.info["keyframe_joints"] == backward.info["keyframe_joints"]
+    assert forward.result.keyframe_joints == backward.result.keyframe_joints
     assert ma.l1_error(backward, forward.inverse()) < KEYFRAMES_SYMMETRY_PERCENT

@@ -148,9 +148,9 @@ def test_cross_rig_alignment_recovers_the_warp(samples, name, method):
         result = testing.cross_rig_check(motion, family, method=method, seed=CROSS_RIG_SEED)
         limit = CROSS_RIG_NO_CLAVICLE_PERCENT if family == "kinect" else CROSS_RIG_PERCENT
         assert max(result.errors) <= limit, (family, result.errors)
-        info = result.runs[0].warp.info
-        assert info["match"] == "canonical"
-        assert info["target_map"].method == "names"
+        aligned = result.runs[0].warp.result
+        assert aligned.match == "canonical"
+        assert aligned.target_map.method == "names"
 
 
 def test_without_heading_normalisation_srvt_fails_across_a_turn_in_the_world_frame(samples):
@@ -172,18 +172,18 @@ def test_align_reports_the_joints_of_both_rigs(samples):
     reference = samples["karate_right_arm_1.bvh"]
     target = testing.other_rig(samples["karate_right_arm_2.bvh"], "rigify", seed=3, scale=1.3)
     warp = ma.align(reference, target)
-    info = warp.info
-    assert info["match"] == "canonical"
-    sides = zip(info["reference_joints"], info["target_joints"], strict=True)
-    pairs = dict(zip(info["joints"], sides, strict=True))
+    result = warp.result
+    assert result.match == "canonical"
+    sides = zip(result.reference_joints, result.target_joints, strict=True)
+    pairs = dict(zip(result.joints, sides, strict=True))
     assert pairs["forearm.R"] == ("RightForearm", "DEF-forearm.R")
     assert pairs["hips"] == ("Hips", "DEF-spine")
-    assert info["target_map"].sources["hips"] == "name"  # Rigify: "spine" before "spine.001"
-    assert 0.5 < 1 / info["normalization"]["bone_scale"][1] < 2.0
+    assert result.target_map.sources["hips"] == "name"  # Rigify: "spine" before "spine.001"
+    assert 0.5 < 1 / result.normalization["bone_scale"][1] < 2.0
     # Same names: matched by name, as before.
     same = ma.align(reference, samples["karate_right_arm_2.bvh"])
-    assert same.info["match"] == "names"
-    assert same.info["reference_joints"] == same.info["target_joints"]
+    assert same.result.match == "names"
+    assert same.result.reference_joints == same.result.target_joints
 
 
 def test_unmappable_skeletons_are_refused_with_the_mappings(samples):
@@ -210,7 +210,7 @@ def test_real_pairs_align_through_the_canonical_joints(samples, ref_name, tgt_na
     reference, target = samples[ref_name], samples[tgt_name]
     by_name = ma.align(reference, target)
     canonical = ma.align(reference, target, match="canonical")
-    assert canonical.info["match"] == "canonical"
+    assert canonical.result.match == "canonical"
     # Two skeletons of one family: the canonical joints give (nearly) the same timing.
     assert ma.l1_error(by_name, canonical) < NAMES_VS_CANONICAL_PERCENT
     linear = ma.Warp.linear(reference.frames, target.frames)
@@ -226,7 +226,7 @@ def test_karate_against_a_renamed_rescaled_take(samples):
     same_rig = samples["karate_right_arm_2.bvh"]
     other = testing.other_rig(same_rig, "mixamo", seed=7, scale=1.3)
     warp = ma.align(reference, other)
-    assert warp.info["match"] == "canonical"
+    assert warp.result.match == "canonical"
     assert ma.l1_error(warp, ma.align(reference, same_rig)) < RENAMED_RIG_PERCENT
     # Pose distance (auto: no shared names, so canonical and normalised), before and after.
     before = ma.pose_distance(
@@ -247,5 +247,5 @@ def test_align_many_across_rigs(samples):
     warps = ma.align_many(template, clips, runner=2)
     same = ma.align(template, samples["karate_right_arm_2.bvh"])
     for warp in warps:
-        assert warp.info["match"] == "canonical"
+        assert warp.result.match == "canonical"
         assert ma.l1_error(warp, same) < RENAMED_RIG_PERCENT

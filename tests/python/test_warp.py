@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -80,16 +81,16 @@ def test_json_round_trip(tmp_path, karate):
     w.save(path)
     back = ma.Warp.load(path)
     assert np.array_equal(back.samples, w.samples)
-    assert back.target_frames == 70 and back.energy == 1.5 and back.info["source"] == "a.bvh"
+    assert back.target_frames == 70 and back.energy == 1.5 and back.metadata["source"] == "a.bvh"
     assert back.result is None
     # An alignment's result comes back typed, equal field by field.
     aligned = ma.align(karate, ma.reparameterize(karate, ma.random_warp(90, karate.frames)))
     aligned.save(path)
     again = ma.Warp.load(path)
     assert again.result == aligned.result and again.result.turn.how == "body"
-    assert again.info["target_range"] == [0, 89]
-    with pytest.raises(TypeError):
-        again.info["method"] = "gram"  # a read-only view
+    assert again.result.target_range == (0, 89)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        again.result.method = "gram"  # frozen
     # A file of the first format (a plain "info" dict) still reads.
     old = {"format": "motion_align.warp", "version": 1, "reference_frames": 3,
            "target_frames": 3, "energy": 0.5, "samples": [0, 1, 2],
@@ -97,7 +98,9 @@ def test_json_round_trip(tmp_path, karate):
     (tmp_path / "old.json").write_text(json.dumps(old))
     first = ma.Warp.load(tmp_path / "old.json")
     assert first.result.method == "gram" and first.result.target_range == (0, 2)
-    assert first.metadata == {"source": "b.bvh"} and first.info["source"] == "b.bvh"
+    assert first.metadata == {"source": "b.bvh"}
+    with pytest.warns(DeprecationWarning, match="warp.result"):  # the old view, deprecated
+        assert first.info["source"] == "b.bvh" and first.info["method"] == "gram"
     (tmp_path / "bad.json").write_text("{}")
     with pytest.raises(ValueError, match="not a motion_align.warp"):
         ma.Warp.load(tmp_path / "bad.json")

@@ -24,7 +24,7 @@ from .options import (
     sync_points,
     with_performers,
 )
-from .result import AlignResult, from_native
+from .result import AlignResult, anchors_text, from_native
 from .rig import JointMap, normalization_dict
 from .warp import Warp
 
@@ -62,11 +62,11 @@ def _labels(names: Sequence[str], motion: Motion) -> tuple[str, ...]:
     return tuple(motion.joint_names[int(n[1:])] if n.startswith("#") else n for n in names)
 
 
-def native_pair(reference: Motion, target: Motion, o: Any) -> tuple[Any, Any]:
-    """The two motions as the compiled core takes them for options `o` (native_options):
+def native_pair(reference: Motion, target: Motion, options: Any) -> tuple[Any, Any]:
+    """The two motions as the compiled core takes them for `options` (native_options):
     unnamed motions with joints chosen by their generated names carry those names, the same
     index on both sides (ValueError when their joint counts differ)."""
-    if (o.joints or o.keyframe_joints) and not (reference.named and target.named):
+    if (options.joints or options.keyframe_joints) and not (reference.named and target.named):
         if reference.joints != target.joints:
             raise ValueError(
                 f"reference has {reference.joints} joints and target {target.joints}: the joint "
@@ -98,10 +98,10 @@ class Problem:
         self.sync_evidence = performers == "different" if evidence is None else bool(evidence)
         self.options = dict(options)
         self._configurations: list[Problem] | None = None
-        self._o = native_options(method, options.pop("joints", None), **options)
-        ref_core, tgt_core = native_pair(reference, target, self._o)
+        self._native_options = native_options(method, options.pop("joints", None), **options)
+        ref_core, tgt_core = native_pair(reference, target, self._native_options)
         start = time.perf_counter()
-        self._native = _native.prepare(ref_core, tgt_core, self._o)
+        self._native = _native.prepare(ref_core, tgt_core, self._native_options)
         self.seconds = time.perf_counter() - start
 
     @property
@@ -135,20 +135,19 @@ class Problem:
         Raises:
             ValueError: constraints that do not fit the problem (the message names them).
         """
-        c = _native.Constraints()
-        o = self._o
+        constraints = _native.Constraints()
         if anchors is not None:
-            c.anchors, c.anchor_tolerances = sync_points(anchors)
+            constraints.anchors, constraints.anchor_tolerances = sync_points(anchors)
         if window is not None:
-            c.window = native_window(window)
+            constraints.window = native_window(window)
         if ends is not None:
-            c.ends = _native.parse_ends(str(ends))
+            constraints.ends = _native.parse_ends(str(ends))
         if reference_ends is not None:
-            c.reference_ends = _native.parse_ends(str(reference_ends))
+            constraints.reference_ends = _native.parse_ends(str(reference_ends))
         start = time.perf_counter()
-        out = _native.solve(self._native, c)
+        out = _native.solve(self._native, constraints)
         samples, weights = out.warp, None
-        points = self._points(c)
+        points = self._points(constraints)
         if self.sync_evidence and points and window is None:
             samples, weights = weighted_warp(
                 [p._through for p in self._evidence_problems()],
@@ -156,7 +155,7 @@ class Problem:
                 np.asarray(out.warp.samples),
             )
         seconds = time.perf_counter() - start
-        result = self._result(out, o, c, seconds)
+        result = self._result(out, constraints, seconds)
         warp = Warp(samples, self.target.frames, energy=out.energy, result=result)
         warp.sync_weights = (
             None
@@ -177,21 +176,20 @@ class Problem:
         mirror = "mirrored" if self._native.mirrored else "not mirrored"
         return f"{self.method}, {self.frame}, {mirror}"
 
-    def _points(self, c: Any) -> list[tuple[float, float, float]]:
+    def _points(self, constraints: Any) -> list[tuple[float, float, float]]:
         """The sync points of a solve: its constraints', else the options' own."""
-        if c.anchors is not None:
-            return [(a, b, t) for (a, b), t in zip(c.anchors, c.anchor_tolerances, strict=True)]
-        dp = self._o.dp
+        if constraints.anchors is not None:
+            pairs = zip(constraints.anchors, constraints.anchor_tolerances, strict=True)
+            return [(a, b, t) for (a, b), t in pairs]
+        dp = self._native_options.dp
         return [(a, b, t) for (a, b), t in zip(dp.anchors, dp.anchor_tolerances, strict=True)]
 
     def _through(self, points: list[tuple[float, float, float]]) -> Any:
         """This configuration's warp samples through `points` (the sync evidence's solver)."""
-        c = _native.Constraints()
-        c.anchors = [(a, b) for a, b, _ in points]
-        c.anchor_tolerances = [t for _, _, t in points]
-        if not points:  # no point: the free warp, not the options' own points
-            c.anchors, c.anchor_tolerances = [], []
-        return np.asarray(_native.solve(self._native, c).warp.samples)
+        constraints = _native.Constraints()
+        constraints.anchors = [(a, b) for a, b, _ in points]
+        constraints.anchor_tolerances = [t for _, _, t in points]
+        return np.asarray(_native.solve(self._native, constraints).warp.samples)
 
     def _evidence_problems(self) -> list[Problem]:
         """This problem and the other configurations the sync evidence weighs (prepared once,
@@ -217,7 +215,7 @@ class Problem:
                     continue
         return self._configurations
 
-    def _result(self, out: Any, o: Any, c: Any, seconds: float) -> AlignResult:
+    def _result(self, out: Any, constraints: Any, seconds: float) -> AlignResult:
         reference, target = self.reference, self.target
         match = _native.match_name(out.match)
         fields: dict[str, Any] = {
@@ -237,14 +235,15 @@ class Problem:
             )
             fields["target_map"] = JointMap._from_native(out.target_map, target.joint_names)
             fields["normalization"] = normalization_dict(out.normalization)
-        result = from_native(out, o, **fields)
+        options = self._native_options
+        result = from_native(out, options, **fields)
         overrides: dict[str, Any] = {}
-        if c.ends is not None:
-            overrides["ends"] = _native.ends_name(c.ends)
-        if c.reference_ends is not None:
-            overrides["reference_ends"] = _native.ends_name(c.reference_ends)
-        if c.anchors is not None:
-            overrides["anchored"] = bool(o.anchored or c.anchors)
+        if constraints.ends is not None:
+            overrides["ends"] = _native.ends_name(constraints.ends)
+        if constraints.reference_ends is not None:
+            overrides["reference_ends"] = _native.ends_name(constraints.reference_ends)
+        if constraints.anchors is not None:
+            overrides["anchored"] = bool(options.anchored or constraints.anchors)
         if overrides:
             import dataclasses
 
@@ -310,28 +309,10 @@ def align(
     return prepare(reference, target, method, joints, performers, **options).solve()
 
 
-def alignment_energy(reference: Motion, target: Motion, o: Any) -> float:
+def alignment_energy(reference: Motion, target: Motion, options: Any) -> float:
     """The energy align() reports, for options already made by native_options (no warp, no
-    result: the distance of library jobs, called for many pairs with one `o`)."""
-    return float(_native.align(*native_pair(reference, target, o), o).energy)
-
-
-def anchors_text(result: AlignResult | Any) -> str:
-    """What an anchored alignment says of its anchors, for one-line summaries: "3 anchors (5
-    crowded, 2 weak left out)"; empty when it was not anchored. Takes an AlignResult (or an info
-    mapping)."""
-    if not isinstance(result, AlignResult):
-        result = AlignResult.from_dict(result)
-    if not result.anchored:
-        return ""
-    reasons: dict[str, int] = {}
-    for d in result.dropped_anchors:
-        reasons[d.reason] = reasons.get(d.reason, 0) + 1
-    left_out = ", ".join(f"{n} {r}" for r, n in sorted(reasons.items()))
-    count = len(result.keyframes)
-    return f"{count} anchor{'s' if count != 1 else ''}" + (
-        f" ({left_out} left out)" if left_out else ""
-    )
+    result: the distance of library jobs, called for many pairs with one set of options)."""
+    return float(_native.align(*native_pair(reference, target, options), options).energy)
 
 
 def resolved_match(
@@ -340,7 +321,7 @@ def resolved_match(
     """How align() pairs the joints of these motions, "names" or "canonical": `match` with
     "auto" resolved by the core's rule (every wanted reference joint found in the target: by
     name; else through the canonical body joints). Every surface asks this one rule."""
-    o = _native.AlignOptions()
-    o.match = _native.parse_match(str(match))
-    o.joints = [] if joints is None else [str(j) for j in joints]
-    return _native.match_name(_native.resolved_match(reference.core(), target.core(), o))
+    options = _native.AlignOptions()
+    options.match = _native.parse_match(str(match))
+    options.joints = [] if joints is None else [str(j) for j in joints]
+    return _native.match_name(_native.resolved_match(reference.core(), target.core(), options))

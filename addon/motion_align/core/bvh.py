@@ -41,7 +41,7 @@ def save_retimed_bvh(
     a C3D file) is written as a BVH of points (write_point_bvh).
     `frame_time` defaults to the target's own; pass the reference's (1 / reference.fps) to play
     the result at the reference's rate. A warp of free ends (its target frames counted from
-    `target_start`, as align()'s info["target_range"] says) retimes those frames only.
+    `target_start`, as the result's target_range says) retimes those frames only.
     """
     if target._bvh is None and target.parents:
         raise ValueError(

@@ -105,6 +105,6 @@ def consistency_check(
         warp = align(reference, target, method=method, **options)
         truth = psi.inverse()
         result.runs.append(
-            ConsistencyRun(k, seed + n, l1_error(warp, truth), warp.info["seconds"], warp, truth)
+            ConsistencyRun(k, seed + n, l1_error(warp, truth), warp.result.seconds, warp, truth)
         )
     return result

@@ -39,8 +39,8 @@ def _search(reference: Motion, take: Motion, first: int, last: int, **options: A
     """The best segment of take frames first..last, or None when too short."""
     piece = take.with_positions(take.positions[first : last + 1])
     warp = align(reference, piece, ends="free", **options)
-    t0, t1 = warp.info["target_range"]
-    return Segment(first + t0, first + t1, warp.info["normalized_energy"], warp)
+    t0, t1 = warp.result.target_range
+    return Segment(first + t0, first + t1, warp.result.normalized_energy, warp)
 
 
 def _greedy(reference: Motion, take: Motion, k: int, shortest: int, **options: Any):

@@ -1,7 +1,7 @@
 """What an alignment computed, typed: AlignResult mirrors the compiled core's AlignResult (and the
-options it ran with), with names for its enums. ``warp.result`` holds it; ``warp.info`` is a
-read-only view of it with the keys earlier versions used. It is stored as a versioned dict (JSON
-files, Blender actions), and an older ``info`` dict still reads.
+options it ran with), with names for its enums, its verdict, its one-line summary and its full
+report. ``warp.result`` holds it. It is stored as a versioned dict (JSON files, Blender actions),
+and an older ``info`` dict still reads.
 """
 
 from __future__ import annotations
@@ -10,13 +10,13 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from typing import Any
 
 from .native import _native
+from .verdict import Verdict, judge
 
-#: The version of AlignResult.to_dict's schema.
-RESULT_VERSION = 2
+#: The version of AlignResult.to_dict's schema (the dict's "version").
+ALIGN_RESULT_SCHEMA = 2
 
 
 @dataclass(frozen=True)
@@ -95,9 +95,87 @@ class AlignResult:
     target_map: Any = None  #: JointMap (canonical match)
     normalization: dict[str, Any] | None = None
 
-    def as_info(self) -> dict[str, Any]:
-        """The plain dict earlier versions kept as ``warp.info`` (lists for tuples, the dropped
-        anchors as dicts; the maps and normalisation only with the canonical match)."""
+    @property
+    def verdict(self) -> Verdict:
+        """What to make of it: good, check it, poor or none, the number behind it and what to try
+        next (core/verdict.py)."""
+        return judge(self)
+
+    @property
+    def free_ends(self) -> bool:
+        """Whether either motion's ends were free (the warp then covers the matched ranges)."""
+        return self.ends != "pinned" or self.reference_ends != "pinned"
+
+    def summary(self) -> str:
+        """One line: how it aligned, what it found and cost, and the verdict. The command line,
+        the headless tool and the Blender panel show this line (Ceres's BriefReport)."""
+        how = self.method
+        if self.method in _native_traits() and _native_traits()[self.method].per_joint:
+            how += f"/{self.combine}"
+        parts = [f"{how} over {len(self.joints)} joints"]
+        if self.match == "canonical":
+            parts.append("canonical joints (different skeletons)")
+        if self.anchored:
+            parts.append(anchors_text(self))
+        if self.coarse_levels:
+            parts.append(f"coarse-to-fine ({self.coarse_levels} coarser levels)")
+        if self.free_ends:
+            (r0, r1), (t0, t1) = self.reference_range, self.target_range
+            parts.append(
+                f"free ends: reference frames {r0}-{r1} matched target frames {t0}-{t1} "
+                f"(normalised energy {self.normalized_energy:.4f})"
+            )
+        parts += [
+            f"energy {self.energy:.4g}",
+            f"{self.cells} DP cells",
+            f"{1e3 * self.seconds:.1f} ms",
+        ]
+        return f"{', '.join(parts)}; {self.verdict.text}"
+
+    def report(self) -> str:
+        """Several lines: everything that decided the alignment and what it found, the verdict and
+        what to try next (Ceres's FullReport)."""
+        v = self.verdict
+        (r0, r1), (t0, t1) = self.reference_range, self.target_range
+        lo, hi = self.speed_range
+        joints = ", ".join(self.joints[:8]) + (", ..." if len(self.joints) > 8 else "")
+        lines = [
+            f"method {self.method} (performers {self.performers}, combine {self.combine}, "
+            f"match {self.match}, frame {self.frame}"
+            + (", mirrored" if self.mirrored else "")
+            + ")",
+            f"joints: {len(self.joints)} ({joints})",
+            f"frames: reference {self.reference_frames}, target {self.target_frames}; matched "
+            f"reference {r0}-{r1}, target {t0}-{t1} (ends {self.ends}, reference ends "
+            f"{self.reference_ends})",
+            f"energy {self.energy:.6g} of {self.energy_scale:.6g} (difference {v.share:.3f}), "
+            f"normalised {self.normalized_energy:.4f}",
+            f"stiffness {self.stiffness:g} (mismatch {self.mismatch:.3f}, slope penalty "
+            f"{self.slope_penalty:.4g}, regularization {self.regularization:.4g}); the "
+            f"target's speed {lo:.2f}-{hi:.2f}",
+        ]
+        if self.turn.how != "none":
+            x, y = self.turn.translation
+            lines.append(
+                f"turn ({self.turn.how}): {self.turn.heading:.1f} degrees, moved ({x:.3g}, "
+                f"{y:.3g}) on the floor"
+                + (f", {self.turn.rounds} rounds" if self.turn.rounds else "")
+            )
+        if self.anchored or self.keyframes:
+            lines.append(f"keyframes / anchors: {anchors_text(self) or len(self.keyframes)}")
+        if self.ctw_rounds:
+            lines.append(f"ctw: {self.ctw_rounds} rounds")
+        lines.append(
+            f"cost: {self.cells} DP cells ({self.prepare_cells} preparing), "
+            f"{self.coarse_levels} coarser levels, {1e3 * self.seconds:.1f} ms"
+        )
+        lines.append(f"verdict: {v.text}")
+        lines += [f"  next: {a}" for a in v.advice]
+        return "\n".join(lines)
+
+    def _plain_fields(self) -> dict[str, Any]:
+        """A plain dict of the fields (lists for tuples, the dropped anchors as dicts; the maps and
+        normalisation only with the canonical match): to_dict's body."""
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
@@ -109,11 +187,11 @@ class AlignResult:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready, with the schema version (from_dict reads it back)."""
-        out = self.as_info()
+        out = self._plain_fields()
         for side in ("reference_map", "target_map"):
             if out.get(side) is not None:
                 out[side] = dataclasses.asdict(getattr(self, side))
-        out["version"] = RESULT_VERSION
+        out["version"] = ALIGN_RESULT_SCHEMA
         return out
 
     @classmethod
@@ -166,10 +244,26 @@ def _dropped_info(d: DroppedAnchor) -> dict[str, Any]:
     return out
 
 
-def info_view(result: AlignResult | None, metadata: Mapping[str, Any]) -> Mapping[str, Any]:
-    """The read-only ``warp.info``: the result's plain dict and the warp's metadata."""
-    base = result.as_info() if result is not None else {}
-    return MappingProxyType({**base, **metadata})
+def _native_traits() -> dict[str, Any]:
+    return {t.name: t for t in _native.method_traits()}
+
+
+def anchors_text(result: AlignResult | Mapping[str, Any]) -> str:
+    """What an anchored alignment says of its anchors, for one-line summaries: "3 anchors (5
+    crowded, 2 weak left out)"; empty when it was not anchored. Takes an AlignResult (or its
+    to_dict)."""
+    if not isinstance(result, AlignResult):
+        result = AlignResult.from_dict(result)
+    if not result.anchored:
+        return ""
+    reasons: dict[str, int] = {}
+    for d in result.dropped_anchors:
+        reasons[d.reason] = reasons.get(d.reason, 0) + 1
+    left_out = ", ".join(f"{n} {r}" for r, n in sorted(reasons.items()))
+    count = len(result.keyframes)
+    return f"{count} anchor{'s' if count != 1 else ''}" + (
+        f" ({left_out} left out)" if left_out else ""
+    )
 
 
 def _turn(native: Any) -> Turn:

@@ -34,7 +34,7 @@ class Verdict:
         level: "good", "check", "poor", or "none" (a method whose share says nothing).
         share: the share of the motion left unexplained, in [0, 1] (nan for "none").
         text: one line: the level and the number behind it.
-        advice: what to try, one line each (empty when good).
+        advice: what to try next, one line each.
     """
 
     level: str
@@ -43,54 +43,84 @@ class Verdict:
     advice: tuple[str, ...] = ()
 
 
-def _share(result: Any, energy: float) -> float:
+def share(result: Any) -> float:
+    """The share of the motion an alignment's result leaves unexplained (its "difference"), in
+    [0, 1]: the energy over the energy of matching nothing, or with free ends the normalised
+    energy of the match; nan without an energy scale."""
     if result.ends != "pinned" or result.reference_ends != "pinned":
         return float(result.normalized_energy)
     if not result.energy_scale > 0:
         return float("nan")
-    return float(energy) / float(result.energy_scale)
+    return float(result.energy) / float(result.energy_scale)
+
+
+#: What to try when a match is weaker than two takes of one action give, in order.
+NEXT_STEPS = (
+    "if the takes show two people, try different performers (Performers: Different)",
+    "if the target has extra material around the move, try free ends (Target Ends: Free)",
+    "pin frames you know correspond with sync points (anchors)",
+)
+#: ... the same with free ends already on.
+NEXT_STEPS_FREE = (
+    NEXT_STEPS[0],
+    "find the move in a longer take with Find in Target (find())",
+    NEXT_STEPS[2],
+)
+#: What to do after a good match.
+GOOD_NEXT = ("play both takes; where a pose is off, add a sync point there",)
+
+
+def judge(result: Any) -> Verdict:
+    """The verdict on an alignment's result (an AlignResult): what its difference means in plain
+    words, and what to try next."""
+    if result.method not in JUDGED:
+        return Verdict(
+            "none", float("nan"),
+            f"no verdict for {result.method}: its difference does not compare across takes",
+            ("align with srvt_r3 (Joint Paths) to judge the match",),
+        )  # fmt: skip
+    value = share(result)
+    if value != value:  # nan: no energy scale
+        return Verdict(
+            "none", value, "no verdict: the motions have no energy to compare",
+            ("check that both takes move over the frames aligned",),
+        )  # fmt: skip
+    number = f"difference {value:.2f}"
+    if value < SAME_BELOW:
+        return Verdict(
+            "good", value,
+            f"good: the two takes are (nearly) the same motion ({number})",
+            ("both sides may be the same take: choose another target take",),
+        )  # fmt: skip
+    if value < GOOD_BELOW:
+        return Verdict(
+            "good", value,
+            f"good: as close as two takes of one action come ({number}, good below "
+            f"{GOOD_BELOW:.2f})",
+            GOOD_NEXT,
+        )  # fmt: skip
+    advice = NEXT_STEPS_FREE if result.ends != "pinned" else NEXT_STEPS
+    if value < POOR_FROM:
+        return Verdict(
+            "check", value,
+            f"check it: a weaker match than two takes of one action give ({number}, good "
+            f"below {GOOD_BELOW:.2f})",
+            advice,
+        )  # fmt: skip
+    return Verdict(
+        "poor", value,
+        f"poor: the takes may not show the same action ({number}, poor from {POOR_FROM:.2f})",
+        advice,
+    )  # fmt: skip
 
 
 def verdict(warp: Any) -> Verdict:
-    """The verdict on `warp` (a Warp from align, or anything with ``result`` and ``energy``).
+    """The verdict on `warp` (a Warp from align) or on an AlignResult.
 
     Raises:
         ValueError: a warp without an alignment's result (made by hand, or reparameterised).
     """
-    result = getattr(warp, "result", None)
+    result = warp if hasattr(warp, "energy_scale") else getattr(warp, "result", None)
     if result is None:
         raise ValueError("this warp was not made by align(): there is nothing to judge")
-    if result.method not in JUDGED:
-        return Verdict(
-            "none", float("nan"),
-            f"no verdict for {result.method}: its mismatch does not compare across takes",
-            ("align with srvt_r3 (Joint Paths) to judge the match",),
-        )  # fmt: skip
-    share = _share(result, warp.energy)
-    if share != share:  # nan: no energy scale
-        return Verdict("none", share, "no verdict: the motions have no energy to compare")
-    percent = f"{100 * share:.0f} % unexplained"
-    if share < SAME_BELOW:
-        return Verdict(
-            "good", share, f"good: the two takes are (nearly) the same motion ({percent})",
-            ("both sides may be the same take: choose another target take",),
-        )  # fmt: skip
-    if share < GOOD_BELOW:
-        return Verdict("good", share, f"good match: {percent} (below {GOOD_BELOW:.0%})")
-    free = result.ends != "pinned"
-    advice = [
-        "if the takes show two people, try performers different (Performers: Different)",
-        "if the target has extra material around the move, try free ends (Target Ends: Free)"
-        if not free
-        else "find the move in a longer take with find() (Find in Target)",
-        "pin frames you know correspond with anchors",
-    ]
-    if share < POOR_FROM:
-        return Verdict(
-            "check", share, f"check it: {percent} (good below {GOOD_BELOW:.0%})", tuple(advice)
-        )
-    return Verdict(
-        "poor", share,
-        f"poor: {percent} (poor from {POOR_FROM:.0%}): the takes may not show the same action",
-        tuple(advice),
-    )  # fmt: skip
+    return judge(result)

@@ -30,8 +30,6 @@ class Warp:
         result: the AlignResult of the alignment that produced it (None for a warp made
             otherwise): method, joints, keyframes, ranges, turn, speeds, cells, seconds ...
         metadata: free JSON-ready fields a caller attaches (the files a batch aligned).
-        info: a read-only view of the result's fields and the metadata, as earlier versions
-            kept them (``warp.info["target_range"]``).
     """
 
     def __init__(
@@ -76,10 +74,19 @@ class Warp:
 
     @property
     def info(self) -> Any:
-        """Read-only: the result's fields (as plain values) and the metadata."""
-        from .result import info_view
+        """Deprecated: read ``warp.result`` (an AlignResult) and ``warp.metadata`` instead. A
+        read-only dict of the result's fields (as plain values) and the metadata."""
+        import warnings
+        from types import MappingProxyType
 
-        return info_view(self.result, self.metadata)
+        warnings.warn(
+            "Warp.info is deprecated: read warp.result (an AlignResult) and warp.metadata",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        base = self.result.to_dict() if self.result is not None else {}
+        base.pop("version", None)
+        return MappingProxyType({**base, **self.metadata})
 
     @classmethod
     def identity(cls, frames: int) -> Warp:
@@ -253,7 +260,7 @@ def random_warp(
 
 
 def _json_ready(value: Any) -> Any:
-    """JSON form of what warp.info may hold besides plain values (JointMap: its fields)."""
+    """JSON form of what the metadata may hold besides plain values (a dataclass: its fields)."""
     import dataclasses
 
     if dataclasses.is_dataclass(value) and not isinstance(value, type):

@@ -65,7 +65,7 @@ class MethodRow:
 
     @staticmethod
     def _cells(results: list[ConsistencyResult]) -> float:
-        return float(np.mean([run.warp.info["cells"] for r in results for run in r.runs]))
+        return float(np.mean([run.warp.result.cells for r in results for run in r.runs]))
 
     def summary(self) -> dict[str, float | None]:
         """Mean errors, median times and mean DP cells, with and without anchors."""
@@ -163,11 +163,16 @@ def table_markdown(
 
 
 def _pyplot():
-    import matplotlib
+    """matplotlib's pyplot off screen; ValueError naming the package where it is missing."""
+    try:
+        import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise ValueError(
+            "the figures need matplotlib: pip install matplotlib (or motion-align[plots])"
+        ) from None
     return plt
 
 
@@ -176,10 +181,10 @@ def figure_elevation(reference: Motion, target: Motion, truth: Warp, path: str) 
     the paper's three elevation events of the most vertical arm (keyframe_events="three")."""
     plt = _pyplot()
     warp = align(reference, target, method="keyframes", keyframe_events="three")
-    joint = warp.info["keyframe_joints"][-1]  # the most distal joint of the arm
+    joint = warp.result.keyframe_joints[-1]  # the most distal joint of the arm
     zr, zt = reference.joint(joint)[:, 2], target.joint(joint)[:, 2]
     aligned = reparameterize(target, warp).joint(joint)[:, 2]
-    kf = np.array(warp.info["keyframes"]).reshape(-1, 2)
+    kf = np.array(warp.result.keyframes).reshape(-1, 2)
     tr = np.linspace(0, 1, reference.frames)
     tt = np.linspace(0, 1, target.frames)
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
@@ -207,7 +212,7 @@ def figure_elevation(reference: Motion, target: Motion, truth: Warp, path: str) 
         kf[:, 0] / (reference.frames - 1),
         kf[:, 1] / (target.frames - 1),
         "ko",
-        label=f"keyframes (median over {len(warp.info['keyframe_joints'])} arm joints)",
+        label=f"keyframes (median over {len(warp.result.keyframe_joints)} arm joints)",
     )
     ax[2].set_title("Frame correspondence")
     ax[2].set_xlabel("reference time t")
@@ -282,10 +287,10 @@ def figure_energy(reference: Motion, target: Motion, path: str, method: str = "s
             linewidth=1.5,
             label="optimal path",
         )
-        kf = np.array(w.info["keyframes"]).reshape(-1, 2)
+        kf = np.array(w.result.keyframes).reshape(-1, 2)
         if len(kf):
             a.plot(kf[:, 0], kf[:, 1], "o", color="red", markersize=5, label="keyframe anchors")
-        a.set_title(f"{label}\n{w.info['cells']} cells")
+        a.set_title(f"{label}\n{w.result.cells} cells")
         a.set_xlabel("reference frame")
         a.legend(fontsize=7, loc="upper left")
         fig.colorbar(im, ax=a, fraction=0.046, label="energy of the best path to the cell")
