@@ -42,7 +42,8 @@ class GroupAlignment:
         template: the group's mean motion on its mean timing (Motion, `frames` frames), in the
             first take's place and facing.
         warps: warps[i] maps the template's frames to take i's (like align(template, take_i));
-            their mean (in normalised time) is the identity.
+            their mean (in normalised time) is the identity. Each keeps the result of take i's
+            last alignment to the template (warps[i].result: its energy, verdict, summary).
         names: each take's name (file stem, or "motions[i]").
         info: iterations, spread per iteration (mean pose distance of the takes to the template,
             in the takes' units), amplitude variance (mean squared pose distance after
@@ -117,11 +118,16 @@ def _on_common_joints(takes: list[Motion], joints: Sequence[str] | None) -> list
 
 def _centred(warps: list[Warp], frames: int) -> tuple[list[Warp], np.ndarray]:
     """The warps composed with the inverse of their mean (normalised time), and where each
-    new template frame falls on the old template's timeline."""
+    new template frame falls on the old template's timeline. Each keeps its alignment's result
+    (its energy and verdict against the template)."""
     grid = np.arange(frames, dtype=np.float64)
     mean = np.mean([w.samples / (w.target_frames - 1) for w in warps], axis=0) * (frames - 1)
     old = np.interp(grid, mean, grid)  # mean^-1 at each new frame
-    return [Warp(np.interp(old, grid, w.samples), w.target_frames) for w in warps], old
+    centred = [
+        Warp(np.interp(old, grid, w.samples), w.target_frames, energy=w.energy, result=w.result)
+        for w in warps
+    ]
+    return centred, old
 
 
 def align_group(
