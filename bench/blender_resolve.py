@@ -57,10 +57,10 @@ def main() -> None:
                 start = time.perf_counter()
                 fn()
                 times.append(time.perf_counter() - start)
-            sampling = actions.aligned_result(target)["sampling"]
+            sampling = actions.aligned_result(target).sampling
             print(f"| {label} | {mode.lower()} | {1e3 * statistics.median(times):.0f} | "
                   f"{sampling} |", flush=True)  # fmt: skip
-    summary = actions.aligned_result(target)["summary"]
+    summary = actions.aligned_result(target).take_line
     print(f"\nlast: {summary}")
 
 

@@ -61,9 +61,11 @@ def main() -> None:
     # Time Curve against Resample, at every reference frame.
     ref, target = s.reference, s.target
     start, end = action_range(compat.object_action(ref)[0])
-    bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode="RESAMPLE")
+    bpy.context.scene.motion_align.retime_mode = "RESAMPLE"
+    bpy.ops.motion_align.align(reference=ref.name, target=target.name)
     resampled = sample_armature(target, start, end, scene)
-    bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode="TIME_CURVE")
+    bpy.context.scene.motion_align.retime_mode = "TIME_CURVE"
+    bpy.ops.motion_align.align(reference=ref.name, target=target.name)
     timed = sample_armature(target, start, end, scene)
     height = np.ptp(resampled.positions[0, :, 2])
     error = np.abs(timed.positions - resampled.positions).max() / height

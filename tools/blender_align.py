@@ -11,13 +11,13 @@ or with the bpy module from PyPI (which has no command line of its own to open a
 
     python tools/blender_align.py --file FILE.blend [the same options]
 
-Registers the add-on from this checkout (or uses the installed one), runs the
-``motion_align.align`` operator exactly as the Align button does (``align_selected`` for
---targets / --target-actions: one line per take), retimes the --apply-to objects through the
-target's warp, prints the summary, and saves the file and the warp plot if asked. Sync points
+Registers the add-on from this checkout (or uses the installed one), sets the panel's settings
+from the flags given (the others stay as the file has them), runs the ``motion_align.align``
+operator exactly as the Align button does (``align_selected`` for --targets / --target-actions:
+two lines per take), retimes the --apply-to objects through the target's warp, prints what was
+aligned and the result's summary, and saves the file and the warp plot if asked. Sync points
 are the takes' pose markers of one name (as in the panel) and any --anchor / --anchors, in the
-takes' frames. Exits
-non-zero with the operator's message on failure.
+takes' frames. Exits non-zero with the operator's message on failure.
 Without --reference / --target it uses the armatures chosen in the file's Motion Align panel.
 """
 
@@ -34,13 +34,9 @@ import bpy  # noqa: E402
 
 import motion_align  # noqa: E402
 from motion_align.blender import actions  # noqa: E402
-from motion_align.blender.vocabulary import (  # noqa: E402
-    BY_NAME,
-    OPTIONS,
-    blender_identifier,
-    parse_sync_points,
-)
-from motion_align.ui.align_settings import RETIME_ITEMS  # noqa: E402
+from motion_align.blender.vocabulary import OPTIONS, blender_identifier  # noqa: E402
+from motion_align.cli.options import add_align_options, given_points  # noqa: E402
+from motion_align.ui.align_settings import RETIME_ITEMS, SETTINGS, performer_method  # noqa: E402
 
 #: The operator's retime modes, spelled as every flag is (lower case).
 RETIME_MODES = tuple(item[0].lower() for item in RETIME_ITEMS)
@@ -52,7 +48,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
 
 
 def parser() -> argparse.ArgumentParser:
-    """The tool's flags (the alignment options generated from the options table)."""
+    """The tool's flags (the alignment options generated from the options table by the command
+    line's own generator)."""
     p = argparse.ArgumentParser(
         prog="blender -b FILE --python tools/blender_align.py --",
         description=__doc__.split("\n\n")[0],
@@ -68,27 +65,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--apply-to", default="", help="comma-separated objects retimed through the target's warp"
     )
-    # The alignment options, generated from the options table (core/options.py) as the command
-    # line's are: one spelling (lower case), the operator's upper-case identifiers made from it.
-    for opt in OPTIONS:
-        if "headless" not in opt.surfaces:
-            continue
-        kwargs = {"default": None, "help": opt.help}
-        if opt.choices:
-            kwargs["choices"] = opt.choices
-        if opt.kind == "float":
-            kwargs["type"] = float
-        elif opt.kind == "bool":
-            kwargs["action"] = argparse.BooleanOptionalAction
-        p.add_argument(opt.flag, **kwargs)
-    p.add_argument(
-        "--anchor", action="append", default=[], metavar="REF:TGT[:TOL]",
-        help="a sync point in the takes' frames (repeatable), beside the takes' marker pairs",
-    )  # fmt: skip
-    p.add_argument(
-        "--anchors", default="", metavar="REF:TGT[:TOL],...|FILE.json",
-        help="sync points in the takes' frames, or a JSON file of them",
-    )  # fmt: skip
+    add_align_options(p, surface="headless")
     p.add_argument(
         "--retime", default=None, choices=RETIME_MODES,
         help="how the target plays in sync: remap (keys moved), resample (a key per frame) or "
@@ -98,6 +75,35 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--save", help="save the .blend here afterwards")
     p.add_argument("--plot", help="save the warp plot (PNG) here")
     return p
+
+
+def panel_settings(args: argparse.Namespace) -> dict:
+    """The panel settings the flags given set (the parsed values, as Blender identifiers where
+    a setting is an enum): --performers different brings its method; --retime the retime mode."""
+    out = {}
+    for opt in OPTIONS:
+        value = getattr(args, opt.name, None) if opt.name in SETTINGS else None
+        if value is None:
+            continue
+        out[opt.name] = blender_identifier(value) if opt.choices else value
+    if args.performers == "different" and args.method is None:
+        out["method"] = performer_method("DIFFERENT")
+    if args.retime:
+        out["retime_mode"] = blender_identifier(args.retime)
+    return out
+
+
+def sync_points(args: argparse.Namespace) -> list[dict]:
+    """The --anchor / --anchors points as the operators take them."""
+    return [
+        {
+            "name": f"anchor {k + 1}",
+            "reference": p[0],
+            "target": p[1],
+            "tolerance": p[2] if len(p) > 2 else 0.0,
+        }
+        for k, p in enumerate(given_points(args) or [])
+    ]
 
 
 def arguments() -> list[str]:
@@ -125,15 +131,15 @@ def main() -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Aligns as the Align button does, prints the summary, saves what was asked for."""
+    """Aligns as the Align button does, prints what it did, saves what was asked for."""
     print(f"motion_align in Blender {bpy.app.version_string} (Python {sys.version.split()[0]})")
-    common = dict(reference=args.reference, reference_action=args.reference_action)
-    try:
-        common.update(operator_options(args))
-    except ValueError as exc:  # a sync point that does not read
-        print(f"motion_align: {exc}", file=sys.stderr)
-        return 1
     settings = bpy.context.scene.motion_align
+    for name, value in panel_settings(args).items():
+        setattr(settings, name, value)
+    common = dict(
+        reference=args.reference, reference_action=args.reference_action,
+        anchors=sync_points(args),
+    )  # fmt: skip
     try:
         if args.targets or args.target_actions:
             result = bpy.ops.motion_align.align_selected(
@@ -149,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
         if result == {"FINISHED"} and args.apply_to:
             result = bpy.ops.motion_align.apply_warp(
                 target=_last_target(args), objects=args.apply_to,
-                retime_mode=common.get("retime_mode", "AUTO"),
+                retime_mode=settings.retime_mode,
             )  # fmt: skip
     except RuntimeError as exc:  # the operator's error report
         print(f"motion_align: {str(exc).strip()}", file=sys.stderr)
@@ -157,11 +163,12 @@ def run(args: argparse.Namespace) -> int:
     if result != {"FINISHED"}:
         return 1
     target = bpy.data.objects.get(_last_target(args)) if _last_target(args) else settings.target
-    result = actions.aligned_result(target)  # what the operator kept on what it wrote
-    print(result["summary"])
-    if result["match"] == "canonical":
+    stored = actions.aligned_result(target)  # what the operator kept on what it wrote
+    print(stored.take_line)
+    print(stored.summary())
+    if stored.result.match == "canonical":
         print("  joint mapping used (canonical: reference bone / target bone, found by):")
-        for canonical, reference_bone, target_bone, source in result["mapping"]:
+        for canonical, reference_bone, target_bone, source in stored.mapping:
             print(f"    {canonical:<12} {reference_bone} / {target_bone} ({source})")
     for follower in actions.followers(target):
         print(f"  '{follower.name}' follows the warp of '{target.name}'")
@@ -176,29 +183,6 @@ def run(args: argparse.Namespace) -> int:
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save), compress=True)
         print(f"  saved: {args.save}")
     return 0
-
-
-def operator_options(args: argparse.Namespace) -> dict:
-    """The Align operator's properties for the flags given (the others keep its defaults, the
-    core's): enum values as Blender identifiers; --performers different brings its method."""
-    out = {}
-    for opt in OPTIONS:
-        value = getattr(args, opt.name, None) if "headless" in opt.surfaces else None
-        if value is None:
-            continue
-        out[opt.name] = blender_identifier(value) if BY_NAME[opt.name].choices else value
-    if args.performers == "different" and args.method is None:
-        from motion_align.ui.align_settings import performer_method
-
-        out["method"] = performer_method("DIFFERENT")
-    if args.retime:
-        out["retime_mode"] = blender_identifier(args.retime)
-    points = parse_sync_points(args.anchors) if args.anchors else []
-    for text in args.anchor:
-        points += parse_sync_points(text)
-    if points:
-        out["anchors"] = ",".join(":".join(f"{v:g}" for v in p) for p in points)
-    return out
 
 
 def _last_target(args: argparse.Namespace) -> str:

@@ -62,3 +62,11 @@ def run_in_new_blender(
     else:
         command = [sys.executable, *([str(code)] if is_file else ["-c", code]), *args]
     return subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+
+
+def use(**settings) -> None:
+    """Sets the panel's settings (``scene.motion_align``), where every operator reads them, as
+    an animator does before pressing Align."""
+    s = bpy.context.scene.motion_align
+    for name, value in settings.items():
+        setattr(s, name, value)

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import motion_align as ma
-from motion_align.blender import actions, compat, jobs
+from motion_align.blender import actions, compat, retiming
 from motion_align.blender.sampling import action_range, sample_armature
 
 from conftest import DATA, ROOT
-from helpers import action_snapshot, duplicate
+from helpers import action_snapshot, duplicate, use
 
 #: A reparameterised copy aligned through the add-on: the retimed target's distance to the
 #: reference, a share of the skeleton height, on average (measured 0.000165) and at worst (0.009),
@@ -33,13 +33,12 @@ def _height(motion: ma.Motion) -> float:
 def test_consistency_through_the_add_on(open_sample, mode):
     scene, ref, _ = open_sample("karate_pair.blend")
     target = duplicate(ref, "karate_1_warped")
-    name, psi = jobs.reparameterize(target, seed=3, strength=0.5)
+    name, psi = retiming.reparameterize(target, seed=3, strength=0.5)
     assert target.animation_data.action.name == name
-    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode=mode) == {
-        "FINISHED"
-    }
+    use(retime_mode=mode)
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     assert target.animation_data.action.name.endswith("_aligned")
-    warp_error = ma.l1_error(actions.stored_result(target)["warp"], psi.inverse())
+    warp_error = ma.l1_error(actions.stored_result(target).warp, psi.inverse())
     assert warp_error <= WARP_PERCENT
     start, end = action_range(compat.object_action(ref)[0])
     a = sample_armature(ref, start, end, scene)
@@ -56,13 +55,10 @@ def test_the_result_is_kept_on_the_action_it_wrote(open_sample):
     _scene, ref, target = open_sample("karate_pair.blend")
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     result = actions.stored_result(target)
-    assert result["summary"].startswith(f"aligned {target.name} ")
-    assert result["reference_range"] == list(action_range(compat.object_action(ref)[0]))
-    assert (
-        result["warp"].reference_frames
-        == result["reference_range"][1] - result["reference_range"][0] + 1
-    )
-    assert result["method"] == "srvt_r3" and result["match"] == "names"
+    assert result.take_line.startswith(f"aligned {target.name} ")
+    assert result.reference_range == action_range(compat.object_action(ref)[0])
+    assert result.warp.reference_frames == result.reference_range[1] - result.reference_range[0] + 1
+    assert result.result.method == "srvt_r3" and result.result.match == "names"
     original = target.get(actions.ORIGINAL_ACTION)
     assert actions.stored_result(bpy.data.actions[original]) is None  # the original: untouched
     assert bpy.ops.motion_align.revert(target=target.name) == {"FINISHED"}
@@ -86,9 +82,8 @@ def test_original_action_is_untouched_and_revert_restores_it(open_sample):
     original = target.animation_data.action
     snapshot = action_snapshot(original)
     for mode in ("REMAP", "RESAMPLE"):  # twice in a row
-        assert bpy.ops.motion_align.align(
-            reference=ref.name, target=target.name, retime_mode=mode
-        ) == {"FINISHED"}
+        use(retime_mode=mode)
+        assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     assert target.animation_data.action is not original
     assert action_snapshot(original) == snapshot
     assert original.use_fake_user
@@ -105,7 +100,8 @@ def test_retimed_action_keeps_every_curve(open_sample):
     _, ref, target = open_sample("karate_pair.blend")
     original = target.animation_data.action
     before = action_snapshot(original)
-    bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode="REMAP")
+    use(retime_mode="REMAP")
+    bpy.ops.motion_align.align(reference=ref.name, target=target.name)
     retimed = target.animation_data.action
     after = action_snapshot(retimed)
     assert set(after) == set(before)
@@ -113,7 +109,8 @@ def test_retimed_action_keeps_every_curve(open_sample):
         assert len(after[key]["co"]) == len(before[key]["co"])
     if compat.SLOTTED:
         assert target.animation_data.action_slot.identifier.startswith("OB")
-    bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode="RESAMPLE")
+    use(retime_mode="RESAMPLE")
+    bpy.ops.motion_align.align(reference=ref.name, target=target.name)
     resampled = action_snapshot(target.animation_data.action)
     frames = action_range(compat.object_action(ref)[0])
     for key in before:  # resample: one key per reference frame
@@ -156,7 +153,7 @@ def test_bad_setups_report_and_change_nothing(open_sample, setup, message, capsy
     elif setup == "no_shared":
         for bone in target.data.bones:
             bone.name = "x_" + bone.name
-        kwargs["match"] = "NAMES"
+        scene.motion_align.match = "NAMES"
     elif setup == "short_range":
         kwargs.update(target_start=10, target_end=11)
     elif setup == "missing":
@@ -193,10 +190,11 @@ def test_consistency_check_operator(open_sample):
 
 def test_panel_results_and_plot(open_sample):
     _scene, ref, target = open_sample("karate_pair.blend")
-    bpy.ops.motion_align.align(reference=ref.name, target=target.name, anchored=True)
+    use(anchored=True)
+    bpy.ops.motion_align.align(reference=ref.name, target=target.name)
     result = actions.aligned_result(target)
-    assert result["method"] == "srvt_r3" and result["anchored"]
-    assert result["joints"] > 10 and result["seconds"] > 0
+    assert result.result.method == "srvt_r3" and result.result.anchored
+    assert len(result.result.joints) > 10 and result.seconds > 0
     image = bpy.data.images[f"Motion Align warp {target.name}"]
     pixels = np.empty(len(image.pixels), dtype=np.float32)
     image.pixels.foreach_get(pixels)
@@ -272,9 +270,11 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     assert detected["hips"] == ("Hips", "DEF-spine")
 
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
-    assert actions.aligned_result(target)["match"] == "canonical"
+    assert actions.aligned_result(target).result.match == "canonical"
     used = {r.canonical: (r.reference_bone, r.target_bone, r.source) for r in s.joint_map}
-    assert len(used) == actions.aligned_result(target)["joints"] == 19  # karate has no toes
+    assert (
+        len(used) == len(actions.aligned_result(target).result.joints) == 19
+    )  # karate has no toes
     assert used["upper_arm.L"] == ("LeftArm", "DEF-upper_arm.L", "name")
     assert used["hips"][2] == "name"  # Rigify numbering: "spine" is the hips
     assert used["neck"][2] == "hierarchy"
@@ -284,12 +284,12 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     # The warp is the core's on the BVH files: rig, size and facing do not change it.
     ref_motion = ma.load_bvh(DATA / "karate_right_arm_1.bvh")
     core = ma.align(ref_motion, _rig_pair_target_motion())
-    assert core.info["match"] == "canonical"
+    assert core.result.match == "canonical"
     start, end = action_range(compat.object_action(ref)[0])
     t0, t1 = action_range(original)
     with actions.Playing(target, original, None if not compat.SLOTTED else original.slots[0]):
         tgt_motion = sample_armature(target, t0, t1, scene)
-    addon_warp = actions.stored_result(target)["warp"]  # the operator's own
+    addon_warp = actions.stored_result(target).warp  # the operator's own
     assert ma.l1_error(addon_warp, core) <= CROSS_RIG_WARP_PERCENT
 
     # Retimed: the target now plays its original through the warp on the reference's frames.
@@ -304,7 +304,7 @@ def test_another_rig_aligns_through_body_joints_and_the_panel_shows_them(open_sa
     s.joint_map.remove(next(i for i, r in enumerate(s.joint_map) if r.canonical == "neck"))
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     rows = {r.canonical: r for r in s.joint_map}
-    assert "neck" not in rows and actions.aligned_result(target)["joints"] == 18
+    assert "neck" not in rows and len(actions.aligned_result(target).result.joints) == 18
 
 
 def test_selected_bones_across_rigs_pick_their_body_joints(open_sample):
@@ -312,21 +312,22 @@ def test_selected_bones_across_rigs_pick_their_body_joints(open_sample):
     chosen = {"DEF-upper_arm.R", "DEF-forearm.R", "DEF-hand.R", "DEF-spine.003"}
     for bone in target.pose.bones:
         compat.select_pose_bone(bone, bone.name in chosen)
-    assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, joints_mode="SELECTED"
-    ) == {"FINISHED"}
+    use(joints_mode="SELECTED")
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     s = scene.motion_align
-    assert actions.aligned_result(target)["match"] == "canonical" and actions.aligned_result(
-        target
-    )["joints"] == len(chosen)
+    assert actions.aligned_result(target).result.match == "canonical" and len(
+        actions.aligned_result(target).result.joints
+    ) == len(chosen)
     assert {r.target_bone for r in s.joint_map} == chosen
     for bone in target.pose.bones:
         compat.select_pose_bone(bone, False)
     with pytest.raises(RuntimeError, match="no bone of 'karate_2_rigify' is selected"):
-        bpy.ops.motion_align.align(reference=ref.name, target=target.name, joints_mode="SELECTED")
+        use(joints_mode="SELECTED")
+        bpy.ops.motion_align.align(reference=ref.name, target=target.name)
     compat.select_pose_bone(target.pose.bones["ORG-extra.007"], True)  # selected, but no body joint
     with pytest.raises(RuntimeError, match="plays a body joint"):
-        bpy.ops.motion_align.align(reference=ref.name, target=target.name, joints_mode="SELECTED")
+        use(joints_mode="SELECTED")
+        bpy.ops.motion_align.align(reference=ref.name, target=target.name)
 
 
 def test_selected_bones_of_one_rig(open_sample):
@@ -336,11 +337,10 @@ def test_selected_bones_of_one_rig(open_sample):
     chosen = {"RightArm", "RightForearm", "Chest"}
     for bone in target.pose.bones:
         compat.select_pose_bone(bone, bone.name in chosen)
-    assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, joints_mode="SELECTED"
-    ) == {"FINISHED"}
-    assert actions.aligned_result(target)["match"] == "names"
-    assert actions.aligned_result(target)["joints"] == len(chosen)
+    use(joints_mode="SELECTED")
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    assert actions.aligned_result(target).result.match == "names"
+    assert len(actions.aligned_result(target).result.joints) == len(chosen)
 
 
 #: A turned and moved armature object gives the warp of the unturned one: measured 0.0000 %
@@ -356,13 +356,13 @@ def test_a_turned_and_moved_target_gives_the_same_warp(open_sample, blend):
 
     _, ref, target = open_sample(blend)
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
-    first = actions.aligned_result(target)["warp"]
+    first = actions.aligned_result(target).warp
     assert bpy.ops.motion_align.revert(target=target.name) == {"FINISHED"}
     target.rotation_euler.z += math.radians(90.0)
     target.location.x += 2.0
     bpy.context.view_layer.update()
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
-    second = actions.aligned_result(target)["warp"]
+    second = actions.aligned_result(target).warp
     assert ma.l1_error(first, second) < TURNED_WARP_PERCENT
     frames = np.abs(first.samples - second.samples)
     print(f"{blend}: warps differ by {frames.mean():.4f} frames on average, {frames.max():.4f} max")

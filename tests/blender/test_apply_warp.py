@@ -70,8 +70,8 @@ def test_props_cameras_and_shape_keys_follow_the_warp(open_sample, mode):
         target=target.name, objects="Sword,Camera,Face", retime_mode=mode
     ) == {"FINISHED"}  # fmt: skip
     result = actions.aligned_result(target)
-    timemap = TimeMap(result["warp"], result["reference_range"][0], result["target_range"][0])
-    frames = np.arange(result["reference_range"][0], result["reference_range"][1] + 1, 7)
+    timemap = TimeMap(result.warp, result.reference_range[0], result.target_range[0])
+    frames = np.arange(result.reference_range[0], result.reference_range[1] + 1, 7)
     for owner, path, index, read in channels:
         assert owner.get(actions.FOLLOWS) == target.name
         curve = _curve(owner, path, index, originals[id(owner)])

@@ -7,7 +7,7 @@ from __future__ import annotations
 import bpy
 import numpy as np
 
-from motion_align.blender import actions, compat, jobs
+from motion_align.blender import actions, compat, retiming
 
 from helpers import action_snapshot
 
@@ -21,7 +21,7 @@ def _takes():
         copy = ref.copy()
         copy.name = f"take_{i}"
         bpy.context.scene.collection.objects.link(copy)
-        jobs.reparameterize(copy, seed=i, strength=0.5)
+        retiming.reparameterize(copy, seed=i, strength=0.5)
         out.append(copy)
     return out
 
@@ -34,11 +34,11 @@ def test_three_takes_get_their_common_timing(open_sample, tmp_path):
     names = ",".join(t.name for t in takes)
     assert bpy.ops.motion_align.align_common(targets=names, add_template=True) == {"FINISHED"}
     results = [actions.aligned_result(t) for t in takes]
-    assert all(r is not None and r["group"] == [t.name for t in takes] for r in results)
-    frames = len(results[0]["warp"].samples)
-    assert (scene.frame_start, scene.frame_end) == tuple(results[0]["reference_range"])
+    assert all(r is not None and r.group == tuple(t.name for t in takes) for r in results)
+    frames = len(results[0].warp.samples)
+    assert (scene.frame_start, scene.frame_end) == tuple(results[0].reference_range)
     assert scene.frame_end - scene.frame_start + 1 == frames
-    mean = np.mean([r["warp"].samples / (r["warp"].target_frames - 1) for r in results], axis=0)
+    mean = np.mean([r.warp.samples / (r.warp.target_frames - 1) for r in results], axis=0)
     assert np.abs(mean - np.linspace(0, 1, frames)).max() <= MEAN_IDENTITY
     for t, a in zip(takes, originals, strict=True):
         assert compat.object_action(t)[0].name == f"{a.name}_aligned"

@@ -25,8 +25,18 @@ def test_the_headless_tool_aligns_saves_and_plots(tmp_path):
     )  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr
     assert f"motion_align in Blender {bpy.app.version_string}" in r.stdout
-    assert "aligned karate_2 (frames 1-238) to karate_1 (frames 1-202): gram" in r.stdout
+    assert "aligned karate_2 (frames 1-238) to karate_1 (frames 1-202), wrote " in r.stdout
     assert saved.stat().st_size > 0 and plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # One summary: the tool prints the stored result's, which the panel shows and the command
+    # line prints for its warps (AlignResult.summary).
+    from motion_align.blender import actions
+    from motion_align.ui import panels
+
+    bpy.ops.wm.open_mainfile(filepath=str(saved))
+    stored = actions.aligned_result(bpy.data.objects["karate_2"])
+    summary = stored.result.summary()
+    assert summary.startswith("gram over ") and summary in r.stdout.splitlines()
+    assert panels.summary_text(stored) == summary == stored.summary()
 
 
 def test_the_headless_tool_fails_with_the_operators_message(tmp_path):
@@ -40,7 +50,7 @@ def test_the_headless_tool_fails_with_the_operators_message(tmp_path):
 def _setup_takes(path) -> None:
     """karate_pair with two more takes: armatures B and C (karate_1 reparameterised), a second
     action on karate_1, and a prop (an empty) keyed along with karate_2."""
-    from motion_align.blender import compat, jobs
+    from motion_align.blender import compat, retiming
 
     bpy.ops.wm.open_mainfile(filepath=str(SAMPLES / "karate_pair.blend"))
     ref = bpy.data.objects["karate_1"]
@@ -48,9 +58,9 @@ def _setup_takes(path) -> None:
         copy = ref.copy()
         copy.name = name
         bpy.context.scene.collection.objects.link(copy)
-        jobs.reparameterize(copy, seed=seed, strength=0.4)
+        retiming.reparameterize(copy, seed=seed, strength=0.4)
     playing = compat.object_action(ref)
-    jobs.reparameterize(ref, seed=3, strength=0.4)  # karate_1_action_reparam
+    retiming.reparameterize(ref, seed=3, strength=0.4)  # karate_1_action_reparam
     compat.assign_action(ref, *playing)
     prop = bpy.data.objects.new("Sword", None)
     bpy.context.scene.collection.objects.link(prop)

@@ -14,6 +14,7 @@ from motion_align.blender import actions, compat
 from motion_align.blender.sampling import sample_armature
 
 from conftest import DATA
+from helpers import use
 
 #: Bone heads (and leaf tails) of the imported take against load_bvh's joints, a share of the
 #: motion's extent (Blender's float32 keys and matrices; measured 3.95e-7 at worst on a new
@@ -123,11 +124,12 @@ def test_several_files_one_action_each_and_they_align_as_takes_of_one_rig(open_s
     takes = [bpy.data.actions[f["name"].removesuffix(".bvh")] for f in files]
     assert compat.object_action(ref)[0] == takes[1]  # the last one plays
     # Two takes on one rig: align the second to the first.
+    use(retime_mode="RESAMPLE")
     assert bpy.ops.motion_align.align(
         reference=ref.name, reference_action=takes[0].name, target=ref.name,
-        target_action=takes[1].name, retime_mode="RESAMPLE",
+        target_action=takes[1].name,
     ) == {"FINISHED"}  # fmt: skip
-    assert actions.aligned_result(ref)["target_action"] == takes[1].name
+    assert actions.aligned_result(ref).target_action == takes[1].name
     # Save and reopen: every take is still there.
     names = {first.name, *(t.name for t in takes)}
     path = tmp_path / "imported.blend"

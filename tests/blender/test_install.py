@@ -36,7 +36,7 @@ s = bpy.context.scene.motion_align
 result = bpy.ops.motion_align.align(reference=s.reference.name, target=s.target.name)
 assert result == {{"FINISHED"}}
 stored = importlib.import_module(module.__name__ + ".blender.actions").aligned_result(s.target)
-print("ALIGNED", stored["summary"])
+print("ALIGNED", stored.take_line)
 """
 
 

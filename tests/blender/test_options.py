@@ -4,10 +4,12 @@ aligns with exactly the panel's settings; a result stored by an earlier version 
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 
 import bpy
+import numpy as np
 import pytest
 
 import motion_align as ma
@@ -15,7 +17,15 @@ from motion_align.blender import actions
 from motion_align.core.options import BY_NAME, enum_names
 from motion_align.ui import align_settings
 
-from conftest import ROOT
+from conftest import DATA, ROOT
+
+#: Operators with a property of a setting's name that is their own, not a copy of the panel's:
+#: Simplify's tolerance is frames off the warp, a sync point's its own.
+#: Import Take's match says how a take's joints find a rig's bones.
+OWN_SETTINGS = {
+    "tolerance": ("simplify_time_curve", "add_sync_point", "sync_point_tolerance"),
+    "match": ("import_take",),
+}
 
 
 def _items(rna, name: str) -> list[str]:
@@ -23,11 +33,14 @@ def _items(rna, name: str) -> list[str]:
 
 
 @pytest.mark.parametrize("name", [o.name for o in align_settings.PANEL_OPTIONS])
-def test_the_panel_and_the_operators_take_the_bound_enums(name):
+def test_the_panel_takes_the_bound_enums_and_the_operators_read_it(name):
     opt = BY_NAME[name]
     settings = bpy.context.scene.motion_align.bl_rna
-    align = bpy.ops.motion_align.align.get_rna_type()
-    for rna in (settings, align):
+    # One home for each setting: the panel's; no operator carries a copy.
+    for idname in dir(bpy.ops.motion_align):
+        rna = getattr(bpy.ops.motion_align, idname).get_rna_type()
+        assert name not in rna.properties or idname in OWN_SETTINGS.get(name, ()), (idname, name)
+    for rna in (settings,):
         assert name in rna.properties, (rna.identifier, name)
         prop = rna.properties[name]
         if opt.choices:
@@ -50,9 +63,20 @@ def test_the_headless_flags_are_the_bound_enums():
             assert tuple(flags[opt.name].choices) == opt.choices
     assert tuple(flags["method"].choices) == enum_names("method")
     args = tool.parse(["--ends", "free_end", "--performers", "different", "--retime", "time_curve"])
-    assert tool.operator_options(args) == {
+    assert tool.panel_settings(args) == {
         "ends": "FREE_END", "performers": "DIFFERENT", "method": "CTW", "retime_mode": "TIME_CURVE",
     }  # fmt: skip
+    args = tool.parse(["--anchor", "10:12", "--anchors", "30:31:2,50:55"])
+    points = [(p["reference"], p["target"], p["tolerance"]) for p in tool.sync_points(args)]
+    assert points == [(10.0, 12.0, 0.0), (30.0, 31.0, 2.0), (50.0, 55.0, 0.0)]
+    # One generator: the command line's flags of the same options are the headless tool's.
+    from motion_align.cli import build_parser
+
+    cli = {
+        a.dest: a for a in build_parser()._subparsers._group_actions[0].choices["align"]._actions
+    }
+    for opt in align_settings.PANEL_OPTIONS:
+        assert flags[opt.name].choices == cli[opt.name].choices, opt.name
 
 
 def test_find_in_target_aligns_with_exactly_the_panels_settings(open_sample):
@@ -66,7 +90,7 @@ def test_find_in_target_aligns_with_exactly_the_panels_settings(open_sample):
     assert bpy.ops.motion_align.find_in_target(
         reference=ref.name, target=target.name, segments=1
     ) == {"FINISHED"}  # fmt: skip
-    result = actions.aligned_result(target)["warp"].result
+    result = actions.aligned_result(target).warp.result
     assert (result.method, result.anchored, result.combine) == ("srvt_s2", True, "median")
     assert (result.frame, result.stiffness) == ("floor", 2.5)
     assert result.tolerance == pytest.approx(0.05, rel=1e-6)
@@ -83,10 +107,46 @@ def test_a_result_stored_by_the_first_version_still_reads(open_sample):
     }  # fmt: skip
     action[actions.RESULT] = json.dumps(old)
     back = actions.stored_result(action)
-    assert back["method"] == "gram" and back["warp"].result.method == "gram"
-    assert list(back["warp"].samples) == old["samples"] and back["target_range"] == [1, 5]
+    assert back.result.method == "gram" and back.warp.result.method == "gram"
+    assert list(back.warp.samples) == old["samples"] and back.target_range == (1, 5)
     del action[actions.RESULT]
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     stored = json.loads(target.animation_data.action[actions.RESULT])
-    assert stored["format"] == actions.RESULT_FORMAT and stored["version"] == 2
-    assert stored["warp"]["result"]["version"] == ma.core.result.RESULT_VERSION
+    assert stored["format"] == actions.RECORD_FORMAT and stored["version"] == actions.RECORD_VERSION
+    assert stored["warp"]["result"]["version"] == ma.core.result.ALIGN_RESULT_SCHEMA
+
+
+@pytest.mark.parametrize("kind", ["canonical", "time_curve"])
+def test_a_result_stored_by_the_version_of_2026_12_18_reads_as_an_align_result(open_sample, kind):
+    """tests/data/records: what that version kept on an action (across rigs) or on an object
+    (the time curve) reads back typed: an AlignResult, the Blender fields, its summary."""
+    record = (DATA / "records" / f"blender_result_v2_{kind}.json").read_text()
+    stored = actions.StoredResult.from_json(record)
+    result = stored.result
+    assert isinstance(result, ma.AlignResult) and result.method == "srvt_r3"
+    assert stored.reference == "karate_1" and stored.reference_range == (1, 202)
+    assert stored.take_line.startswith("aligned ") and stored.seconds > 0
+    if kind == "canonical":
+        assert result.match == "canonical" and len(result.joints) == 19
+        assert len(stored.mapping) == 19 and stored.retime_mode == "RESAMPLE"
+        assert result.target_map is not None and result.target_map.joints["hips"] == "DEF-spine"
+    else:
+        assert result.match == "names" and stored.retime_mode == "TIME_CURVE"
+    assert stored.summary() == result.summary() and stored.verdict.level == "good"
+    assert stored.warp.reference_frames == 202 and stored.warp.energy == result.energy
+    # Written again, it reads back equal (today's schema).
+    again = actions.StoredResult.from_json(stored.to_json())
+    assert again.result == result and again == dataclasses.replace(stored, warp=again.warp)
+
+
+def test_a_stored_result_survives_save_and_reopen_equal(open_sample, tmp_path):
+    _scene, ref, target = open_sample("karate_rigify_pair.blend")
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
+    before, name = actions.aligned_result(target), target.name
+    path = str(tmp_path / "saved.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    after = actions.aligned_result(bpy.data.objects[name])
+    assert isinstance(after.result, ma.AlignResult) and after.result == before.result
+    assert np.array_equal(after.warp.samples, before.warp.samples)
+    assert dataclasses.replace(after, warp=before.warp) == before

@@ -12,7 +12,7 @@ from motion_align.blender import actions, compat
 from motion_align.blender.nla import TRACK_NAME
 from motion_align.blender.sampling import action_range, sample_armature
 
-from helpers import action_snapshot
+from helpers import action_snapshot, use
 
 #: Time Curve vs Resample poses, x the rig's height (measured 0: float32 keys allowed for).
 TIME_CURVE_HEIGHTS = 1e-4
@@ -20,9 +20,8 @@ MODES = ("REMAP", "RESAMPLE", "TIME_CURVE")
 
 
 def _align(ref, target, mode: str) -> None:
-    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name, retime_mode=mode) == {
-        "FINISHED"
-    }
+    use(retime_mode=mode)
+    assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
 
 
 def _reference_frames(ref) -> tuple[int, int]:
@@ -41,8 +40,7 @@ def test_time_curve_plays_the_resampled_poses(open_sample, blend):
     track = anim.nla_tracks[TRACK_NAME]
     strip = track.strips[0]
     assert (
-        strip.use_animated_time
-        and strip.action.name == actions.stored_result(target)["target_action"]
+        strip.use_animated_time and strip.action.name == actions.stored_result(target).target_action
     )
     curve = strip.fcurves.find("strip_time")
     assert len(curve.keyframe_points) >= end - start + 1  # one key per reference frame

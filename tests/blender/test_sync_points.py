@@ -26,9 +26,9 @@ def _takes(target):
 def _warp_at(target, reference_frame: int) -> float:
     """The target frame the stored warp plays at this scene frame."""
     result = actions.aligned_result(target)
-    (r0, _), (t0, _) = result["reference_range"], result["target_range"]
-    return t0 + float(np.interp(reference_frame - r0, np.arange(len(result["warp"].samples)),
-                                result["warp"].samples))  # fmt: skip
+    (r0, _), (t0, _) = result.reference_range, result.target_range
+    return t0 + float(np.interp(reference_frame - r0, np.arange(len(result.warp.samples)),
+                                result.warp.samples))  # fmt: skip
 
 
 @pytest.fixture
@@ -52,7 +52,7 @@ def test_same_name_markers_are_sync_points_and_the_keys_stay(pair):
     ]
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     assert abs(_warp_at(target, 400) - (round(free) + 12)) <= HARD_FRAMES
-    assert actions.aligned_result(target)["sync_names"] == ["contact"]
+    assert actions.aligned_result(target).sync_names == ("contact",)
     # A pair made by hand gets its tolerance from the panel's button.
     kw = dict(reference=ref.name, target=target.name)
     assert bpy.ops.motion_align.sync_point_tolerance(name="contact", tolerance=2.0, **kw) == {
@@ -116,25 +116,26 @@ def test_markers_survive_save_reload_and_revert(pair, tmp_path):
 
 
 def test_moving_a_marker_re_solves_without_sampling(pair):
-    _scene, ref, target = pair
-    kw = dict(reference=ref.name, target=target.name, retime_mode="TIME_CURVE")
+    scene, ref, target = pair
+    scene.motion_align.retime_mode = "TIME_CURVE"
+    kw = dict(reference=ref.name, target=target.name)
     assert bpy.ops.motion_align.add_sync_point(
         reference_frame=400, target_frame=330, reference=ref.name, target=target.name
     ) == {"FINISHED"}
     assert bpy.ops.motion_align.align(**kw) == {"FINISHED"}
-    assert CACHED not in actions.aligned_result(target)["sampling"]
+    assert CACHED not in actions.aligned_result(target).sampling
     ref_action, tgt_action = _takes(target)
     next(m for m in tgt_action.pose_markers if m.name == "sync 1").frame = 345
     assert bpy.ops.motion_align.align(**kw) == {"FINISHED"}
     result = actions.aligned_result(target)
-    assert result["sampling"] == CACHED, result["sampling"]
+    assert result.sampling == CACHED, result.sampling
     assert abs(_warp_at(target, 400) - 345) <= HARD_FRAMES
     # The warp is the one a full align gives through the same point.
     jobs.forget_problems()
     assert bpy.ops.motion_align.align(**kw) == {"FINISHED"}
     again = actions.aligned_result(target)
-    assert CACHED not in again["sampling"]
-    assert np.array_equal(again["warp"].samples, result["warp"].samples)
+    assert CACHED not in again.sampling
+    assert np.array_equal(again.warp.samples, result.warp.samples)
     # Adjust re-solves once from a script (its modal run is checked in a window, gui_modal.py).
     next(m for m in ref_action.pose_markers if m.name == "sync 1").frame = 420
     assert bpy.ops.motion_align.adjust(**kw) == {"FINISHED"}
@@ -165,4 +166,42 @@ def test_the_headless_tool_takes_anchors(pair, tmp_path):
     r = run_in_new_blender(
         tmp_path, tool, "--file", str(SAMPLES / "cmu_131_pair.blend"), "--anchor", "400",
     )  # fmt: skip
-    assert r.returncode == 1 and "sync point 0 '400'" in r.stderr, r.stderr
+    assert r.returncode == 2 and "sync point 0 '400'" in r.stderr, r.stderr  # argparse's
+
+
+def test_a_hand_made_point_is_pinned_by_its_button(pair):
+    """A marker pair made by hand has no tolerance: the panel's "± 0" button (the operator,
+    invoked as a button invokes it) pins it, whatever the panel's corridor tolerance."""
+    scene, ref, target = pair
+    ref_action, tgt_action = _takes(target)
+    ref_action.pose_markers.new("by hand").frame = 400
+    tgt_action.pose_markers.new("by hand").frame = 330
+    scene.motion_align.tolerance = 0.1  # the keyframe corridor's
+    assert bpy.ops.motion_align.sync_point_tolerance(
+        "INVOKE_DEFAULT", name="by hand", reference=ref.name, target=target.name
+    ) == {"FINISHED"}  # fmt: skip
+    assert tgt_action[sync_points.tolerance_key("by hand")] == 0.0
+    (point,) = sync_points.sync_points(ref_action, tgt_action)
+    assert point.tolerance == 0.0
+
+
+def test_holding_a_take_keeps_its_pose_and_gives_everything_back(pair):
+    """Add Point's hold (actions.Holding): the reference shows the marked frame's pose at every
+    frame, its action stays assigned and untouched; after it, it plays its take again."""
+    scene, ref, _target = pair
+    take = actions.take_of(ref, None, "reference")
+    before = action_snapshot(take.action)
+
+    def heads(frame):
+        scene.frame_set(frame)
+        return np.array([np.array(ref.matrix_world @ b.head) for b in ref.pose.bones])
+
+    held, later = heads(400), heads(460)
+    assert np.abs(held - later).max() > 1e-3  # the take moves between the two
+    with actions.Holding(take, 400):
+        assert compat.object_action(ref)[0] == take.action
+        for frame in (380, 460, 700):
+            assert np.abs(heads(frame) - held).max() <= 1e-6
+    assert np.abs(heads(460) - later).max() <= 1e-6
+    assert ref.animation_data.action_influence == 1.0 and not len(ref.animation_data.nla_tracks)
+    assert action_snapshot(take.action) == before

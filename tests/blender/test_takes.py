@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 import motion_align as ma
-from motion_align.blender import actions, compat, jobs
+from motion_align.blender import actions, compat, jobs, retiming
 from motion_align.blender.sampling import action_range, sample_armature
 from motion_align.ui.panels import _take_label
 
-from helpers import action_snapshot, duplicate
+from helpers import action_snapshot, duplicate, use
 
 #: A reparameterised copy is found back within this L1 % (measured 0.226 at worst) ...
 WARP_PERCENT = 0.34
@@ -24,7 +24,7 @@ def _take_copy(obj, seed: int) -> tuple[bpy.types.Action, ma.Warp]:
     """A second take on `obj`'s rig: its action through a seeded warp, as a new action; `obj`
     plays what it played before."""
     playing = compat.object_action(obj)
-    name, psi = jobs.reparameterize(obj, seed=seed, strength=0.5)
+    name, psi = retiming.reparameterize(obj, seed=seed, strength=0.5)
     compat.assign_action(obj, *playing)
     return bpy.data.actions[name], psi
 
@@ -52,8 +52,8 @@ def test_two_takes_on_one_rig(open_sample):
         target_action=second.name,
     ) == {"FINISHED"}  # fmt: skip
     result = actions.aligned_result(ref)
-    assert ma.l1_error(result["warp"], psi.inverse()) <= WARP_PERCENT
-    assert result["reference_action"] == original.name and result["target_action"] == second.name
+    assert ma.l1_error(result.warp, psi.inverse()) <= WARP_PERCENT
+    assert result.reference_action == original.name and result.target_action == second.name
     assert compat.object_action(ref)[0].name == f"{second.name}_aligned"
     assert scene.frame_current == 11
     assert (action_snapshot(original), action_snapshot(second)) == snapshots
@@ -65,7 +65,7 @@ def test_align_selected_armatures_one_after_the_other(open_sample, capsys):
     takes = {}
     for seed in (1, 2, 4):
         target = duplicate(ref, f"take_{seed}")
-        _name, psi = jobs.reparameterize(target, seed=seed, strength=0.5)
+        _name, psi = retiming.reparameterize(target, seed=seed, strength=0.5)
         takes[target.name] = (target, psi)
     for obj in bpy.data.objects:
         obj.select_set(obj.name in takes or obj == ref)
@@ -74,7 +74,7 @@ def test_align_selected_armatures_one_after_the_other(open_sample, capsys):
     out = capsys.readouterr().out
     for i, (target, psi) in enumerate(takes.values()):
         assert f"take {i + 1} of 3: aligned {target.name} " in out
-        assert ma.l1_error(actions.aligned_result(target)["warp"], psi.inverse()) <= WARP_PERCENT
+        assert ma.l1_error(actions.aligned_result(target).warp, psi.inverse()) <= WARP_PERCENT
         assert _replays(scene, ref, compat.object_action(ref)[0], target) <= MEAN_HEIGHTS
     assert compat.object_action(ref)[0].name == "karate_1_action"  # the reference: untouched
 
@@ -93,7 +93,7 @@ def test_align_listed_actions_of_one_rig(open_sample):
         result_action = bpy.data.actions[f"{action.name}_aligned"]
         assert result_action.use_fake_user == (i < len(copies) - 1)  # kept; the last one plays
         result = actions.stored_result(result_action)
-        assert ma.l1_error(result["warp"], psi.inverse()) <= WARP_PERCENT
+        assert ma.l1_error(result.warp, psi.inverse()) <= WARP_PERCENT
     assert compat.object_action(ref)[0].name == f"{copies[-1][0].name}_aligned"
     # Every take of the rig, found by the actions themselves (the reference take left out).
     found = jobs.rig_actions(ref)
@@ -120,7 +120,8 @@ def test_two_takes_on_one_rig_lose_no_take_after_save_and_reopen(open_sample, tm
     before = {a.name for a in bpy.data.actions}
     snapshots = action_snapshot(reference_take), action_snapshot(second)
     kwargs = dict(reference=ref.name, target=ref.name, target_action=second.name)
-    assert bpy.ops.motion_align.align(**kwargs, retime_mode=mode) == {"FINISHED"}
+    use(retime_mode=mode)
+    assert bpy.ops.motion_align.align(**kwargs) == {"FINISHED"}
     assert reference_take.users - int(reference_take.use_fake_user) == 0  # nothing plays it
     assert reference_take.use_fake_user
     name, names = ref.name, (reference_take.name, second.name)
@@ -146,16 +147,18 @@ def test_align_twice_on_one_rig_gives_the_same_takes_and_warp(open_sample, mode)
     shown = _take_label(ref, None)  # the panel's Reference line
     assert shown.startswith("Frames {}-{}".format(*action_range(reference_take)))
     kwargs = dict(reference=ref.name, target=ref.name, target_action=second.name)
-    assert bpy.ops.motion_align.align(**kwargs, retime_mode=mode) == {"FINISHED"}
+    use(retime_mode=mode)
+    assert bpy.ops.motion_align.align(**kwargs) == {"FINISHED"}
     first = actions.aligned_result(ref)
     assert _take_label(ref, None) == shown
-    assert bpy.ops.motion_align.align(**kwargs, retime_mode=mode) == {"FINISHED"}
+    use(retime_mode=mode)
+    assert bpy.ops.motion_align.align(**kwargs) == {"FINISHED"}
     again = actions.aligned_result(ref)
-    assert again["reference_action"] == first["reference_action"] == reference_take.name
-    assert again["target_action"] == second.name
-    assert np.array_equal(again["warp"].samples, first["warp"].samples)
-    assert again["reference_range"] == first["reference_range"]
-    assert first["reference_range"] == list(action_range(reference_take))
+    assert again.reference_action == first.reference_action == reference_take.name
+    assert again.target_action == second.name
+    assert np.array_equal(again.warp.samples, first.warp.samples)
+    assert again.reference_range == first.reference_range
+    assert first.reference_range == action_range(reference_take)
     results = [a for a in bpy.data.actions if actions.is_ours(a)]
     assert len(results) == (0 if mode == "TIME_CURVE" else 1)
 
@@ -171,5 +174,5 @@ def test_a_reference_aligned_earlier_is_its_original_take(open_sample):
     assert _take_label(target, None).startswith("Frames {}-{}".format(*action_range(original)))
     assert bpy.ops.motion_align.align(reference=target.name, target=ref.name) == {"FINISHED"}
     result = actions.aligned_result(ref)
-    assert result["reference_action"] == original.name
-    assert result["reference_range"] == list(action_range(original))
+    assert result.reference_action == original.name
+    assert result.reference_range == action_range(original)

@@ -15,6 +15,8 @@ import motion_align as ma
 from motion_align.blender import actions, compat, curves
 from motion_align.blender.plot import image_name
 
+from helpers import use
+
 #: Simplify's tolerance (the issue's) and, on the CMU 131 pair, at most one key per this many
 #: reference frames (measured: 77 keys over 994 frames, 1 per 12.9; largest distance 0.247).
 TOLERANCE_FRAMES = 0.25
@@ -25,8 +27,9 @@ FLOAT32_FRAMES = 2e-3
 
 def _aligned_time_curve(open_sample, blend="cmu_131_pair.blend"):
     scene, ref, target = open_sample(blend)
+    use(retime_mode="TIME_CURVE")
     assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, retime_mode="TIME_CURVE"
+        reference=ref.name, target=target.name
     ) == {"FINISHED"}  # fmt: skip
     return scene, ref, target
 
@@ -38,8 +41,8 @@ def _curve_keys(curve, r0: int, r1: int) -> int:
 def test_simplify_leaves_few_keys_within_a_quarter_frame(open_sample):
     _scene, _ref, target = _aligned_time_curve(open_sample)
     result = actions.aligned_result(target)
-    warp = result["warp"]  # the DP's warp, before any edit
-    (r0, r1), (t0, _) = result["reference_range"], result["target_range"]
+    warp = result.warp  # the DP's warp, before any edit
+    (r0, r1), (t0, _) = result.reference_range, result.target_range
     curve = actions.time_curve(target)
     assert _curve_keys(curve, r0, r1) == r1 - r0 + 1  # one key per reference frame
     assert bpy.ops.motion_align.simplify_time_curve(
@@ -78,7 +81,7 @@ def test_a_dragged_key_moves_the_warp_save_apply_and_the_plot_read(open_sample, 
     scene, _ref, target = _aligned_time_curve(open_sample, "karate_pair.blend")
     assert bpy.ops.motion_align.simplify_time_curve(target=target.name) == {"FINISHED"}
     result = actions.aligned_result(target)
-    (r0, r1), (t0, _) = result["reference_range"], result["target_range"]
+    (r0, r1), (t0, _) = result.reference_range, result.target_range
     curve = actions.time_curve(target)
     before = actions.result_warp(target).samples.copy()
     plot = bpy.data.images[image_name(target.name)]
@@ -121,11 +124,11 @@ def test_a_curve_dragged_backwards_is_reported_not_used(open_sample, tmp_path):
     _scene, _ref, target = _aligned_time_curve(open_sample, "karate_pair.blend")
     assert bpy.ops.motion_align.simplify_time_curve(target=target.name) == {"FINISHED"}
     result = actions.aligned_result(target)
-    (r0, r1) = result["reference_range"]
+    (r0, r1) = result.reference_range
     curve = actions.time_curve(target)
     _drag(curve, _middle_key(curve, r0, r1), -60.0)
     stored = actions.aligned_result(target)
-    assert "must always move forward" in stored["curve_error"]
+    assert "must always move forward" in stored.curve_error
     with pytest.raises(RuntimeError, match="must always move forward, but from frame"):
         bpy.ops.motion_align.save_warp(target=target.name, filepath=str(tmp_path / "w.json"))
     with pytest.raises(RuntimeError, match="must always move forward"):
@@ -140,7 +143,7 @@ def test_revert_puts_the_scene_frame_range_back(open_sample):
     scene, ref, target = open_sample("karate_pair.blend")
     scene.frame_start, scene.frame_end = 5, 50
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
-    aligned = tuple(actions.aligned_result(target)["reference_range"])
+    aligned = tuple(actions.aligned_result(target).reference_range)
     assert (scene.frame_start, scene.frame_end) == aligned
     # Align again: the range from before the first align is the one kept.
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
@@ -155,11 +158,12 @@ def test_revert_puts_the_scene_frame_range_back(open_sample):
 
 def test_the_automatic_retime_mode_says_what_it_chose(open_sample):
     _scene, ref, target = open_sample("karate_pair.blend")
+    use(retime_mode="AUTO")
     assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, retime_mode="AUTO"
+        reference=ref.name, target=target.name
     ) == {"FINISHED"}  # fmt: skip
     result = actions.aligned_result(target)
-    assert result["retime_mode"] == "RESAMPLE" and "automatic: Resample" in result["summary"]
+    assert result.retime_mode == "RESAMPLE" and "automatic: Resample" in result.take_line
     # Sparse hand keys: Remap Keys.
     bpy.ops.motion_align.revert(target=target.name)
     hand = target.animation_data.action.copy()
@@ -168,8 +172,9 @@ def test_the_automatic_retime_mode_says_what_it_chose(open_sample):
         points = fc.keyframe_points
         while len(points) > 6:
             points.remove(points[1], fast=True)
+    use(retime_mode="AUTO")
     assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, target_action="hand_keys", retime_mode="AUTO"
+        reference=ref.name, target=target.name, target_action="hand_keys"
     ) == {"FINISHED"}  # fmt: skip
     result = actions.aligned_result(target)
-    assert result["retime_mode"] == "REMAP" and "automatic: Remap Keys" in result["summary"]
+    assert result.retime_mode == "REMAP" and "automatic: Remap Keys" in result.take_line

@@ -13,9 +13,9 @@ import pytest
 from motion_align.blender import actions, compat
 from motion_align.blender.plot import image_name
 from motion_align.blender.sampling import action_range
-from motion_align.ui import operators, panels
+from motion_align.ui import common, operators, panels
 
-from helpers import duplicate
+from helpers import duplicate, use
 
 
 def test_the_plot_is_saved_with_the_file(open_sample, tmp_path):
@@ -67,18 +67,21 @@ def test_a_new_pair_shows_nothing_of_the_old_one(open_sample):
     assert not len(s.joint_map) and not s.check_text
     assert panels.current_result(s) is None  # karate_2's result was made against karate_1
     s.reference = ref
-    assert panels.current_result(s)["reference"] == ref.name
+    assert panels.current_result(s).reference == ref.name
 
 
 def test_what_ran_is_what_the_panel_shows(open_sample):
-    """A Retime (or Method) change in the redo panel re-runs the operator with it: the panel's
-    settings follow."""
+    """The panel's settings are the one home of every setting: Align runs with them (no copy on
+    the operator to fall out of step), and the result says so."""
     scene, ref, target = open_sample("karate_pair.blend")
     s = scene.motion_align
     assert s.retime_mode == "AUTO"  # the default: chosen per take
+    use(retime_mode="RESAMPLE", method="GRAM")
     assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, retime_mode="RESAMPLE", method="GRAM"
+        reference=ref.name, target=target.name
     ) == {"FINISHED"}  # fmt: skip
+    stored = actions.aligned_result(target)
+    assert (stored.retime_mode, stored.result.method) == ("RESAMPLE", "gram")
     assert (s.retime_mode, s.method) == ("RESAMPLE", "GRAM")
 
 
@@ -100,11 +103,11 @@ def test_a_mapping_row_can_be_removed_restored_and_edited(open_sample):
     bones = (row.reference_bone, row.target_bone)
     assert bpy.ops.motion_align.joint_map_remove() == {"FINISHED"}
     assert len(s.joint_map) == n and row.removed  # kept, greyed out, left out of the align
-    overrides = operators.mapping_overrides(s, ref, target)
+    overrides = common.mapping_overrides(s, ref, target)
     assert overrides["target_map"][row.canonical] is None
     assert bpy.ops.motion_align.joint_map_restore() == {"FINISHED"}
     assert not row.removed and (row.reference_bone, row.target_bone) == bones
-    assert operators.mapping_overrides(s, ref, target)["target_map"][row.canonical] == bones[1]
+    assert common.mapping_overrides(s, ref, target)["target_map"][row.canonical] == bones[1]
     # A bone chosen by hand says so; the next Detect shows what detection finds again.
     found_by = row.source
     row.target_bone = target.data.bones[0].name
@@ -134,8 +137,8 @@ def test_the_result_names_the_method_and_explains_the_energy(open_sample):
     _, ref, target = open_sample("karate_pair.blend")
     assert bpy.ops.motion_align.align(reference=ref.name, target=target.name) == {"FINISHED"}
     result = actions.aligned_result(target)
-    assert 0 < result["energy"] < result["energy_scale"]  # a share of matching nothing
-    assert result["keyframes"] == []  # so the plot's legend names none
+    assert 0 < result.warp.energy < result.result.energy_scale  # a share of matching nothing
+    assert result.result.keyframes == ()  # so the plot's legend names none
 
 
 def test_every_setting_and_operator_property_has_a_tooltip():
@@ -144,7 +147,10 @@ def test_every_setting_and_operator_property_has_a_tooltip():
     missing = []
     rnas = [cls.bl_rna for cls in properties.classes]
     for cls in operators.classes:
-        rnas.append(getattr(bpy.ops.motion_align, cls.bl_idname.split(".")[1]).get_rna_type())
+        if issubclass(cls, bpy.types.Operator):
+            rnas.append(getattr(bpy.ops.motion_align, cls.bl_idname.split(".")[1]).get_rna_type())
+        else:
+            rnas.append(cls.bl_rna)
     for rna in rnas:
         for prop in rna.properties:
             if prop.identifier in ("rna_type", "name") or prop.is_hidden:
@@ -160,11 +166,12 @@ def test_different_performers_from_the_panel(open_sample):
     s = scene.motion_align
     s.performers = "DIFFERENT"
     assert s.method == "CTW"
+    use(method="CTW", performers="DIFFERENT")
     assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, method="CTW", performers="DIFFERENT"
+        reference=ref.name, target=target.name
     ) == {"FINISHED"}  # fmt: skip
     result = actions.aligned_result(target)
-    assert result["method"] == "ctw"
+    assert result.result.method == "ctw"
     s.performers = "SAME"
     assert s.method == "SRVT_R3"
 
@@ -193,11 +200,12 @@ def test_find_in_target_sets_the_range_and_aligns(open_sample):
     ) == {"FINISHED"}  # fmt: skip
     assert s.use_custom_ranges
     assert abs(s.target_start - (r0 + 60)) <= 3 and abs(s.target_end - (r1 + 60)) <= 3
-    assert actions.aligned_result(target)["target_range"] == [s.target_start, s.target_end]
+    assert actions.aligned_result(target).target_range == (s.target_start, s.target_end)
     bpy.ops.motion_align.revert(target=target.name)
     s.use_custom_ranges = False
+    use(ends="FREE")
     assert bpy.ops.motion_align.align(
-        reference=ref.name, target=target.name, ends="FREE"
+        reference=ref.name, target=target.name
     ) == {"FINISHED"}  # fmt: skip
-    t0, t1 = actions.aligned_result(target)["target_range"]
+    t0, t1 = actions.aligned_result(target).target_range
     assert abs(t0 - (r0 + 60)) <= 3 and abs(t1 - (r1 + 60)) <= 3

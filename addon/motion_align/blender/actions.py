@@ -17,6 +17,7 @@ strip-time curve, and the stored result then reads its warp from the curve (curv
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 
@@ -80,21 +81,21 @@ def time_curve(owner):
     return track.strips[0].fcurves.find("strip_time")
 
 
-def curve_warp(owner, record: dict) -> core.Warp:
+def curve_warp(owner, stored: StoredResult) -> core.Warp:
     """The warp `owner`'s time curve plays now: its value at every reference frame of the
     aligned range, counted from the target range's first frame (the stored warp while the curve
     is unchanged). ValueError, naming the frame, where an edit moved the ends or made the curve
     stop or run backwards."""
-    stored = record["warp"]
+    warp = stored.warp
     curve = time_curve(owner)
     if curve is None:
-        return stored
-    (r0, r1), (t0, t1) = record["reference_range"], record["target_range"]
+        return warp
+    (r0, r1), (t0, t1) = stored.reference_range, stored.target_range
     played = np.array([curve.evaluate(float(f)) for f in range(r0, r1 + 1)]) - t0
-    if played.size == stored.reference_frames and (
-        np.abs(played - stored.samples).max() <= CURVE_UNCHANGED
+    if played.size == warp.reference_frames and (
+        np.abs(played - warp.samples).max() <= CURVE_UNCHANGED
     ):
-        return stored
+        return warp
     if abs(played[0]) > CURVE_UNCHANGED or abs(played[-1] - (t1 - t0)) > CURVE_UNCHANGED:
         raise ValueError(
             f"the time curve of '{owner.name}' must play target frame {t0} at frame {r0} and "
@@ -110,7 +111,7 @@ def curve_warp(owner, record: dict) -> core.Warp:
             f"{t0 + played[i + 1]:.2f}: move the keys there"
         )
     played[0], played[-1] = 0.0, float(t1 - t0)
-    return core.Warp(played, t1 - t0 + 1, energy=stored.energy, result=stored.result)
+    return core.Warp(played, t1 - t0 + 1, energy=warp.energy, result=warp.result)
 
 
 def played_source(owner) -> tuple[bpy.types.Action | None, object | None]:
@@ -158,6 +159,20 @@ def recorded_original(owner) -> tuple[bpy.types.Action | None, object | None] | 
     return action, slot
 
 
+def drives_bones(action: bpy.types.Action, obj: bpy.types.Object) -> bool:
+    """Whether `action` animates at least one bone of the armature `obj` (a take of this rig;
+    on 4.4+ through the slot it has for `obj`)."""
+    if obj is None or obj.type != "ARMATURE" or obj.pose is None:
+        return False
+    bones = obj.pose.bones
+    slot = compat.slot_for(action, obj) if compat.SLOTTED else None
+    for fc in compat.action_fcurves(action, slot):
+        path = fc.data_path
+        if path.startswith('pose.bones["') and path[12:].split('"]', 1)[0] in bones:
+            return True
+    return False
+
+
 def take_of(obj: bpy.types.Object, action: bpy.types.Action | None, role: str) -> Take:
     """The take `action` on `obj`: a result of this add-on stands for the take it was made from
     (a result is never retimed again, nor aligned to); no action, the armature's own take
@@ -167,6 +182,11 @@ def take_of(obj: bpy.types.Object, action: bpy.types.Action | None, role: str) -
     else:
         action = source_action(action)
         slot = compat.slot_for(action, obj)
+        if obj.type == "ARMATURE" and not drives_bones(action, obj):
+            raise ValueError(
+                f"the {role} action '{action.name}' drives none of the bones of '{obj.name}' "
+                "(it is a take of another skeleton): choose one of its takes"
+            )
     if action is None:
         raise ValueError(f"{role} '{obj.name}' has no action: choose one, or animate it first")
     return Take(obj, action, slot)
@@ -200,6 +220,44 @@ class Playing:
             compat.assign_action(self.obj, *self.before)
         if self.track is not None:
             self.track.mute = self.muted
+
+
+#: The NLA track Holding plays the held pose on, for as long as it holds.
+HOLD_TRACK = "Motion Align hold"
+
+
+class Holding:
+    """Context manager: `take`'s armature holds its pose at `frame` inside, whatever frame the
+    scene shows: the take plays in a temporary NLA strip whose strip time stays at `frame`, the
+    active action's influence 0 (it stays assigned, so the take is still the armature's);
+    everything as it was afterwards. The take's keys are only read."""
+
+    def __init__(self, take: Take, frame: float) -> None:
+        self.take, self.frame = take, float(frame)
+
+    def __enter__(self):
+        anim = self.take.obj.animation_data or self.take.obj.animation_data_create()
+        self.influence = anim.action_influence
+        self.track = anim.nla_tracks.new()
+        try:
+            self.track.name = HOLD_TRACK
+            strip = self.track.strips.new(HOLD_TRACK, 1, self.take.action)
+            compat.strip_slot(strip, self.take.slot)
+            strip.frame_start, strip.frame_end = -1.0e6, 1.0e6
+            strip.extrapolation = "HOLD"
+            strip.use_animated_time = True
+            strip.strip_time = self.frame
+            strip.keyframe_insert("strip_time", frame=0.0)
+        except BaseException:
+            anim.nla_tracks.remove(self.track)
+            raise
+        anim.action_influence = 0.0
+        return self
+
+    def __exit__(self, *exc) -> None:
+        anim = self.take.obj.animation_data
+        anim.nla_tracks.remove(self.track)
+        anim.action_influence = self.influence
 
 
 def remove_time_curve(owner) -> None:
@@ -241,58 +299,128 @@ def remember_original(owner, playing=None) -> None:
         owner[ORIGINAL_SLOT] = slot.identifier
 
 
-#: The schema of the result kept on what an align wrote: the warp as Warp.to_dict writes it (its
-#: AlignResult and format version inside) and the Blender side of the align under "blender".
-RESULT_FORMAT = "motion_align.blender_result"
-RESULT_VERSION = 2
+#: The schema of the result kept on what an align wrote (a JSON custom property): the warp as
+#: Warp.to_dict writes it (its AlignResult, with that schema's own version, inside) and the
+#: Blender side of the align (StoredResult's other fields) under "blender".
+RECORD_FORMAT = "motion_align.blender_result"
+#: 3: {"format", "version", "warp", "blender"}, the Blender fields StoredResult's; 2: the same
+#: with the line of what was done as "summary"; 1 (no "format"): the warp's samples and the
+#: align's fields in one flat dict. All three read.
+RECORD_VERSION = 3
 
 
-def result_record(warp: core.Warp, summary: str, **fields) -> str:
-    """An align's result as JSON (RESULT_FORMAT): the warp with its result (Warp.to_dict), the
-    one-line summary and `fields` (the takes, their scene frame ranges, the retime mode ...)."""
-    return json.dumps(
-        {
-            "format": RESULT_FORMAT,
-            "version": RESULT_VERSION,
-            "warp": warp.to_dict(),
-            "blender": {"summary": summary, **fields},
-        },
-        default=_plain,
-    )
+@dataclass(frozen=True)
+class StoredResult:
+    """An align's result as kept on what it wrote: the warp (with its AlignResult) and what the
+    align did in Blender. The panel, Revert, Apply Warp, the headless tool and the tests read it.
+
+    Attributes:
+        warp: the warp (reference -> target frames of the aligned ranges); in the time-curve mode
+            the curve as it plays now (curve_warp), else as stored.
+        take_line: what was aligned and written, and the time each step took (the line above
+            the result's summary).
+        reference, reference_action, target, target_action: the takes (object and action
+            names; reference "" for a group's take).
+        reference_range, target_range: the scene frames the warp runs over (free ends: the
+            matched ones).
+        retime_mode: how the target plays it (REMAP, RESAMPLE, TIME_CURVE).
+        seconds: the whole align, sampling to retime.
+        sampling: how the takes were sampled.
+        mapping: (canonical joint, reference bone, target bone, how found) across rigs.
+        sync_points: the sync points used, (reference, target, tolerance) in warp frames.
+        sync_names: their names (the markers').
+        group: with To Their Common Timing, every take of the group (else empty).
+        follows: for an object retimed by Apply Warp, the target it follows.
+        curve_error: why an edited time curve cannot be read (the stored warp is kept).
+    """
+
+    warp: core.Warp
+    take_line: str = ""
+    reference: str = ""
+    reference_action: str = ""
+    target: str = ""
+    target_action: str = ""
+    reference_range: tuple[int, int] = (0, 0)
+    target_range: tuple[int, int] = (0, 0)
+    retime_mode: str = ""
+    seconds: float = 0.0
+    sampling: str = ""
+    mapping: tuple[tuple[str, str, str, str], ...] = ()
+    sync_points: tuple[tuple[float, ...], ...] = ()
+    sync_names: tuple[str, ...] = ()
+    group: tuple[str, ...] = ()
+    follows: str = ""
+    curve_error: str = ""
+
+    @property
+    def result(self) -> core.AlignResult | None:
+        """The alignment's result (None for a warp made otherwise)."""
+        return self.warp.result
+
+    @property
+    def verdict(self) -> core.Verdict:
+        """The verdict on the result (core.verdict)."""
+        return core.verdict(self.warp)
+
+    def summary(self) -> str:
+        """The result's one-line summary (AlignResult.summary), as the command line prints it."""
+        result = self.result
+        return result.summary() if result is not None else self.take_line
+
+    def to_json(self) -> str:
+        """The custom property's text (RECORD_FORMAT)."""
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        fields.pop("warp")
+        fields.pop("curve_error")
+        return json.dumps(
+            {
+                "format": RECORD_FORMAT,
+                "version": RECORD_VERSION,
+                "warp": self.warp.to_dict(),
+                "blender": fields,
+            },
+            default=_plain,
+        )
+
+    @classmethod
+    def from_json(cls, text: str) -> StoredResult:
+        """A stored result from its text, of either version (ValueError when not one)."""
+        try:
+            record = json.loads(text)
+        except (TypeError, json.JSONDecodeError) as exc:
+            raise ValueError(f"not a stored result ({exc})") from None
+        if not isinstance(record, dict):
+            raise ValueError("not a stored result")
+        if record.get("format") != RECORD_FORMAT:  # version 1: one flat dict
+            warp = core.Warp(
+                record["samples"], record["target_frames"], energy=record["energy"],
+                result=core.AlignResult.from_dict(record),
+            )  # fmt: skip
+            fields = {**record, "take_line": record.get("summary", "")}
+        else:
+            warp = core.Warp.from_dict(record["warp"], "stored result")
+            fields = dict(record["blender"])
+            fields.setdefault("take_line", fields.get("summary", ""))
+        known = {f.name for f in dataclasses.fields(cls)} - {"warp", "curve_error"}
+        values = {k: _tuples(v) for k, v in fields.items() if k in known and v is not None}
+        return cls(warp=warp, **values)
+
+
+def _tuples(value):
+    if isinstance(value, list):
+        return tuple(_tuples(v) for v in value)
+    return value
 
 
 def _plain(value):
-    import dataclasses
-
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return dataclasses.asdict(value)
     raise TypeError(f"{type(value).__name__} is not JSON serializable")
 
 
-def read_record(text: str) -> dict:
-    """A stored result as one dict: the alignment's result fields (AlignResult, plain values),
-    the Blender fields over them (scene frame ranges, takes, summary), its joints' count under
-    "joints", and the Warp under "warp". Reads the first schema too (a flat dict of the warp's
-    samples and the align's fields, without a version)."""
-    record = json.loads(text)
-    if record.get("format") != RESULT_FORMAT:  # version 1: flat
-        warp = core.Warp(
-            record["samples"], record["target_frames"], energy=record["energy"],
-            result=core.AlignResult.from_dict(record),
-        )  # fmt: skip
-        return {**record, "warp": warp}
-    warp = core.Warp.from_dict(record["warp"], "stored result")
-    out = warp.result.as_info() if warp.result is not None else {}
-    out.update(record["blender"])
-    out["joints"] = len(warp.result.joints) if warp.result is not None else 0
-    out["energy"] = warp.energy
-    out["warp"] = warp
-    return out
-
-
-def stored_result(obj_or_action) -> dict | None:
+def stored_result(obj_or_action) -> StoredResult | None:
     """The result kept on the action `obj_or_action` is (or plays), or on the object in the
-    time-curve mode (read_record's dict, its warp under "warp"); None when there is none."""
+    time-curve mode (its warp then the curve as it plays); None when there is none."""
     holders = [obj_or_action]
     if not isinstance(obj_or_action, bpy.types.Action):
         holders = [compat.object_action(obj_or_action)[0]]
@@ -300,47 +428,42 @@ def stored_result(obj_or_action) -> dict | None:
             holders.insert(0, obj_or_action)
     for holder in holders:
         if holder is not None and RESULT in holder:
-            record = read_record(holder[RESULT])
-            if holder is obj_or_action and record.get("retime_mode") == "TIME_CURVE":
+            stored = StoredResult.from_json(holder[RESULT])
+            if holder is obj_or_action and stored.retime_mode == "TIME_CURVE":
                 try:
-                    record["warp"] = curve_warp(holder, record)
+                    stored = dataclasses.replace(stored, warp=curve_warp(holder, stored))
                 except ValueError as exc:  # the stored warp stays; its readers say why
-                    record["curve_error"] = str(exc)
-            return record
+                    stored = dataclasses.replace(stored, curve_error=str(exc))
+            return stored
     return None
-
-
-def result_verdict(result: dict) -> core.Verdict:
-    """The verdict on a stored result (read_record's dict)."""
-    return core.verdict(result["warp"])
 
 
 def result_warp(owner) -> core.Warp:
     """The warp of `owner`'s last result as it plays (its time curve as edited); ValueError
     when there is none or an edit broke the curve."""
-    result = aligned_result(owner) if owner is not None else None
-    if result is None:
+    stored = aligned_result(owner) if owner is not None else None
+    if stored is None:
         raise ValueError("the target has no aligned result: align it first")
-    if result.get("curve_error"):
-        raise ValueError(result["curve_error"])
-    return result["warp"]
+    if stored.curve_error:
+        raise ValueError(stored.curve_error)
+    return stored.warp
 
 
-def take_result(owner, take: bpy.types.Action) -> dict | None:
+def take_result(owner, take: bpy.types.Action) -> StoredResult | None:
     """The result of the take `take` of `owner`: its last result when it was made from that
     take, else the result action retimed from it (a batch on one rig keeps one per take)."""
     result = aligned_result(owner)
-    if result is not None and result.get("target_action") == take.name:
+    if result is not None and result.target_action == take.name:
         return result
     for action in bpy.data.actions:
         if action.get(RETIMED_FROM) == take.name and RESULT in action:
-            record = stored_result(action)
-            if record is not None and record.get("target") == owner.name:
-                return record
+            stored = stored_result(action)
+            if stored is not None and stored.target == owner.name:
+                return stored
     return None
 
 
-def aligned_result(owner) -> dict | None:
+def aligned_result(owner) -> StoredResult | None:
     """The last result of `owner`, also while the toggle shows its original."""
     result = stored_result(owner)
     if result is None and owner.get(ALIGNED_ACTION):
@@ -439,7 +562,7 @@ def revert(target: bpy.types.Object, scene=None) -> str:
     if before is not None:
         before = [int(v) for v in before]  # copied: deleting the property frees its array
         del target[SCENE_RANGE]
-        aligned = tuple(result["reference_range"]) if result else None
+        aligned = tuple(result.reference_range) if result else None
         if aligned is None or (scene.frame_start, scene.frame_end) == aligned:
             scene.frame_start, scene.frame_end = int(before[0]), int(before[1])
     return name

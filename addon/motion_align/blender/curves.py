@@ -28,15 +28,15 @@ def _signature(curve) -> bytes:
 def redraw_plot(owner) -> bool:
     """Draws `owner`'s warp plot from its result as it plays (the curve as edited); False when
     there is no result or the edited curve is broken (the panel says why)."""
-    result = aligned_result(owner)
-    if result is None or result.get("curve_error"):
+    stored = aligned_result(owner)
+    if stored is None or stored.curve_error:
         return False
+    result = stored.result
+    keyframes = result.keyframes if result is not None and not stored.sync_points else None
     warp_image(
-        result["warp"],
-        None if result.get("sync_points") else result.get("keyframes"),
-        name_for=owner.name,
-        sync_points=result.get("sync_points"),
-    )
+        stored.warp, keyframes or None, name_for=owner.name,
+        sync_points=stored.sync_points or None,
+    )  # fmt: skip
     curve = time_curve(owner)
     if curve is not None:
         _SEEN[owner.name] = _signature(curve)

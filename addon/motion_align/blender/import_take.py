@@ -7,6 +7,7 @@ animated empties, one per marker."""
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 
 import bpy
@@ -39,13 +40,15 @@ class ImportedTake:
     created: bool
     scene_fps: float = 0.0
     real_time: bool = False
+    notes: tuple[str, ...] = ()  #: what the reader left out or filled (a C3D file's gaps)
 
     def summary(self) -> str:
         if self.match == "markers":
-            return (
+            line = (
                 f"imported '{self.armature}': {self.bones} markers as animated empties, "
                 f"{self.frames} frames at {self.fps:g} fps"
             )
+            return line + "".join(f"; {note}" for note in self.notes)
         how = (
             f"{self.bones} bones by name"
             if self.match == "names"
@@ -161,7 +164,10 @@ def import_markers(scene: bpy.types.Scene, path: str, real_time: bool = False) -
     one empty per marker, parented to an empty named after the file, each with its own action of
     location keys (one per frame, or at the file's rate with `real_time`). The file's events
     become timeline markers ("Foot Strike Left" ...)."""
-    take = core.load_c3d(path)
+    with warnings.catch_warnings(record=True) as caught:  # the reader's notes: in the report
+        warnings.simplefilter("always")
+        take = core.load_c3d(path)
+    notes = tuple(str(w.message).removeprefix(f"{path}: ") for w in caught)
     stem = os.path.splitext(os.path.basename(path))[0]
     root = bpy.data.objects.new(stem, None)
     scene.collection.objects.link(root)
@@ -194,7 +200,7 @@ def import_markers(scene: bpy.types.Scene, path: str, real_time: bool = False) -
         scene.timeline_markers.new(label, frame=round(1.0 + event.frame * step))
     return ImportedTake(
         root.name, f"{take.joints} marker actions", take.frames, take.fps, "markers", take.joints,
-        (), True, fps, real_time,
+        (), True, fps, real_time, notes,
     )  # fmt: skip
 
 

@@ -1,5 +1,6 @@
-"""The jobs the operators run, on bpy data: align takes (an action on an armature) and retime the
-target, one or many; apply the last warp to other objects; the consistency check; reparameterise.
+"""The align jobs the operators run, on bpy data: align takes (an action on an armature) and
+retime the target, one or many; find the reference's move in the target; the consistency check.
+Retiming itself is retiming.py's; the group's common timing is group.py's.
 
 An align is three steps so that the window stays alive during long ones: `prepare_align` checks
 the set-up and samples both takes (bpy, main thread), `compute_warp` runs the core on the sampled
@@ -21,38 +22,25 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import bpy
-import numpy as np
 
 from .. import core
 from ..core.retime import TimeMap
 from . import compat
 from . import sync_points as sync
 from .actions import (
-    ALIGNED_ACTION,
-    FOLLOWS,
-    RESULT,
-    RETIMED_FROM,
+    StoredResult,
     Take,
     action_range,
-    aligned_result,
     armature_take,
+    drives_bones,
     is_ours,
-    played_source,
-    remember_original,
     remember_scene_range,
-    remove_if_ours_and_unused,
-    remove_time_curve,
-    result_record,
-    result_warp,
-    revert,
-    shown_results,
     source_action,
     take_of,
-    time_track,
 )
 from .mapping import JointPair, shared_joints, used_mapping
-from .nla import write_time_curve
-from .retime import MODES, build_retimed_action, chosen_mode
+from .retime import chosen_mode
+from .retiming import check_mode, retime_owner
 from .sampling import (
     SampledPair,
     TakePair,
@@ -63,37 +51,29 @@ from .sampling import (
     sample_take,
 )
 
-#: Every retime mode: a new action (MODES of retime.py) or the NLA time curve; AUTO chooses
-#: between the first two per take (retime.chosen_mode).
-RETIME_MODES = (*MODES, "TIME_CURVE", "AUTO")
-
-
-def _check_mode(mode: str) -> None:
-    if mode not in RETIME_MODES:
-        raise ValueError(f"unknown retime mode {mode!r}; valid: {', '.join(RETIME_MODES)}")
-
 
 @dataclass
 class AlignReport:
-    """What an align did, for the panel and the headless summary."""
+    """What an align did, for the panel and the headless tool."""
 
     reference: str
     target: str
-    method: str
     reference_range: tuple[int, int]
     target_range: tuple[int, int]
-    joints: list[str]
     warp: core.Warp
     action: str
     seconds_sampling: float
     seconds_align: float
     seconds_retime: float
-    keyframes: list = field(default_factory=list)
-    match: str = "names"
     mapping: list[JointPair] = field(default_factory=list)
     retime_mode: str = "REMAP"
     sampling: str = ""
     retime_why: str = ""
+
+    @property
+    def result(self) -> core.AlignResult:
+        """The alignment's result (AlignResult)."""
+        return self.warp.result
 
     @property
     def seconds_total(self) -> float:
@@ -101,26 +81,21 @@ class AlignReport:
 
     @property
     def verdict(self) -> core.Verdict:
-        """What to make of the result (core.verdict)."""
-        return core.verdict(self.warp)
+        """What to make of the result (AlignResult.verdict)."""
+        return self.result.verdict
 
     def warnings(self) -> list[str]:
         """What the animator should look at: a match to check (the same take on both sides is
         refused before, by sampling)."""
-        out = []
         v = self.verdict
         if v.level in ("check", "poor"):
-            out.append(f"{self.target}: {v.text}; {'; '.join(v.advice)}")
-        return out
+            return [f"{self.target}: {v.text}; {'; '.join(v.advice)}"]
+        return []
 
-    def summary(self) -> str:
-        """One line, like the command line's."""
+    def take_line(self) -> str:
+        """What was aligned (the scene frames), what was written and what each step took."""
         r0, r1 = self.reference_range
         t0, t1 = self.target_range
-        info = self.warp.info
-        anchored = f" anchored at {core.anchors_text(info)}" if info.get("anchored") else ""
-        if info.get("coarse_levels"):
-            anchored += f", coarse-to-fine ({info['coarse_levels']} coarser levels)"
         wrote = (
             f"NLA time curve on track '{self.action}'"
             if self.retime_mode == "TIME_CURVE"
@@ -129,13 +104,14 @@ class AlignReport:
         if self.retime_why:
             wrote += f" ({self.retime_why})"
         return (
-            f"aligned {self.target} (frames {t0}-{t1}) to {self.reference} (frames {r0}-{r1}): "
-            f"{self.method}{anchored} over {len(self.joints)} joints"
-            f"{' (canonical: different skeletons)' if self.match == 'canonical' else ''}, energy "
-            f"{self.warp.energy:.4g}, wrote {wrote}; sampling "
-            f"{1e3 * self.seconds_sampling:.0f} ms ({self.sampling}), align "
-            f"{1e3 * self.seconds_align:.0f} ms, retime {1e3 * self.seconds_retime:.0f} ms"
+            f"aligned {self.target} (frames {t0}-{t1}) to {self.reference} (frames {r0}-{r1}), "
+            f"wrote {wrote}; sampling {1e3 * self.seconds_sampling:.0f} ms ({self.sampling}), "
+            f"align {1e3 * self.seconds_align:.0f} ms, retime {1e3 * self.seconds_retime:.0f} ms"
         )
+
+    def summary(self) -> str:
+        """The take line and the result's one-line summary (AlignResult.summary) below it."""
+        return f"{self.take_line()}\n{self.result.summary()}"
 
 
 @dataclass
@@ -175,7 +151,7 @@ def prepare_align(
 ) -> PreparedAlign:
     """Checks the set-up and samples both takes: the first step of align_armatures (whose
     arguments these are; `options` go to core.align)."""
-    _check_mode(retime_mode)
+    check_mode(retime_mode)
     start = time.perf_counter()
     given = options.pop("anchors", None) or []
     pair = sample_pair(scene, takes)
@@ -285,110 +261,60 @@ def compute_warp(prepared: PreparedAlign) -> tuple[core.Warp, float]:
     return warp, time.perf_counter() - start
 
 
-def _retime_owner(owner, take_action, take_slot, timemap: TimeMap, mode: str, record) -> str:
-    """Makes `owner` play `take_action` through `timemap` in `mode`, replacing its own earlier
-    result under one stable name; `record(name)` gives the result to keep. Returns the name of
-    what it wrote (the action, or the NLA track)."""
-    playing = compat.object_action(owner)
-    earlier = shown_results(owner)
-    new_action = None
-    if mode == "TIME_CURVE":
-        written = write_time_curve(owner, take_action, take_slot, timemap).name
-    else:
-        final = f"{take_action.name}_aligned"
-        writer = build_retimed_action(
-            take_action, take_slot, owner, timemap, mode, f"{final}.motion_align_new"
-        )
-        new_action = writer.action
-        new_action[RETIMED_FROM] = take_action.name
-        remove_time_curve(owner)
-        compat.assign_action(owner, new_action, writer.slot)
-    # Written: from here on nothing fails midway.
-    remember_original(owner, playing)
-    # Every original take survives whatever plays: the retimed one, and the one `owner` played
-    # until now (two takes on one rig: the reference take, which nothing plays any more).
-    take_action.use_fake_user = True
-    if playing[0] is not None and not is_ours(playing[0]):
-        playing[0].use_fake_user = True
-    if ALIGNED_ACTION in owner:
-        del owner[ALIGNED_ACTION]
-    for name in earlier:
-        action = bpy.data.actions.get(name)
-        if action is None or action == new_action:
-            continue
-        if source_action(action) is take_action:  # the earlier result of this take: replaced
-            action.use_fake_user = False
-            remove_if_ours_and_unused(action)
-        else:  # the result of another take of this armature (a batch): kept
-            action.use_fake_user = True
-    if new_action is not None:
-        new_action.name = final  # free now that the earlier result is gone
-        written = new_action.name
-        new_action[RESULT] = record(written)
-        if RESULT in owner:
-            del owner[RESULT]
-    else:
-        owner[RESULT] = record(written)
-    return written
-
-
 def write_align(prepared: PreparedAlign, warp: core.Warp, seconds_align: float) -> AlignReport:
-    """Retimes the prepared target through `warp` and keeps the result on what it wrote; sets the
-    scene's frame range to the reference range."""
+    """Retimes the prepared target through `warp` and keeps the result (StoredResult) on what
+    it wrote; sets the scene's frame range to the reference range."""
     start = time.perf_counter()
     pair = prepared.pair
+    result = warp.result
     (r0, r1), (t0, t1) = pair.reference_range, pair.target_range
     ref, tgt = prepared.reference, prepared.target
     report = AlignReport(
         reference=ref.label,
         target=tgt.label,
-        method=prepared.method,
         reference_range=(r0, r1),
         target_range=(t0, t1),
-        joints=warp.info["joints"],
         warp=warp,
         action="",
         seconds_sampling=prepared.seconds_sampling,
         seconds_align=seconds_align,
         seconds_retime=0.0,
-        keyframes=warp.info["keyframes"],
-        match=warp.info["match"],
-        mapping=used_mapping(warp.info),
+        mapping=used_mapping(result),
         retime_mode=prepared.retime_mode,
         sampling=", ".join(sorted({pair.reference.path, pair.target.path})),
         retime_why=prepared.retime_why,
     )
 
-    def record(name: str) -> str:
+    def record(name: str) -> StoredResult:
         report.action = name
         report.seconds_retime = time.perf_counter() - start
-        return result_record(
+        return StoredResult(
             warp,
-            report.summary(),
+            take_line=report.take_line(),
             reference=ref.obj.name,
             reference_action=ref.action.name,
             target=tgt.obj.name,
             target_action=tgt.action.name,
-            reference_range=list(report.reference_range),
-            target_range=list(report.target_range),
+            reference_range=report.reference_range,
+            target_range=report.target_range,
             seconds=report.seconds_total,
             retime_mode=prepared.retime_mode,
             sampling=report.sampling,
-            mapping=[[r.canonical, r.reference, r.target, r.source] for r in report.mapping],
-            sync_points=[list(a) for a in prepared.anchors],
-            sync_names=[p.name for p in prepared.points],
+            mapping=tuple((r.canonical, r.reference, r.target, r.source) for r in report.mapping),
+            sync_points=tuple(tuple(a) for a in prepared.anchors),
+            sync_names=tuple(p.name for p in prepared.points),
         )
 
     # Free ends: the warp runs over the matched frames; the target's frames outside them keep
     # their timing, shifted (TimeMap's constant shifts).
-    m0, m1 = warp.info["reference_range"]
-    s0, s1 = warp.info["target_range"]
+    m0, m1 = result.reference_range
+    s0, s1 = result.target_range
     if (m0, m1) != (0, r1 - r0) or (s0, s1) != (0, t1 - t0):
         report.reference_range, report.target_range = (r0 + m0, r0 + m1), (t0 + s0, t0 + s1)
     timemap = TimeMap(warp, r0 + m0, t0 + s0)
     scene = prepared.scene
     remember_scene_range(tgt.obj, scene)
-    _retime_owner(tgt.obj, tgt.action, tgt.slot, timemap, prepared.retime_mode, record)
+    retime_owner(tgt.obj, tgt.action, tgt.slot, timemap, prepared.retime_mode, record)
     scene.frame_start, scene.frame_end = report.reference_range
     return report
 
@@ -466,93 +392,9 @@ def batch_takes(
 def rig_actions(obj: bpy.types.Object, exclude: Sequence = ()) -> list[bpy.types.Action]:
     """Actions that animate bones of `obj` (takes of this rig), without this add-on's results and
     without `exclude`."""
-    bones = {b.name for b in obj.pose.bones}
-    out = []
-    for action in bpy.data.actions:
-        if is_ours(action) or action in exclude:
-            continue
-        slot = compat.slot_for(action, obj) if compat.SLOTTED else None
-        for fc in compat.action_fcurves(action, slot):
-            path = fc.data_path
-            if path.startswith('pose.bones["') and path[12:].split('"]', 1)[0] in bones:
-                out.append(action)
-                break
-    return out
-
-
-def _animated_ids(obj: bpy.types.Object) -> list:
-    """The object and its shape keys, those of them that play an action or our time curve."""
-    ids = [obj]
-    keys = getattr(obj.data, "shape_keys", None) if obj.data is not None else None
-    if keys is not None:
-        ids.append(keys)
-    return [i for i in ids if compat.object_action(i)[0] is not None or time_track(i)]
-
-
-def apply_warp(
-    target: bpy.types.Object, objects: Sequence[bpy.types.Object], retime_mode: str = "REMAP"
-) -> list[str]:
-    """Retimes the animation of `objects` (their object and shape-key actions: a prop, a camera)
-    through `target`'s last warp, in `retime_mode`; returns one line per retimed ID. They follow
-    `target`: its Revert reverts them too. ValueError when `target` has no result or no other
-    object is animated."""
-    _check_mode(retime_mode)
-    if retime_mode == "AUTO":
-        retime_mode = "REMAP"  # props and cameras: keyed by hand, their keys moved
-    if target is None:
-        raise ValueError("choose the target whose warp the selected objects follow")
-    warp = result_warp(target)  # the time curve as edited, in that mode
-    result = aligned_result(target)
-    timemap = TimeMap(warp, result["reference_range"][0], result["target_range"][0])
-    others = [o for o in objects if o != target and o.name != result.get("reference")]
-    owners = [i for obj in others for i in _animated_ids(obj)]
-    if not owners:
-        raise ValueError(
-            "no other selected object is animated: select the props, cameras or meshes with "
-            "shape keys that should follow"
-        )
-
-    def record(_name: str) -> str:
-        return result_record(
-            warp,
-            f"follows the warp of '{target.name}'",
-            follows=target.name,
-            retime_mode=retime_mode,
-            reference_range=result["reference_range"],
-            target_range=result["target_range"],
-        )
-
-    lines = []
-    for owner in owners:
-        action, slot = played_source(owner)
-        written = _retime_owner(owner, action, slot, timemap, retime_mode, record)
-        owner[FOLLOWS] = target.name
-        lines.append(f"'{owner.name}' now plays '{written}' through the warp of '{target.name}'")
-    return lines
-
-
-def revert_take(target_name: str, take_name: str, result_name: str, scene=None) -> str:
-    """Reverts one take of a batch: when the armature plays this take's result (or its time
-    curve), all of it is reverted (actions.revert); otherwise only this result is deleted, what
-    the armature plays stays. Returns the report line; ValueError when the armature is gone."""
-    target = bpy.data.objects.get(target_name)
-    if target is None:
-        raise ValueError(f"the armature '{target_name}' of that take no longer exists")
-    playing = compat.object_action(target)[0]
-    track = time_track(target)
-    plays_it = (playing is not None and playing.name == result_name) or (
-        track is not None and track.name == result_name
-        and played_source(target)[0] is not None and played_source(target)[0].name == take_name
-    )  # fmt: skip
-    if plays_it:
-        restored = revert(target, scene)
-        return f"'{target_name}' plays its original take '{restored}' again"
-    action = bpy.data.actions.get(result_name)
-    if action is None or not is_ours(action):
-        raise ValueError(f"the result '{result_name}' of take '{take_name}' no longer exists")
-    action.use_fake_user = False
-    remove_if_ours_and_unused(action)
-    return f"deleted the result '{result_name}' of take '{take_name}' ('{target_name}' plays on)"
+    return [
+        a for a in bpy.data.actions if not is_ours(a) and a not in exclude and drives_bones(a, obj)
+    ]
 
 
 def consistency_check(
@@ -576,181 +418,3 @@ def consistency_check(
     return core.consistency_check(
         motion, method=method, runs=1, frames=(k, k), seed=seed, strength=strength, **options
     )
-
-
-def load_warp(path: str) -> core.Warp:
-    """A warp JSON written by Warp.save (ValueError or OSError when it cannot be read)."""
-    return core.Warp.load(path)
-
-
-def reparameterize(
-    obj: bpy.types.Object,
-    seed: int = 0,
-    strength: float = 0.5,
-    warp: core.Warp | None = None,
-    retime_mode: str = "RESAMPLE",
-    frame_range=None,
-) -> tuple[str, core.Warp]:
-    """Makes `obj` play its action through a warp psi (seeded random, or given, sampled on the
-    new frames and valued in the original ones): new frame k shows the original at psi(k). Writes
-    `<action>_reparam` and assigns it; the original stays as it is. Returns the action name and
-    psi."""
-    check_armature(obj, "armature")
-    if retime_mode not in MODES:
-        raise ValueError(f"reparameterize writes an action: retime mode one of {', '.join(MODES)}")
-    action, slot = compat.object_action(obj)
-    f0, f1 = check_range(frame_range or action_range(action), "armature", action)
-    frames = f1 - f0 + 1
-    if warp is None:
-        warp = core.random_warp(frames, frames, strength=strength, seed=seed)
-    if warp.target_frames != frames:
-        raise ValueError(
-            f"the warp targets {warp.target_frames} frames but the action has {frames}"
-        )
-    writer = build_retimed_action(
-        action, slot, obj, TimeMap(warp, f0, f0), retime_mode, f"{action.name}_reparam"
-    )
-    compat.assign_action(obj, writer.action, writer.slot)
-    return writer.action.name, warp
-
-
-@dataclass
-class GroupReport:
-    """What common_timing did: each take's (armature, take, what it wrote), the group, the
-    template's scene frames, the template armature (if added) and the seconds."""
-
-    takes: list[tuple[str, str, str]]
-    group: core.GroupAlignment
-    frame_range: tuple[int, int]
-    template_object: str
-    seconds_sampling: float
-    seconds_align: float
-    seconds_retime: float
-
-    def summary(self) -> str:
-        info = self.group.info
-        return (
-            f"retimed {len(self.takes)} takes onto their common timing (frames "
-            f"{self.frame_range[0]}-{self.frame_range[1]}): {info['iterations']} rounds, spread "
-            f"{info['spread'][0]:.3g} -> {info['spread'][-1]:.3g}; sampling "
-            f"{1e3 * self.seconds_sampling:.0f} ms, align {1e3 * self.seconds_align:.0f} ms, "
-            f"retime {1e3 * self.seconds_retime:.0f} ms"
-            + (f"; template '{self.template_object}'" if self.template_object else "")
-        )
-
-
-def sample_group(
-    scene: bpy.types.Scene, takes: Sequence[tuple[bpy.types.Object, bpy.types.Action | None]]
-) -> tuple[list[Take], list[tuple[int, int]], list[core.Motion], float]:
-    """Each (armature, action) take checked and sampled over its action's range: the takes,
-    their ranges, their motions and the seconds."""
-    start = time.perf_counter()
-    if len(takes) < 2:
-        raise ValueError("a common timing needs two takes or more: select armatures, or list "
-                         "the target's actions")  # fmt: skip
-    out, ranges, motions = [], [], []
-    for obj, action in takes:
-        check_armature(obj, "take", needs_action=action is None)
-        take = take_of(obj, action, "take")
-        r = check_range(action_range(take.action), "take", take.action)
-        out.append(take)
-        ranges.append(r)
-        motions.append(sample_take(scene, take, r).motion)
-    return out, ranges, motions, time.perf_counter() - start
-
-
-def common_timing(
-    scene: bpy.types.Scene,
-    takes: Sequence[tuple[bpy.types.Object, bpy.types.Action | None]],
-    method: str = "srvt_r3",
-    retime_mode: str = "AUTO",
-    add_template: bool = False,
-    on_round=None,
-    **options: Any,
-) -> GroupReport:
-    """Retimes every take onto the group's mean timing (core.align_group: no take is the
-    reference), each in `retime_mode` as Align does (its original kept, Revert puts it back);
-    the scene's range becomes the template's, starting at the earliest take's first frame.
-    With `add_template` (takes of one rig), a copy of the first take's armature plays the
-    template (posed by bone name from its joint positions)."""
-    _check_mode(retime_mode)
-    options.pop("match", None)
-    options.pop("anchors", None)
-    sampled = sample_group(scene, takes)
-    start = time.perf_counter()
-    group = core.align_group(sampled[2], method, on_round=on_round, **options)
-    return write_common_timing(
-        scene, sampled, group, retime_mode, add_template, time.perf_counter() - start
-    )
-
-
-def write_common_timing(
-    scene: bpy.types.Scene,
-    sampled: tuple,
-    group: core.GroupAlignment,
-    retime_mode: str = "AUTO",
-    add_template: bool = False,
-    seconds_align: float = 0.0,
-) -> GroupReport:
-    """common_timing's second half: the sampled takes (sample_group) retimed through the
-    group's warps, the scene range, the template armature."""
-    _check_mode(retime_mode)
-    taken, ranges, _motions, seconds_sampling = sampled
-    start = time.perf_counter()
-    first = min(r[0] for r in ranges)
-    frames = group.template.frames
-    frame_range = (first, first + frames - 1)
-    written = []
-    for take, r, warp in zip(taken, ranges, group.warps, strict=True):
-        mode = retime_mode
-        if mode == "AUTO":
-            mode, _ = chosen_mode(take.action, r, take.slot)
-        timemap = TimeMap(warp, first, r[0])
-        summary = (
-            f"retimed {take.label} (frames {r[0]}-{r[1]}) onto the common timing of "
-            f"{len(taken)} takes (frames {frame_range[0]}-{frame_range[1]})"
-        )
-
-        def record(name: str, warp=warp, take=take, r=r, mode=mode, summary=summary) -> str:
-            return result_record(
-                warp, f"{summary}, wrote '{name}'", reference="", reference_action="",
-                target=take.obj.name, target_action=take.action.name,
-                reference_range=list(frame_range), target_range=list(r), retime_mode=mode,
-                group=[t.label for t in taken], sampling="", mapping=[],
-            )  # fmt: skip
-
-        remember_scene_range(take.obj, scene)
-        written.append(
-            (take.obj.name, take.action.name,
-             _retime_owner(take.obj, take.action, take.slot, timemap, mode, record))
-        )  # fmt: skip
-    template_object = ""
-    if add_template:
-        template_object = _template_armature(scene, taken[0], group, first).name
-    scene.frame_start, scene.frame_end = frame_range
-    return GroupReport(written, group, frame_range, template_object, seconds_sampling,
-                       seconds_align, time.perf_counter() - start)  # fmt: skip
-
-
-def _template_armature(scene, take: Take, group: core.GroupAlignment, first: int):
-    """A copy of `take`'s armature that plays the group's template from scene frame `first`."""
-    from ..core.retarget import pose_from_heads
-    from .import_take import rig_rest, write_take
-
-    obj = take.obj.copy()
-    obj.data = take.obj.data.copy()
-    obj.name = f"{take.obj.name}_template"
-    if obj.animation_data is not None:
-        obj.animation_data_clear()
-    scene.collection.objects.link(obj)
-    rig = rig_rest(obj)
-    template = group.template
-    # The sampled positions are in world space: the rig's own space for the pose fit.
-    inverse = np.linalg.inv(np.array(obj.matrix_world))
-    local = template.positions @ inverse[:3, :3].T + inverse[:3, 3]
-    posed = pose_from_heads(template.with_positions(local), rig)
-    frames = first + np.arange(template.frames, dtype=np.float64)
-    writer = write_take(obj, posed, rig, obj.name, frames)
-    writer.action.use_fake_user = True
-    compat.assign_action(obj, writer.action, writer.slot)
-    return obj

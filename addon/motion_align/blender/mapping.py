@@ -69,10 +69,10 @@ def detect_mapping(scene, pair: TakePair) -> list[JointPair]:
     return mapping_rows(core.map_joints(ref), core.map_joints(tgt))
 
 
-def used_mapping(info: dict) -> list[JointPair]:
-    """Rows of the mapping align used (the canonical joints of both sides it aligned)."""
-    if info["match"] != "canonical":
+def used_mapping(result: core.AlignResult) -> list[JointPair]:
+    """Rows of the mapping an alignment used (the canonical joints of both sides it aligned)."""
+    if result.match != "canonical":
         return []
-    used = set(info["joints"])
-    rows = mapping_rows(info["reference_map"], info["target_map"])
+    used = set(result.joints)
+    rows = mapping_rows(result.reference_map, result.target_map)
     return [r for r in rows if r.canonical in used]

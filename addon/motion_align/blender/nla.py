@@ -82,13 +82,13 @@ def simplify_time_curve(owner, tolerance: float = DEFAULT_TOLERANCE) -> tuple[in
     key counts before and after and the largest distance from the warp (frames). ValueError
     when `owner` has no time curve or its curve is broken."""
     curve = time_curve(owner)
-    record = stored_result(owner)
-    if curve is None or record is None:
+    stored = stored_result(owner)
+    if curve is None or stored is None:
         raise ValueError(f"'{owner.name}' has no time curve: align it in the Time Curve mode first")
-    if record.get("curve_error"):
-        raise ValueError(record["curve_error"])
-    fitted = simplify(record["warp"], tolerance)
-    (r0, r1), (t0, _t1) = record["reference_range"], record["target_range"]
+    if stored.curve_error:
+        raise ValueError(stored.curve_error)
+    fitted = simplify(stored.warp, tolerance)
+    (r0, r1), (t0, _t1) = stored.reference_range, stored.target_range
     points = curve.keyframe_points
     before = len(points)
     co = np.empty(2 * before, dtype=np.float32)

@@ -136,3 +136,57 @@ def anchors(
 def signature(reference: bpy.types.Action | None, target: bpy.types.Action | None) -> tuple:
     """What a re-solve depends on of the markers: every point's frames and tolerance."""
     return tuple(sync_points(reference, target))
+
+
+@dataclass(frozen=True)
+class MarkerState:
+    """Every pose marker of two takes and the target take's tolerances, by action name: what
+    Adjust puts back after returning to where it started (undo reloads the data)."""
+
+    reference: str
+    target: str
+    reference_markers: tuple[tuple[str, int], ...]
+    target_markers: tuple[tuple[str, int], ...]
+    tolerances: tuple[tuple[str, float], ...]
+
+
+def marker_state(reference: bpy.types.Action, target: bpy.types.Action) -> MarkerState:
+    """The markers of both takes and the target's tolerances, as they are now."""
+    return MarkerState(
+        reference.name,
+        target.name,
+        tuple((m.name, int(m.frame)) for m in reference.pose_markers),
+        tuple((m.name, int(m.frame)) for m in target.pose_markers),
+        tuple((k, float(target[k])) for k in _property_names(target) if _is_tolerance(k)),
+    )
+
+
+def restore_marker_state(state: MarkerState) -> tuple[bpy.types.Action, bpy.types.Action]:
+    """Makes both takes' markers and the target's tolerances what `state` says (found by
+    name); returns the two actions. ValueError when either action is gone."""
+    found = []
+    for name, markers in ((state.reference, state.reference_markers),
+                          (state.target, state.target_markers)):  # fmt: skip
+        action = bpy.data.actions.get(name)
+        if action is None:
+            raise ValueError(f"the take '{name}' no longer exists")
+        for m in list(action.pose_markers):
+            action.pose_markers.remove(m)
+        for marker, frame in markers:
+            action.pose_markers.new(marker).frame = frame
+        found.append(action)
+    target = found[1]
+    for key in [k for k in _property_names(target) if _is_tolerance(k)]:
+        del target[key]
+    for key, value in state.tolerances:
+        target[key] = value
+    return found[0], found[1]
+
+
+def _property_names(owner) -> list[str]:
+    """The names of an ID's custom properties."""
+    return list(owner.keys())
+
+
+def _is_tolerance(name: str) -> bool:
+    return name.startswith(TOLERANCE_PREFIX)

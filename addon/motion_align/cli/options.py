@@ -1,5 +1,6 @@
-"""What the subcommands share: the alignment options, the consistency protocol's options, the
-summary line."""
+"""What the subcommands share: the alignment options (the one argparse generator of the
+options table, for the command line and the headless Blender tool), the consistency protocol's
+options."""
 
 from __future__ import annotations
 
@@ -17,14 +18,23 @@ def frames_range(text: str) -> tuple[int, int]:
     return lo, hi
 
 
-def add_align_options(p: argparse.ArgumentParser) -> None:
-    """The align options the command line exposes, generated from the options table
-    (core/options.py): one flag per option, its choices the bound enum's names, its default the
-    compiled core's (a flag left out leaves the option to align()), its help the table's."""
+#: Where a surface reads an option otherwise than the Python API: the headless tool's sync
+#: points are in the takes' scene frames (as their markers are), not counted from 0.
+SURFACE_HELP = {
+    ("headless", "anchors"): "sync points REF:TGT[:TOL],... in the takes' scene frames (beside "
+    "their marker pairs), or a JSON file of them",
+}
+
+
+def add_align_options(p: argparse.ArgumentParser, surface: str = "cli") -> None:
+    """The align options a surface exposes ("cli": the command line; "headless": the headless
+    Blender tool), generated from the options table (core/options.py): one flag per option, its
+    choices the bound enum's names, its default the compiled core's (a flag left out leaves the
+    option to align(), or to the panel's setting), its help the table's."""
     for opt in OPTIONS:
-        if "cli" not in opt.surfaces:
+        if surface not in opt.surfaces:
             continue
-        kwargs: dict = {"default": None, "help": opt.help}
+        kwargs: dict = {"default": None, "help": SURFACE_HELP.get((surface, opt.name), opt.help)}
         if opt.choices:
             kwargs["choices"] = opt.choices
         if opt.kind == "int":
@@ -52,6 +62,8 @@ def add_align_options(p: argparse.ArgumentParser) -> None:
                 help="one sync point (repeatable; beside --anchors): reference frame, target "
                 "frame and a tolerance in target frames (none: through it)",
             )  # fmt: skip
+    if surface != "cli":
+        return
     p.add_argument(
         "--map",
         metavar="JSON",
@@ -113,6 +125,16 @@ def normalize_arg(text: str) -> bool | list[str]:
     return split_names(text) or False
 
 
+def given_points(args: argparse.Namespace) -> list[tuple[float, ...]] | None:
+    """The sync points of --anchors (as given: points out of order are refused by align), with
+    every --anchor among them by reference frame (None: none given)."""
+    points = [*(getattr(args, "anchors", None) or [])]
+    extra = [p for group in getattr(args, "anchor", None) or [] for p in group]
+    if extra:
+        points = sorted([*points, *extra], key=lambda p: p[0])
+    return points or None
+
+
 def align_kwargs(args: argparse.Namespace) -> dict:
     """align()'s arguments from the parsed flags: the options given (the rest left to align())
     and the performers' preset filled in."""
@@ -122,9 +144,9 @@ def align_kwargs(args: argparse.Namespace) -> dict:
             value = getattr(args, opt.name, None)
             if value is not None:
                 kwargs[opt.name] = value
-    extra = [p for group in getattr(args, "anchor", None) or [] for p in group]
-    if extra:
-        kwargs["anchors"] = sorted([*(kwargs.get("anchors") or []), *extra], key=lambda p: p[0])
+    points = given_points(args)
+    if points:
+        kwargs["anchors"] = points
     if getattr(args, "map", None):
         kwargs.update(read_map(args.map))
     method, kwargs = with_performers(args.method, args.performers or "same", kwargs)

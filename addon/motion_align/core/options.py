@@ -123,8 +123,8 @@ OPTIONS: tuple[Option, ...] = (
            ("anchored",), None, ALL, "anchors"),
     Option("anchors", "anchors", "sync points [(reference frame, target frame[, tolerance]), "
            "...], frames from 0 in each motion: the path passes each within +-tolerance target "
-           "frames (none: through it), free in between", (), None, frozenset({"cli"}),
-           "anchors"),
+           "frames (none: through it), free in between", (), None,
+           frozenset({"cli", "headless"}), "anchors"),
     Option("sync_evidence", "bool", "with sync points, weigh other methods and frames by how "
            "well each predicts every point from the others, and average their warps (default: on "
            "for performers=different)", (), None, frozenset({"cli"}), "anchors"),

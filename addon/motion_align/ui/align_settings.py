@@ -1,10 +1,9 @@
-"""The alignment settings the panel and the operators share, made from the options table
-(core/options.py): one Blender property per option the panel exposes, its enum items the bound
-enum's values (identifiers upper case, core.options.blender_identifier), its default the compiled
-core's, its tooltip in an animator's words; and the Blender-only settings beside them. Both the
-panel's property group and the align operators are annotated with the same properties, the
-operators take them from the panel when invoked from the UI and give them back, and align()'s
-keyword arguments are read from either in one place (core_options).
+"""The alignment settings of the panel, made from the options table (core/options.py): one
+Blender property per option the panel exposes, its enum items the bound enum's values
+(identifiers upper case, core.options.blender_identifier), its default the compiled core's, its
+tooltip in an animator's words; and the Blender-only settings beside them. They live on the
+scene's settings (properties.py) and nowhere else: every operator reads them there, built into
+a job's arguments in one step (align_arguments), as Blender's FBX importer builds its own.
 """
 
 from __future__ import annotations
@@ -97,8 +96,8 @@ LABELS = {
     "tolerance": "Tolerance",
 }
 
-#: Blender-only settings shared by the panel and the operators: which bones, the keyframe bones,
-#: how the target is retimed.
+#: Blender-only settings of the panel: which bones, the keyframe bones, how the target is
+#: retimed.
 JOINT_ITEMS = [
     ("SHARED", "Shared Bones", "Every bone both armatures have by name"),
     ("SELECTED", "Selected Bones", "The target's selected bones that the reference also has"),
@@ -187,8 +186,8 @@ def option_property(name: str, update=None) -> Any:
     raise AssertionError(f"no Blender property for {name} ({opt.kind})")
 
 
-def shared_properties(updates: dict | None = None) -> dict[str, Any]:
-    """Every shared setting as a Blender property (`updates`: name -> update callback)."""
+def setting_properties(updates: dict | None = None) -> dict[str, Any]:
+    """Every alignment setting as a Blender property (`updates`: name -> update callback)."""
     updates = updates or {}
     out = {o.name: option_property(o.name, updates.get(o.name)) for o in PANEL_OPTIONS}
     out["joints_mode"] = EnumProperty(
@@ -207,13 +206,13 @@ def shared_properties(updates: dict | None = None) -> dict[str, Any]:
     return out
 
 
-#: The names of the shared settings.
-SHARED = (*(o.name for o in PANEL_OPTIONS), "joints_mode", "keyframe_joints", "retime_mode")
+#: The names of the panel's alignment settings.
+SETTINGS = (*(o.name for o in PANEL_OPTIONS), "joints_mode", "keyframe_joints", "retime_mode")
 
 
-def annotate(cls: type, updates: dict | None = None, names=SHARED) -> type:
-    """Adds the shared settings (or those of `names`) to a class's Blender properties."""
-    props = shared_properties(updates)
+def annotate(cls: type, updates: dict | None = None, names=SETTINGS) -> type:
+    """Adds the alignment settings (or those of `names`) to a class's Blender properties."""
+    props = setting_properties(updates)
     annotations = dict(getattr(cls, "__annotations__", {}))
     annotations.update({n: props[n] for n in names})
     cls.__annotations__ = annotations
@@ -221,7 +220,7 @@ def annotate(cls: type, updates: dict | None = None, names=SHARED) -> type:
 
 
 def value_of(holder: Any, name: str) -> Any:
-    """A shared option's value on the panel or an operator, as align() takes it."""
+    """A panel option's value, as align() takes it."""
     value = getattr(holder, name)
     opt = BY_NAME[name]
     if opt.kind in ("enum", "performers", "mirror"):
@@ -230,15 +229,29 @@ def value_of(holder: Any, name: str) -> Any:
 
 
 def core_options(holder: Any) -> dict[str, Any]:
-    """align()'s options from the panel's settings or an operator's properties: every panel
-    option (combine only for per-joint methods), the keyframe bones; `method` and `performers`
-    included."""
+    """align()'s options from the panel's settings: every panel option (combine only for
+    per-joint methods), the keyframe bones; `method` and `performers` included."""
     out = {o.name: value_of(holder, o.name) for o in PANEL_OPTIONS}
     if not METHOD_TRAITS[out["method"]].per_joint:
         out.pop("combine")
     names = [n.strip() for n in holder.keyframe_joints.split(",") if n.strip()]
     if names:
         out["keyframe_joints"] = names
+    return out
+
+
+def align_arguments(settings: Any, **replaced: Any) -> dict[str, Any]:
+    """An align job's arguments from the panel's settings, in one step: the method, the bones
+    (selected_only), the retime mode and align()'s options; `replaced` overrides some (a mode
+    an operator runs in, the options a job does not take)."""
+    options = core_options(settings)
+    out = {
+        "method": options.pop("method"),
+        "selected_only": settings.joints_mode == "SELECTED",
+        "retime_mode": settings.retime_mode,
+        **options,
+    }
+    out.update(replaced)
     return out
 
 

@@ -14,6 +14,8 @@ from .align_settings import WORDS
 VERDICT_ICONS = {"good": "CHECKMARK", "check": "QUESTION", "poor": "ERROR", "none": "INFO"}
 #: Characters per line of wrapped text at the sidebar's default width (gui_checks measures it).
 LINE_CHARACTERS = 20
+#: The share of a row a field's label takes beside it (Armature, Action).
+FIELD_LABEL = 0.35
 
 
 def _wrapped(layout, text: str, icon: str = "NONE") -> None:
@@ -55,23 +57,49 @@ def _same_take(settings) -> bool:
     return ref.action == tgt.action
 
 
-def current_result(settings) -> dict | None:
-    """The target's last result when it was aligned to the chosen reference take, else None (a
-    result of another pair is not shown as this pair's)."""
+def current_result(settings):
+    """The target's last result (actions.StoredResult) when it was aligned to the chosen
+    reference take or onto a group's common timing, else None (a result of another pair is not
+    shown as this pair's)."""
     target = settings.target
-    if target is None or settings.reference is None:
+    if target is None:
         return None
     if settings.target_action is not None:
-        result = actions.take_result(target, actions.source_action(settings.target_action))
+        stored = actions.take_result(target, actions.source_action(settings.target_action))
     else:
-        result = actions.aligned_result(target)
-    if result is None or result.get("reference") != settings.reference.name:
+        stored = actions.aligned_result(target)
+    if stored is None or stored.group:
+        return stored
+    if settings.reference is None or stored.reference != settings.reference.name:
         return None
-    if settings.reference_action and result.get("reference_action") != (
-        settings.reference_action.name
-    ):
+    if settings.reference_action and stored.reference_action != settings.reference_action.name:
         return None
-    return result
+    return stored
+
+
+def summary_text(stored) -> str:
+    """The Details box of the Result sub-panel: the result's one-line summary, as the command
+    line and the headless tool print it (AlignResult.summary)."""
+    return stored.summary()
+
+
+def result_lines(stored) -> list[str]:
+    """The Result sub-panel's lines above the verdict: how it aligned, the frames, the joints
+    and the time."""
+    result = stored.result
+    method = WORDS["method"].get(result.method, (result.method,))[0]
+    if result.anchored:
+        method += ", anchored"
+    (r0, r1), (t0, t1) = stored.reference_range, stored.target_range
+    joints = f"{len(result.joints)} joints"
+    if result.match == "canonical":
+        joints += " (body joints)"
+    first = f"Common timing of {len(stored.group)} takes" if stored.group else method
+    where = (
+        f"Template {r0}-{r1}, take {t0}-{t1}" if stored.group else
+        f"Reference {r0}-{r1}, target {t0}-{t1}"
+    )  # fmt: skip
+    return [first, where, f"{joints}, {1e3 * stored.seconds:.0f} ms"]
 
 
 class _Sub:
@@ -139,8 +167,10 @@ class MOTIONALIGN_PT_takes(_Sub, bpy.types.Panel):
             col = layout.column(align=True)
             col.label(text=f"{side.title()} (kept)" if side == "reference" else "Target (retimed)",
                       icon=icon)  # fmt: skip
-            col.prop(s, side, text="")
-            col.prop(s, f"{side}_action", text="", icon="ACTION")
+            for prop, label in ((side, "Armature"), (f"{side}_action", "Action")):
+                split = col.split(factor=FIELD_LABEL, align=True)
+                split.label(text=label)
+                split.prop(s, prop, text="")
             if not s.use_custom_ranges:
                 row = col.row()
                 row.alignment = "RIGHT"
@@ -287,30 +317,28 @@ class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
     def draw(self, context):
         s = context.scene.motion_align
         layout = self.layout
-        result = current_result(s)
-        if result is None:
-            layout.label(text="Not aligned to this reference yet")
+        stored = current_result(s)
+        if stored is None or stored.result is None:
+            _wrapped(layout, "Not aligned to this reference yet: press Align", "INFO")
             return
-        method = WORDS["method"].get(result["method"], (result["method"],))[0]
-        if result.get("anchored"):
-            method += ", anchored"
         col = layout.column(align=True)
-        col.label(text=method, icon="IPO_EASE_IN_OUT")
-        (r0, r1), (t0, t1) = result["reference_range"], result["target_range"]
-        col.label(text=f"Reference {r0}-{r1}, target {t0}-{t1}")
-        joints = f"{result['joints']} joints"
-        if result.get("match") == "canonical":
-            joints += " (body joints)"
-        col.label(text=f"{joints}, {1e3 * result['seconds']:.0f} ms")
-        verdict = actions.result_verdict(result)
+        for i, line in enumerate(result_lines(stored)):
+            col.label(text=line, icon="IPO_EASE_IN_OUT" if i == 0 else "NONE")
+        verdict = stored.verdict
         box = layout.box().column(align=True)
         _wrapped(box, verdict.text[0].upper() + verdict.text[1:], VERDICT_ICONS[verdict.level])
         for line in verdict.advice:
-            _wrapped(box, line[0].upper() + line[1:], "BLANK1")
-        if result.get("curve_error"):
-            _wrapped(layout.box().column(align=True), result["curve_error"], "ERROR")
+            _wrapped(box, "Next: " + line, "BLANK1")
+        if stored.curve_error:
+            _wrapped(layout.box().column(align=True), stored.curve_error, "ERROR")
         if actions.showing_original(s.target):
             col.label(text="Playing the original take", icon="INFO")
+        row = layout.row()
+        row.use_property_split = False
+        row.prop(s, "show_details", icon="TRIA_DOWN" if s.show_details else "TRIA_RIGHT")
+        if s.show_details:
+            _wrapped(layout.box().column(align=True), summary_text(stored))
+        (r0, r1), (t0, t1) = stored.reference_range, stored.target_range
         image = bpy.data.images.get(image_name(s.target.name))
         if image is not None:
             if image.preview is None:
@@ -321,9 +349,9 @@ class MOTIONALIGN_PT_result(_Sub, bpy.types.Panel):
             col.label(text=f"↑ target frame {t0} … {t1}")
             col.label(text="Blue: the warp")
             col.label(text="Grey dashes: no change")
-            if result.get("sync_points"):
+            if stored.sync_points:
                 col.label(text="Yellow: sync points")
-            elif result.get("keyframes"):
+            elif stored.result.keyframes:
                 col.label(text="Red: keyframes")
 
 

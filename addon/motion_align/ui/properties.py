@@ -31,9 +31,17 @@ def _is_armature(_self, obj) -> bool:
     return obj.type == "ARMATURE"
 
 
-def _is_take(_self, action) -> bool:
-    """Actions the pickers offer: every action but this add-on's results."""
-    return not actions.is_ours(action)
+def _take_of(side: str):
+    """The poll of a side's Action picker: the actions that drive that side's armature's bones
+    (every take before an armature is chosen), this add-on's results left out."""
+
+    def poll(self, action) -> bool:
+        if actions.is_ours(action):
+            return False
+        obj = getattr(self, side)
+        return obj is None or actions.drives_bones(action, obj)
+
+    return poll
 
 
 def _take_range(obj, action) -> tuple[int, int] | None:
@@ -57,8 +65,14 @@ def fill_ranges(settings) -> None:
 
 
 def _pair_changed(self, _context) -> None:
-    """Another take on either side: the old pair's mapping and check no longer apply, and the
-    ranges follow the new actions."""
+    """Another take on either side: an action that drives none of its side's new armature goes
+    (the picker offers that armature's takes), the old pair's mapping and check no longer
+    apply, and the ranges follow the new actions."""
+    for side in ("reference", "target"):
+        obj, action = getattr(self, side), getattr(self, f"{side}_action")
+        if obj is not None and action is not None and not actions.drives_bones(action, obj):
+            setattr(self, f"{side}_action", None)  # runs this again, with the action gone
+            return
     self.joint_map.clear()
     self.joint_map_for = ""
     self.check_text = ""
@@ -138,9 +152,10 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
     reference_action: PointerProperty(
         name="Action",
         type=bpy.types.Action,
-        poll=_is_take,
+        poll=_take_of("reference"),
         update=_pair_changed,
-        description="The reference take (empty: the action the reference plays)",
+        description="The reference take: one of the reference armature's actions (empty: the "
+        "action it plays)",
     )
     target: PointerProperty(
         name="Target",
@@ -152,10 +167,10 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
     target_action: PointerProperty(
         name="Action",
         type=bpy.types.Action,
-        poll=_is_take,
+        poll=_take_of("target"),
         update=_pair_changed,
-        description="The target take (empty: the action the target plays, or its original "
-        "after an earlier align)",
+        description="The target take: one of the target armature's actions (empty: the action "
+        "it plays, or its original after an earlier align)",
     )
     use_custom_ranges: BoolProperty(
         name="Custom Frame Ranges",
@@ -211,6 +226,11 @@ class MotionAlignSettings(bpy.types.PropertyGroup):
         default=0,
         min=0,
         description="Seed of the random warp of the consistency check",
+    )
+    show_details: BoolProperty(
+        name="Details",
+        default=False,
+        description="The result's summary: how it aligned, what it found and what it cost",
     )
     check_text: StringProperty(default="", description="The last consistency check")
 
