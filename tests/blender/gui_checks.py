@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 import traceback
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -30,10 +31,13 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bpy  # noqa: E402
-from gui_window import window_context  # noqa: E402
+from gui_window import DrawCounter, redraw_all, sidebar, wait_until, window_context  # noqa: E402
 
 import motion_align  # noqa: E402
 from motion_align.blender import actions  # noqa: E402
+from motion_align.ui import panels  # noqa: E402
+
+from helpers import use  # noqa: E402
 
 SAMPLE = os.path.join(ROOT, "blend_samples", "karate_rigify_pair.blend")
 ARGS = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
@@ -46,6 +50,15 @@ PICTURES = (
     ("panel_mapping.png", 1),
 )
 results: list[tuple[str, str | None]] = []
+#: The Result sub-panel's draws: a screenshot waits until it has drawn what it should show.
+RESULT_DRAWS = DrawCounter(panels.MOTIONALIGN_PT_result)
+#: Seconds between clicks on the sidebar's tab while the panel has not drawn (Blender < 4.2).
+CLICK_AGAIN = 5.0
+
+
+def failed(name: str):
+    """A `fail` for wait_until: the message recorded as the failure of check `name`."""
+    return lambda message: results.append((name, message))
 
 
 def check(name: str, fn) -> None:
@@ -86,8 +99,8 @@ def add_sync_points() -> None:
         "FINISHED"
     }
     result = actions.aligned_result(s.target)
-    (r0, r1), (t0, _) = result["reference_range"], result["target_range"]
-    samples = result["warp"].samples
+    (r0, r1), (t0, _) = result.reference_range, result.target_range
+    samples = result.warp.samples
     ref_action, tgt_action = sync_points.panel_takes(s.reference, s.target)
     for fraction, tolerance in ((0.35, 0.0), (0.7, 3.0)):
         frame = round(r0 + fraction * (r1 - r0))
@@ -100,15 +113,15 @@ def panel_draws_and_screenshot() -> None:
     scene = bpy.context.scene
     add_sync_points()
     scene.motion_align.anchored = True
+    use(anchored=True)
     assert bpy.ops.motion_align.align(
         reference=scene.motion_align.reference.name,
         target=scene.motion_align.target.name,
-        anchored=True,
     ) == {"FINISHED"}
     s = scene.motion_align
     rows = [r.canonical for r in s.joint_map]
     result = actions.aligned_result(s.target)
-    assert result["match"] == "canonical" and len(rows) == result["joints"], rows
+    assert result.result.match == "canonical" and len(rows) == len(result.result.joints), rows
     s.joint_map_index = rows.index("forearm.R")  # the details show a Rigify name in full
     win, area, region = window_context()
     area.spaces[0].show_region_ui = True
@@ -117,12 +130,24 @@ def panel_draws_and_screenshot() -> None:
         ui.active_panel_category = "Motion Align"
     with bpy.context.temp_override(window=win, area=area, region=region):
         bpy.ops.view3d.view_all()
-    for a in win.screen.areas:
-        a.tag_redraw()
-    bpy.app.timers.register(lambda: open_tab(win, ui), first_interval=0.5)
+    redraw_all()
+    open_tab(win, ui)
+    mark = RESULT_DRAWS.mark()
+    clicked = [time.monotonic()]
+
+    def shown() -> bool:
+        if RESULT_DRAWS.drawn_since(mark):
+            return True
+        if time.monotonic() - clicked[0] > CLICK_AGAIN:  # the click went nowhere: again
+            open_tab(win, ui)
+            clicked[0] = time.monotonic()
+        return False
+
+    wait_until(shown, finish_screenshot, "the Result sub-panel to draw in the sidebar",
+               failed("the sidebar shows the Motion Align tab"))  # fmt: skip
 
 
-def open_tab(win, ui):
+def open_tab(win, ui) -> None:
     """Older Blender has no API for the sidebar's tab: click it (xdotool on the virtual screen).
     The tabs are the region's right-most strip; Motion Align is the last tab, below Item, Tool
     and View."""
@@ -134,11 +159,8 @@ def open_tab(win, ui):
         x = ui.x + ui.width - int(10 * scale)
         top = win.height - (ui.y + ui.height)
         y = top + int(180 * scale)
-        subprocess.run(
-            ["xdotool", "mousemove", str(x), str(y), "sleep", "0.3", "click", "1"], check=False
-        )
-    bpy.app.timers.register(finish_screenshot, first_interval=1.0)
-    return None
+        subprocess.run(["xdotool", "mousemove", str(x), str(y), "click", "1"], check=False)
+    redraw_all()
 
 
 def _sidebar_picture(path: str) -> None:
@@ -146,7 +168,7 @@ def _sidebar_picture(path: str) -> None:
     import numpy as np
 
     win, area, _ = window_context()
-    ui = next(r for r in area.regions if r.type == "UI")
+    ui = sidebar()
     full = path + ".area.png"
     with bpy.context.temp_override(window=win, area=area):
         bpy.ops.screen.screenshot_area(filepath=full)
@@ -167,30 +189,33 @@ def _sidebar_picture(path: str) -> None:
     bpy.data.images.remove(out)
 
 
+def after_drawing(then, what: str) -> None:
+    """`then()` once the Result sub-panel has drawn twice after now (a draw begun before the
+    change, then one after it)."""
+    redraw_all()
+    mark = RESULT_DRAWS.mark()
+    wait_until(lambda: RESULT_DRAWS.drawn_since(mark), then, what, failed(what))
+
+
 def finish_screenshot(step: int = 0):
     """The README pictures (with --screenshots), then the panel scrolled to its end for
     checking."""
     win, area, _ = window_context()
-    ui = next(r for r in area.regions if r.type == "UI")
+    ui = sidebar()
     if SCREENSHOTS and step == len(PICTURES):
         bpy.app.timers.register(nla_picture, first_interval=0.1)
         return None
     if SCREENSHOTS and step < len(PICTURES):
         name, scroll = PICTURES[step]
-        if scroll:
-            with bpy.context.temp_override(window=win, area=area, region=ui):
-                for _ in range(scroll):
-                    bpy.ops.view2d.scroll_down(deltay=50)
-            area.tag_redraw()
-            bpy.app.timers.register(lambda: picture(name, step), first_interval=0.7)
-            return None
-        picture(name, step)
+        with bpy.context.temp_override(window=win, area=area, region=ui):
+            for _ in range(scroll):
+                bpy.ops.view2d.scroll_down(deltay=50)
+        after_drawing(lambda: picture(name, step), f"the sidebar to draw for {name}")
         return None
     with bpy.context.temp_override(window=win, area=area, region=ui):
         for _ in range(40):
             bpy.ops.view2d.scroll_down(deltay=50)
-    area.tag_redraw()
-    bpy.app.timers.register(check_the_drawn_plot, first_interval=1.0)
+    after_drawing(check_the_drawn_plot, "the sidebar to draw scrolled to the plot")
     return None
 
 
@@ -199,9 +224,10 @@ def nla_picture():
     back): the target's strip on the "Motion Align" track, its animated strip time."""
     scene = bpy.context.scene
     s = scene.motion_align
-    assert bpy.ops.motion_align.align(
-        reference=s.reference.name, target=s.target.name, retime_mode="TIME_CURVE"
-    ) == {"FINISHED"}
+    use(retime_mode="TIME_CURVE")
+    assert bpy.ops.motion_align.align(reference=s.reference.name, target=s.target.name) == {
+        "FINISHED"
+    }
     win = bpy.context.window_manager.windows[0]
     area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
     area.type = "NLA_EDITOR"
@@ -222,7 +248,7 @@ def nla_picture():
         with bpy.context.temp_override(window=win, area=area):
             bpy.ops.screen.screenshot_area(filepath=path)
         area.type = "VIEW_3D"
-        bpy.app.timers.register(lambda: finish_screenshot(len(PICTURES) + 1), first_interval=0.3)
+        after_drawing(lambda: finish_screenshot(len(PICTURES) + 1), "the sidebar to draw again")
 
     bpy.app.timers.register(shoot, first_interval=0.5)
     return None
@@ -231,11 +257,19 @@ def nla_picture():
 def picture(name: str, step: int):
     os.makedirs(os.path.abspath(SCREENSHOTS), exist_ok=True)
     _sidebar_picture(os.path.join(os.path.abspath(SCREENSHOTS), name))
-    bpy.app.timers.register(lambda: finish_screenshot(step + 1), first_interval=0.3)
+    finish_screenshot(step + 1)
     return None
 
 
-def check_the_drawn_plot():
+#: Pixels of the plot's background and of its warp curve a screenshot of the sidebar shows at
+#: least (measured on an idle machine: about 9000 and 400).
+PLOT_BACKGROUND_PIXELS = 2000
+PLOT_CURVE_PIXELS = 40
+
+
+def plot_pixels() -> tuple[int, int]:
+    """A screenshot of the 3D view: the plot's background and warp-curve pixels in the sidebar
+    (the right part of the view)."""
     import tempfile
 
     import numpy as np
@@ -246,23 +280,49 @@ def check_the_drawn_plot():
     win, area, _ = window_context()
     with bpy.context.temp_override(window=win, area=area):
         bpy.ops.screen.screenshot_area(filepath=path)
+    image = bpy.data.images.load(path)
+    w, h = image.size
+    pixels = np.empty(w * h * 4, dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    rgb = pixels.reshape(h, w, 4)[:, :, :3] * 255
+    bpy.data.images.remove(image)
+    os.remove(path)
+    right = rgb[:, int(0.6 * w) :]
+    white = np.all(np.abs(right - np.array(BACKGROUND[:3])) < 8, axis=2)
+    curve = np.all(np.abs(right - np.array(CURVE[:3])) < 24, axis=2)
+    return int(white.sum()), int(curve.sum())
 
-    def the_panel_shows_its_plot():
-        image = bpy.data.images.load(path)
-        w, h = image.size
-        pixels = np.empty(w * h * 4, dtype=np.float32)
-        image.pixels.foreach_get(pixels)
-        rgb = pixels.reshape(h, w, 4)[:, :, :3] * 255
-        bpy.data.images.remove(image)
-        # The plot sits in the sidebar, the right part of the view.
-        sidebar = rgb[:, int(0.6 * w) :]
-        white = np.all(np.abs(sidebar - np.array(BACKGROUND[:3])) < 8, axis=2)
-        curve = np.all(np.abs(sidebar - np.array(CURVE[:3])) < 24, axis=2)
-        assert white.sum() > 2000, f"no plot background in the sidebar ({white.sum()} pixels)"
-        assert curve.sum() > 40, f"no warp curve in the sidebar ({curve.sum()} pixels)"
 
-    check("the drawn panel shows its plot", the_panel_shows_its_plot)
-    finish()
+def check_the_drawn_plot():
+    """The plot's image is drawn by Blender's preview job, which a busy machine runs late: the
+    check takes a screenshot after each draw of the panel until the plot is in it (or the wait
+    times out, naming what it saw)."""
+    seen = {"pixels": (0, 0), "mark": RESULT_DRAWS.mark()}
+
+    def drawn() -> bool:
+        if not RESULT_DRAWS.drawn_since(seen["mark"], 1):
+            return False
+        seen["mark"] = RESULT_DRAWS.mark()
+        seen["pixels"] = plot_pixels()
+        white, curve = seen["pixels"]
+        if white > PLOT_BACKGROUND_PIXELS and curve > PLOT_CURVE_PIXELS:
+            return True
+        redraw_all()  # draw again: the preview may be ready then
+        return False
+
+    def then():
+        white, curve = seen["pixels"]
+
+        def the_panel_shows_its_plot():
+            assert white > PLOT_BACKGROUND_PIXELS, f"no plot background ({white} pixels)"
+            assert curve > PLOT_CURVE_PIXELS, f"no warp curve in the sidebar ({curve} pixels)"
+
+        check("the drawn panel shows its plot", the_panel_shows_its_plot)
+        finish()
+
+    redraw_all()
+    wait_until(drawn, then, "the panel's plot to appear in a screenshot of the sidebar",
+               failed("the plot appears in time"))  # fmt: skip
 
 
 def window_checks() -> None:
@@ -303,9 +363,10 @@ def buttons_grey_out_until_there_is_a_result() -> None:
             assert bpy.ops.motion_align.align.poll()
     finally:
         s.target = target
-    assert bpy.ops.motion_align.align(
-        reference=s.reference.name, target=s.target.name, retime_mode="TIME_CURVE"
-    ) == {"FINISHED"}
+    use(retime_mode="TIME_CURVE")
+    assert bpy.ops.motion_align.align(reference=s.reference.name, target=s.target.name) == {
+        "FINISHED"
+    }
     with viewport():
         for name in (*needs_result, "simplify_time_curve"):
             assert getattr(bpy.ops.motion_align, name).poll(), f"{name} stays greyed out"
@@ -327,7 +388,7 @@ def simplify_drag_apply_warp() -> None:
         assert bpy.ops.motion_align.simplify_time_curve() == {"FINISHED"}
     curve = actions.time_curve(target)
     result = actions.aligned_result(target)
-    (r0, r1), (t0, _) = result["reference_range"], result["target_range"]
+    (r0, r1), (t0, _) = result.reference_range, result.target_range
     keys = [i for i, k in enumerate(curve.keyframe_points) if r0 < k.co[0] < r1]
     assert 0 < len(keys) <= (r1 - r0 + 1) // 10, f"{len(keys)} keys over {r1 - r0 + 1} frames"
     plot = bpy.data.images[image_name(target.name)]
@@ -425,11 +486,13 @@ def labels_fit_the_sidebar() -> None:
         cut.append("1247 → 1000")
     if width("Reference → target, ± frames") > usable:
         cut.append("Reference → target, ± frames")
+    # The Takes fields' labels, in their share of a row beside the field.
+    cut += [t for t in ("Armature", "Action") if width(t) > panels.FIELD_LABEL * usable]
     rows = ("Apply Warp to Selected", "Simplify Time Curve", "Import Take", "Find in Target",
             "To Their Common Timing")  # fmt: skip
     cut += [t for t in rows if width(t) > usable - icon]
     # A wrapped line as long as the panel makes them, of the verdict's own words, in a box.
-    probe = "Check it: 71 % unexplained (good below 70 %)"[: panels.LINE_CHARACTERS]
+    probe = "Check it: a weaker match than two takes of one action give"[: panels.LINE_CHARACTERS]
     # The sidebar's margins, the box's and the icon column: calibrated on the picture (a line
     # of 21 characters was cut at 229 px).
     if width(probe) > ui.width - (40 + 2 * 12 + 20) * scale - icon:

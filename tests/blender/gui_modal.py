@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import os
 import sys
-import time
 import traceback
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -23,10 +22,11 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bpy  # noqa: E402
+from gui_window import wait_until  # noqa: E402
 from gui_window import window_context as context  # noqa: E402
 
 import motion_align  # noqa: E402
-from motion_align.blender import actions, jobs  # noqa: E402
+from motion_align.blender import actions, retiming  # noqa: E402
 
 TAKES = 8
 state: dict = {"failures": [], "passed": 0}
@@ -40,6 +40,10 @@ def fail(name: str) -> None:
     state["failures"].append((name, traceback.format_exc()))
 
 
+def timed_out(message: str) -> None:
+    state["failures"].append((message, ""))
+
+
 def start():
     ref = bpy.data.objects["karate_1"]
     names = []
@@ -47,27 +51,31 @@ def start():
         copy = ref.copy()
         copy.name = f"take_{i}"
         bpy.context.scene.collection.objects.link(copy)
-        jobs.reparameterize(copy, seed=i, strength=0.5)
+        retiming.reparameterize(copy, seed=i, strength=0.5)
         names.append(copy.name)
     state["names"] = names
     state["before"] = {n: bpy.data.objects[n].animation_data.action.name for n in names}
     win, area, region = context()
     bpy.ops.ed.undo_push(message="before the batch")
+    state["operators"] = len(bpy.context.window_manager.operators)
     with bpy.context.temp_override(window=win, area=area, region=region):
         state["invoke"] = bpy.ops.motion_align.align_selected(
             "INVOKE_DEFAULT", reference="karate_1", targets=",".join(names)
         )
-    state["started"] = time.monotonic()
-    bpy.app.timers.register(wait_for_the_first, first_interval=0.01)
+    wait_until(aligned, press_escape, "the first take to be aligned", timed_out)
 
 
-def wait_for_the_first():
-    if not aligned() and time.monotonic() - state["started"] < 60:
-        return 0.01
-    state["events"] = 0
+def finished(idname: str) -> bool:
+    """Whether the operator `idname` (as the window manager spells it: MOTION_ALIGN_OT_...)
+    has finished since the batch began (a finished operator is registered in its list)."""
+    ops = bpy.context.window_manager.operators
+    return len(ops) > state["operators"] and ops[-1].bl_idname == idname
+
+
+def press_escape():
     context()[0].event_simulate(type="ESC", value="PRESS")
-    bpy.app.timers.register(after_escape, first_interval=2.0)
-    return None
+    wait_until(lambda: finished("MOTION_ALIGN_OT_align_selected"), after_escape,
+               "Align Selected to stop after Esc", timed_out)  # fmt: skip
 
 
 def after_escape():
