@@ -9,7 +9,7 @@
 #   - .venv-py310 (Python 3.10, the official Blender 3.4-4.0 builds' Python) for tests/python
 # The module is built for each Python a supported Blender embeds (3.10, 3.11, 3.13): the Pythons
 # come from scripts/pythons.sh (PYTHON310 / PYTHON311 / PYTHON313 override); a missing one is
-# reported and the others are set up. A venv is re-installed when its requirements file changes.
+# reported and the others are set up. A venv is made afresh when its requirements file changes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -35,6 +35,11 @@ venv() {  # venv DIR REQUIREMENTS PYTHON
   fi
   if [ ! -x "$dir/bin/python" ]; then
     echo "setup: creating $dir with $("$python" --version)"
+    "$python" -m venv "$dir"
+  fi
+  if [ -f "$dir/.requirements.stamp" ] && ! cmp -s "$req" "$dir/.requirements.stamp"; then
+    echo "setup: $req changed: $dir made afresh (a package left out is gone from it too)"
+    rm -rf "$dir"
     "$python" -m venv "$dir"
   fi
   if [ ! -f "$dir/.requirements.stamp" ] || ! cmp -s "$req" "$dir/.requirements.stamp"; then

@@ -62,7 +62,6 @@ void bind_align(py::module_& m) {
       .def_readonly("turn_matters", &MethodTraits::turn_matters)
       .def_readonly("stiffness", &MethodTraits::stiffness);
   m.def("method_traits", &method_traits, py::return_value_policy::reference);
-  m.def("stiffness_of", &stiffness_of, py::arg("options"));
 
   py::class_<CtwOptions>(m, "CtwOptions")
       .def(py::init<>())
@@ -81,9 +80,11 @@ void bind_align(py::module_& m) {
         py::call_guard<py::gil_scoped_release>());
   m.def("mirrored_name", &mirrored_name, py::arg("name"));
   m.def("motion_in_frame", &motion_in_frame, py::arg("motion"), py::arg("frame"),
-        py::arg("overrides") = JointMapOverrides{}, py::call_guard<py::gil_scoped_release>());
+        py::arg_v("overrides", JointMapOverrides{}, "JointMapOverrides()"),
+        py::call_guard<py::gil_scoped_release>());
   m.def("mirrored_motion", &mirrored_motion, py::arg("motion"),
-        py::arg("overrides") = JointMapOverrides{}, py::call_guard<py::gil_scoped_release>());
+        py::arg_v("overrides", JointMapOverrides{}, "JointMapOverrides()"),
+        py::call_guard<py::gil_scoped_release>());
 
   py::class_<AlignOptions>(m, "AlignOptions")
       .def(py::init<>())
@@ -122,6 +123,7 @@ void bind_align(py::module_& m) {
         const bool ok = o.IsValid(&error);
         return py::make_tuple(ok, error);
       });
+  m.def("stiffness_of", &stiffness_of, py::arg("options"));
 
   py::class_<DroppedAnchor>(m, "DroppedAnchor")
       .def_readonly("reference", &DroppedAnchor::reference)
@@ -188,14 +190,17 @@ void bind_align(py::module_& m) {
       .def_readwrite("ends", &Constraints::ends)
       .def_readwrite("reference_ends", &Constraints::reference_ends);
   m.def("prepare", &prepare, py::arg("reference"), py::arg("target"),
-        py::arg("options") = AlignOptions{}, py::call_guard<py::gil_scoped_release>());
-  m.def("solve", &solve, py::arg("problem"), py::arg("constraints") = Constraints{},
+        py::arg_v("options", AlignOptions{}, "AlignOptions()"),
+        py::call_guard<py::gil_scoped_release>());
+  m.def("solve", &solve, py::arg("problem"),
+        py::arg_v("constraints", Constraints{}, "Constraints()"),
         py::call_guard<py::gil_scoped_release>());
 
   m.def("align", &align, py::arg("reference"), py::arg("target"),
-        py::arg("options") = AlignOptions{}, py::call_guard<py::gil_scoped_release>());
+        py::arg_v("options", AlignOptions{}, "AlignOptions()"),
+        py::call_guard<py::gil_scoped_release>());
   m.def("resolved_match", &resolved_match, py::arg("reference"), py::arg("target"),
-        py::arg("options") = AlignOptions{});
+        py::arg_v("options", AlignOptions{}, "AlignOptions()"));
 }
 
 }  // namespace motion_align::bindings

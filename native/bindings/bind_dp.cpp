@@ -67,7 +67,8 @@ void bind_dp(py::module_& m) {
         py::gil_scoped_release release;
         return elastic_dp(a, b, options, terms);
       },
-      py::arg("q1"), py::arg("q2"), py::arg("options") = DpOptions{}, py::arg("terms") = DpTerms{});
+      py::arg("q1"), py::arg("q2"), py::arg_v("options", DpOptions{}, "DpOptions()"),
+      py::arg_v("terms", DpTerms{}, "DpTerms()"));
 }
 
 }  // namespace motion_align::bindings

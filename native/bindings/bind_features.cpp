@@ -28,7 +28,7 @@ void bind_features(py::module_& m) {
         py::gil_scoped_release release;
         return srvt(x, options);
       },
-      py::arg("trajectory"), py::arg("options") = SrvtOptions{});
+      py::arg("trajectory"), py::arg_v("options", SrvtOptions{}, "SrvtOptions()"));
   m.def(
       "elevation_events",
       [](const py::object& z, int smoothing) {

@@ -27,7 +27,8 @@ void bind_skeleton(py::module_& m) {
       .def_readwrite("method", &JointMap::method)
       .def_readwrite("sides_guessed", &JointMap::sides_guessed)
       .def("mapped", &JointMap::mapped);
-  m.def("map_joints", &map_joints, py::arg("motion"), py::arg("overrides") = JointMapOverrides{},
+  m.def("map_joints", &map_joints, py::arg("motion"),
+        py::arg_v("overrides", JointMapOverrides{}, "JointMapOverrides()"),
         py::call_guard<py::gil_scoped_release>());
   m.def("canonical_motion", &canonical_motion, py::arg("motion"), py::arg("map"));
 
@@ -45,7 +46,8 @@ void bind_skeleton(py::module_& m) {
       .def_readonly("pivot_from", &Normalization::pivot_from)
       .def_readonly("pivot_to", &Normalization::pivot_to);
   m.def("normalization", &normalization, py::arg("reference"), py::arg("reference_map"),
-        py::arg("target"), py::arg("target_map"), py::arg("options") = NormalizeOptions{});
+        py::arg("target"), py::arg("target_map"),
+        py::arg_v("options", NormalizeOptions{}, "NormalizeOptions()"));
   m.def("apply_normalization", &apply_normalization, py::arg("motion"), py::arg("normalization"));
   m.def("skeleton_size", &skeleton_size, py::arg("motion"));
 }

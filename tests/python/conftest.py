@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import pathlib
 import sys
 
@@ -13,6 +14,20 @@ sys.path.insert(0, str(ROOT / "addon"))
 import motion_align as ma  # noqa: E402
 
 DATA = ROOT / "tests" / "data"
+
+
+def needs(package: str, extra: str):
+    """A mark that skips a test, naming the package, where the optional `package` (of the
+    package's `extra`) is not installed (a Blender's own Python, the Python 3.10 venv)."""
+    missing = importlib.util.find_spec(package) is None
+    return pytest.mark.skipif(
+        missing, reason=f"needs {package}, not installed (pip install 'motion-align[{extra}]')"
+    )
+
+
+#: The optional packages the suite uses: C3D files, figures.
+NEEDS_EZC3D = needs("ezc3d", "c3d")
+NEEDS_MATPLOTLIB = needs("matplotlib", "plots")
 #: The single-performer samples every method and rig test runs on.
 SAMPLES = sorted(p.name for p in DATA.glob("*.bvh") if not p.name.startswith("cmu_salsa"))
 #: The CMU salsa pairs (lead, follower), captured together: repeating motion, two performers.

@@ -35,12 +35,17 @@ def modules() -> dict[str, pathlib.Path]:
     return {module_name(p): p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts}
 
 
-def imports(path: pathlib.Path, known: dict[str, pathlib.Path]) -> set[str]:
-    """Every module of the package that `path` imports, wherever in the file."""
+def bound_modules(
+    path: pathlib.Path, known: dict[str, pathlib.Path], source: str | None = None
+) -> dict[str, str]:
+    """The names a module binds to modules of the package by importing them (``from .. import
+    core`` binds "core" to motion_align.core), and each module imported. `source`: the module's
+    text, if not the file's."""
     name = module_name(path)
     package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
-    out = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    out: dict[str, str] = {}
+    source = path.read_text(encoding="utf-8") if source is None else source
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package.split(".")[: len(package.split(".")) - node.level + 1]
@@ -49,9 +54,34 @@ def imports(path: pathlib.Path, known: dict[str, pathlib.Path]) -> set[str]:
                 target = node.module or ""
             for alias in node.names:
                 candidate = f"{target}.{alias.name}"
-                out.add(candidate if candidate in known or candidate == NATIVE else target)
+                module = candidate if candidate in known or candidate == NATIVE else target
+                out[alias.asname or alias.name] = module
         elif isinstance(node, ast.Import):
-            out.update(alias.name for alias in node.names)
+            for alias in node.names:
+                out[alias.asname or alias.name] = alias.name
+    return {k: m for k, m in out.items() if m.startswith("motion_align")}
+
+
+def imports(
+    path: pathlib.Path, known: dict[str, pathlib.Path], source: str | None = None
+) -> set[str]:
+    """Every module of the package that `path` imports, wherever in the file, and every module
+    it reaches through a module it imports (``jobs.core.align_group`` reaches motion_align.core
+    through blender.jobs, which bound "core")."""
+    name = module_name(path)
+    source = path.read_text(encoding="utf-8") if source is None else source
+    bound = bound_modules(path, known, source)
+    out = set(bound.values())
+    for node in ast.walk(ast.parse(source)):
+        if (
+            isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Name)
+            and node.value.id in bound
+            and bound[node.value.id] in known
+        ):
+            through = bound_modules(known[bound[node.value.id]], known)
+            if node.attr in through:
+                out.add(through[node.attr])
     return {m for m in out if m.startswith("motion_align") and m != name}
 
 
@@ -65,6 +95,13 @@ def part(module: str) -> str:
 def graph() -> dict[str, set[str]]:
     known = modules()
     return {name: imports(path, known) - {NATIVE} for name, path in known.items()}
+
+
+def test_a_module_reached_through_another_counts():
+    """ui reaching core through blender.jobs (``jobs.core.align_group``) is an upward import."""
+    text = "from ..blender import jobs\n\n\ndef f():\n    return jobs.core.align_group\n"
+    reached = imports(PACKAGE / "ui" / "operators.py", modules(), text)
+    assert "motion_align.core" in reached
 
 
 def test_every_import_goes_down_the_layers():
@@ -108,3 +145,25 @@ def test_public_headers_hold_no_internals():
         assert "exposed for tests" not in text.lower(), header.name
         assert '#include "internal/' not in text, header.name
         assert "namespace internal" not in text, header.name
+
+
+#: Names the project reads an ``info`` of other than a Warp's: a group's, a distance matrix's,
+#: a search index's own (their documented dicts).
+OTHER_INFOS = {"group", "matrix", "m", "on_dask", "on_threads", "self", "index", "result_group"}
+
+
+def test_warp_info_is_read_nowhere():
+    """Warp.info is a deprecated alias of warp.result and warp.metadata: nothing in the project
+    reads it (its one test, which checks the deprecation, aside)."""
+    reads = []
+    folders = ("addon", "tests", "bench", "tools", "blend_samples", "scripts")
+    for path in (p for folder in folders for p in (ROOT / folder).rglob("*.py")):
+        if path.name == "test_warp.py" or "__pycache__" in path.parts:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Attribute) and node.attr == "info":
+                base = node.value
+                name = base.id if isinstance(base, ast.Name) else getattr(base, "attr", "")
+                if name not in OTHER_INFOS:
+                    reads.append(f"{path.relative_to(ROOT)}:{node.lineno} {name}.info")
+    assert not reads, reads

@@ -13,7 +13,7 @@ import pytest
 
 import motion_align as ma
 
-from conftest import DATA, ROOT
+from conftest import DATA, NEEDS_EZC3D, ROOT
 
 sys.path.insert(0, str(ROOT / "bench"))
 import events as protocol  # bench/events.py: one protocol for the bench and here
@@ -26,6 +26,10 @@ EVENTS_VS_LINEAR = 0.54
 #: ms) come out 6 ms above the identity (25 ms: one foot-off event, labelled 58 ms from where the
 #: kinematics put it); the others below it. Bound: the identity plus 1.5x that measured excess.
 EVENTS_OVER_IDENTITY_MS = 9.0
+
+
+#: Every test here reads C3D files: with the optional ezc3d (the c3d extra) only.
+pytestmark = NEEDS_EZC3D
 
 
 def load(name: str) -> ma.Motion:

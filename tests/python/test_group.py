@@ -14,7 +14,7 @@ import pytest
 
 import motion_align as ma
 
-from conftest import DATA, ROOT
+from conftest import DATA, NEEDS_MATPLOTLIB, ROOT
 
 sys.path.insert(0, str(ROOT / "bench"))
 import group as protocol  # bench/group.py: one protocol for the bench and here
@@ -90,6 +90,7 @@ def test_bad_groups_are_refused():
         ma.align_group([take, take], joints=["Nope"])
 
 
+@NEEDS_MATPLOTLIB
 def test_the_command_line_writes_the_group(tmp_path):
     from test_cli import run
 

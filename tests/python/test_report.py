@@ -7,12 +7,13 @@ import pathlib
 import motion_align as ma
 from motion_align.experiments.report import write_report
 
-from conftest import DATA
+from conftest import DATA, NEEDS_MATPLOTLIB
 from test_cli import run
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
+@NEEDS_MATPLOTLIB
 def test_write_report(tmp_path):
     motions = {"karate_right_arm_1.bvh": ma.load_bvh(DATA / "karate_right_arm_1.bvh")}
     paths = write_report(motions, str(tmp_path), runs=2, frames=(60, 90))
@@ -27,6 +28,7 @@ def test_write_report(tmp_path):
     assert table.index("SRVT in R³") < table.index("Baseline")
 
 
+@NEEDS_MATPLOTLIB
 def test_table_command(tmp_path):
     r = run(
         "table",

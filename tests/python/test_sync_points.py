@@ -12,7 +12,7 @@ import pytest
 
 import motion_align as ma
 
-from conftest import DATA, ROOT
+from conftest import DATA, NEEDS_EZC3D, ROOT
 
 sys.path.insert(0, str(ROOT / "bench"))
 import sync_points as bench  # bench/sync_points.py: one protocol for the bench and here
@@ -129,6 +129,7 @@ def test_the_evidence_says_what_it_weighed(pair):
     assert ma.align(reference, target, anchors=[(100, 110), (200, 190)]).sync_weights is None
 
 
+@NEEDS_EZC3D
 def test_the_evidence_takes_marker_data():
     # C3D markers (no body frame for some configurations on some takes): whatever cannot be
     # prepared is left out, the points still hold.

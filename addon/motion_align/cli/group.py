@@ -94,7 +94,9 @@ def save_figure(group: GroupAlignment, takes: list, path: str, joint: str | None
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise ValueError("the group figure needs matplotlib: pip install matplotlib") from None
+        raise ValueError(
+            "the group figure needs matplotlib: pip install matplotlib (or motion-align[plots])"
+        ) from None
     frames = group.template.frames
     names = group.info["joints"]
     on_joints = [
