@@ -24,7 +24,8 @@ add_library(motion_align_core STATIC
   src/normalize.cpp
   src/animation.cpp
   src/time_curve.cpp
-  src/performers.cpp)
+  src/performers.cpp
+  src/transfer.cpp)
 add_library(motion_align::core ALIAS motion_align_core)
 target_include_directories(motion_align_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

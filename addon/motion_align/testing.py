@@ -217,3 +217,66 @@ def make_library(
         save_retimed_bvh(take, warp, path, target_start=start)
         paths.append(path)
     return paths
+
+
+def rig_variant(
+    rig: Any,
+    family: str | None = None,
+    seed: int = 0,
+    bone_change: float = 0.0,
+    scale: float = 1.0,
+    degrees: float = 0.0,
+    arms_down: float = 0.0,
+) -> Any:
+    """Another rig made from `rig` (a core.transfer.Rig) for the transfer tests and benchmark:
+    renamed into a naming family, every bone's length changed by a seeded factor within
+    +-`bone_change` (a right limb's bones as its left one's), scaled by `scale` (other units),
+    turned about the vertical by `degrees` (another facing) and its rest arms lowered by
+    `arms_down` degrees from where they point, towards the body's feet (a T pose made an A
+    pose). The BVH layout is not carried."""
+    from .core.transfer import Rig
+
+    motion = rig.as_motion()
+    mapping = map_joints(motion)
+    index = {c: motion.joint_names.index(j) for c, j in mapping.joints.items()}
+    if family is not None:
+        motion = rename_to_family(motion, family, mapping)
+    rng = np.random.default_rng(seed)
+    factors = scale * rng.uniform(1 - bone_change, 1 + bone_change, motion.joints)
+    for c, j in index.items():  # a body is symmetric: each right bone as its left one
+        if c.endswith(".R") and c[:-2] + ".L" in index:
+            factors[j] = factors[index[c[:-2] + ".L"]]
+    motion = change_proportions(motion, factors)
+    rest = motion.positions[0].copy()
+    if arms_down:
+        children: dict[int, list[int]] = {}
+        for j, p in enumerate(motion.parents):
+            children.setdefault(p, []).append(j)
+        # Down the body: from the top of its spine to the hips (a rest pose lying along another
+        # axis lowers its arms towards its own feet), else -Z.
+        down = np.array([0.0, 0.0, -1.0])
+        top = next((index[c] for c in ("neck", "chest", "head", "spine") if c in index), None)
+        if top is not None and "hips" in index:
+            spine = rest[index["hips"]] - rest[top]
+            if np.linalg.norm(spine) > 1e-12:
+                down = spine / np.linalg.norm(spine)
+        for side in (".L", ".R"):
+            s, e = index.get(f"upper_arm{side}"), index.get(f"forearm{side}")
+            if s is None or e is None:
+                continue
+            arm = rest[e] - rest[s]
+            axis = np.cross(arm, down)
+            if np.linalg.norm(axis) < 1e-12:
+                continue
+            axis /= np.linalg.norm(axis)
+            a = np.radians(arms_down)
+            k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+            turn = np.eye(3) + np.sin(a) * k + (1 - np.cos(a)) * k @ k
+            below, stack = [], list(children.get(s, []))
+            while stack:
+                j = stack.pop()
+                below.append(j)
+                stack.extend(children.get(j, []))
+            rest[below] = (rest[below] - rest[s]) @ turn.T + rest[s]
+    moved = turn_and_move(motion.with_positions(rest[None]), degrees)
+    return Rig(tuple(moved.joint_names), tuple(moved.parents), moved.positions[0])

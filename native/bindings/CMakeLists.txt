@@ -1,6 +1,6 @@
 pybind11_add_module(_native module.cpp bind_motion.cpp bind_warp.cpp bind_dp.cpp bind_features.cpp
                     bind_skeleton.cpp bind_align.cpp bind_bvh.cpp bind_animation.cpp
-                    bind_time_curve.cpp)
+                    bind_time_curve.cpp bind_transfer.cpp)
 target_link_libraries(_native PRIVATE motion_align::core)
 target_compile_options(_native PRIVATE ${MOTION_ALIGN_WARNINGS})
 # The module lives inside the add-on package so that Blender and plain Python import it alike,

@@ -159,6 +159,29 @@ void bind_animation(py::module_& m) {
       "each guide point (its bone, its rest point (G, 3) in armature space, its target track) "
       "follows targets (F, T, 3) world positions; head_tracks (B,): the track each bone's head "
       "is moved onto, -1 none.");
+  m.def(
+      "pose_from_rotations",
+      [](const py::object& rest, const py::object& lengths, const py::object& parents,
+         const std::vector<std::string>& rotation_modes, const py::object& rotations,
+         const py::object& head_tracks, const py::object& targets) {
+        const RestSkeleton skeleton =
+            to_skeleton(rest, lengths, parents, rotation_modes,
+                        py::cast(Eigen::Matrix4d(Eigen::Matrix4d::Identity())));
+        const RowMatrix q = to_matrix(rotations, "rotations");
+        const std::vector<int> heads = to_ints(head_tracks, "head_tracks");
+        const Positions p = to_positions(targets, "targets");
+        PoseChannels c;
+        {
+          py::gil_scoped_release release;
+          c = pose_from_rotations(skeleton, q, heads, p);
+        }
+        return py::make_tuple(c.location, c.rotation, c.scale);
+      },
+      py::arg("rest"), py::arg("lengths"), py::arg("parents"), py::arg("rotation_modes"),
+      py::arg("rotations"), py::arg("head_tracks"), py::arg("targets"),
+      "Channels (location (F, 3B), rotation (F, 4B), scale (F, 3B)) giving each bone the "
+      "rotation rotations (F, 4B: armature-space rotations relative to rest, w x y z) and, for "
+      "head_tracks (B,) >= 0, its head on targets (F, T, 3) in armature space.");
 }
 
 }  // namespace motion_align::bindings

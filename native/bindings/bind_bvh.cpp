@@ -56,6 +56,16 @@ void bind_bvh(py::module_& m) {
       },
       py::arg("bvh"));
   m.def("read_bvh", &read_bvh, py::arg("path"), py::call_guard<py::gil_scoped_release>());
+  m.def(
+      "bvh_from_rotations",
+      [](const BvhData& layout, const py::object& rotations, const py::object& root_positions,
+         double frame_time) {
+        const RowMatrix q = to_matrix(rotations, "rotations");
+        const RowMatrix r = to_matrix(root_positions, "root_positions");
+        py::gil_scoped_release release;
+        return bvh_from_rotations(layout, q, r, frame_time);
+      },
+      py::arg("layout"), py::arg("rotations"), py::arg("root_positions"), py::arg("frame_time"));
   m.def("parse_bvh", &parse_bvh, py::arg("text"), py::arg("source") = "<string>",
         py::call_guard<py::gil_scoped_release>());
   m.def("bvh_to_motion", &bvh_to_motion, py::arg("bvh"), py::call_guard<py::gil_scoped_release>());

@@ -33,5 +33,6 @@ void bind_align(py::module_& m);
 void bind_bvh(py::module_& m);
 void bind_animation(py::module_& m);
 void bind_time_curve(py::module_& m);
+void bind_transfer(py::module_& m);
 
 }  // namespace motion_align::bindings

@@ -14,4 +14,5 @@ PYBIND11_MODULE(_native, m) {
   bind_bvh(m);
   bind_animation(m);
   bind_time_curve(m);
+  bind_transfer(m);
 }

@@ -445,4 +445,62 @@ PoseChannels pose_from_positions(const RestSkeleton& skeleton, const std::vector
   return out;
 }
 
+PoseChannels pose_from_rotations(const RestSkeleton& skeleton, const RowMatrix& rotations,
+                                 const std::vector<int>& head_tracks, const Positions& targets) {
+  const std::string what = "pose_from_rotations";
+  const int bones = checked_bones(skeleton, what);
+  const Eigen::Index frames = rotations.rows();
+  if (rotations.cols() != 4 * bones || frames < 1)
+    throw std::invalid_argument(what + ": rotations must be F x 4B with F >= 1 for B = " +
+                                std::to_string(bones) + " bones");
+  check_finite(rotations, "pose_from_rotations: rotations");
+  if (targets.cols() % 3 != 0 || (targets.cols() && targets.rows() != frames))
+    throw std::invalid_argument(what + ": targets must be F x 3T, F as the rotations'");
+  check_finite(targets, "pose_from_rotations: targets");
+  const int tracks = static_cast<int>(targets.cols() / 3);
+  if (static_cast<int>(head_tracks.size()) != bones)
+    throw std::invalid_argument(what + ": head_tracks needs one entry per bone (-1: none)");
+  for (int b = 0; b < bones; ++b)
+    if (head_tracks[b] < -1 || head_tracks[b] >= tracks)
+      throw std::invalid_argument(what + ": head track of bone " + std::to_string(b) +
+                                  " is outside [-1, " + std::to_string(tracks) + ")");
+  const std::vector<int> order = parents_first(skeleton.parents);
+  const std::vector<Eigen::Matrix4d> offset = rest_offsets(skeleton);
+  PoseChannels out;
+  out.location = RowMatrix::Zero(frames, 3 * bones);
+  out.rotation = RowMatrix::Zero(frames, 4 * bones);
+  out.scale = RowMatrix::Ones(frames, 3 * bones);
+  std::vector<Eigen::Matrix4d> pose(bones);
+  std::vector<Eigen::Vector4d> previous(bones, Eigen::Vector4d(1, 0, 0, 0));
+  for (int b = 0; b < bones; ++b)
+    if (skeleton.rotation_modes[b] != RotationMode::Quaternion) previous[b].setZero();
+  for (Eigen::Index f = 0; f < frames; ++f) {
+    for (int b : order) {
+      const int p = skeleton.parents[b];
+      const Eigen::Matrix4d unposed = p < 0 ? offset[b] : Eigen::Matrix4d(pose[p] * offset[b]);
+      Eigen::Quaterniond q(rotations(f, 4 * b), rotations(f, 4 * b + 1), rotations(f, 4 * b + 2),
+                           rotations(f, 4 * b + 3));
+      if (q.norm() == 0.0)
+        throw std::invalid_argument(what + ": a rotation of bone " + std::to_string(b) +
+                                    " is zero");
+      q.normalize();
+      const Eigen::Matrix3d wanted = q.toRotationMatrix() * skeleton.rest[b].topLeftCorner<3, 3>();
+      const Eigen::Matrix3d r = unposed.topLeftCorner<3, 3>().transpose() * wanted;
+      Eigen::Vector3d t = Eigen::Vector3d::Zero();
+      if (head_tracks[b] >= 0) {
+        const Eigen::Vector3d target = targets.block<1, 3>(f, 3 * head_tracks[b]).transpose();
+        t = (unposed.inverse() * target.homogeneous()).head<3>();
+      }
+      Eigen::Matrix4d basis = Eigen::Matrix4d::Identity();
+      basis.topLeftCorner<3, 3>() = r;
+      basis.topRightCorner<3, 1>() = t;
+      pose[b] = unposed * basis;
+      out.location.block<1, 3>(f, 3 * b) = t.transpose();
+      previous[b] = channel_values(skeleton.rotation_modes[b], r, previous[b]);
+      out.rotation.block<1, 4>(f, 4 * b) = previous[b].transpose();
+    }
+  }
+  return out;
+}
+
 }  // namespace motion_align

@@ -484,6 +484,72 @@ BvhData retime_bvh(const BvhData& bvh, const Warp& warp, double frame_time) {
   return out;
 }
 
+BvhData bvh_from_rotations(const BvhData& layout, const Eigen::Ref<const RowMatrix>& rotations,
+                           const Eigen::Ref<const RowMatrix>& root_positions, double frame_time) {
+  const int joints = static_cast<int>(layout.joints.size());
+  const Eigen::Index frames = rotations.rows();
+  if (rotations.cols() != 4 * joints || root_positions.rows() != frames ||
+      root_positions.cols() != 3 || frames < 1)
+    throw std::invalid_argument("bvh_from_rotations: rotations must be F x 4J (J = " +
+                                std::to_string(joints) + ") and root positions F x 3, F >= 1");
+  if (!rotations.allFinite() || !root_positions.allFinite())
+    throw std::invalid_argument("bvh_from_rotations: values must be finite");
+  if (!(frame_time > 0 && std::isfinite(frame_time)))
+    throw std::invalid_argument("bvh_from_rotations: frame_time must be > 0");
+  // C: BVH axes -> the library's (x, y, z) -> (x, -z, y).
+  Eigen::Matrix3d c;
+  c << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  BvhData out;
+  out.joints = layout.joints;
+  out.frame_time = frame_time;
+  int columns = 0;
+  for (const BvhJoint& j : layout.joints)
+    columns = std::max(columns, j.first_channel + static_cast<int>(j.channels.size()));
+  out.channels =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(frames, columns);
+  const auto world = [&](Eigen::Index f, int j) -> Eigen::Matrix3d {
+    Eigen::Quaterniond q(rotations(f, 4 * j), rotations(f, 4 * j + 1), rotations(f, 4 * j + 2),
+                         rotations(f, 4 * j + 3));
+    if (q.norm() == 0.0) throw std::invalid_argument("bvh_from_rotations: a zero rotation");
+    return q.normalized().toRotationMatrix();
+  };
+  for (Eigen::Index f = 0; f < frames; ++f) {
+    for (int j = 0; j < joints; ++j) {
+      const BvhJoint& joint = layout.joints[j];
+      if (joint.channels.empty()) continue;
+      const Eigen::Matrix3d parent =
+          joint.parent >= 0 ? world(f, joint.parent) : Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d local = c.transpose() * parent.transpose() * world(f, j) * c;
+      const Eigen::Vector3d place =
+          joint.parent < 0 ? Eigen::Vector3d(c.transpose() * root_positions.row(f).transpose())
+                           : joint.offset;
+      std::vector<int> rot_cols;
+      std::vector<Channel> rot_order;
+      for (std::size_t i = 0; i < joint.channels.size(); ++i) {
+        const int col = joint.first_channel + static_cast<int>(i);
+        const Channel ch = joint.channels[i];
+        if (is_rotation(ch)) {
+          rot_cols.push_back(col);
+          rot_order.push_back(ch);
+        } else {
+          out.channels(f, col) = place[axis_of(ch)];
+        }
+      }
+      if (rot_cols.empty()) continue;
+      if (rot_cols.size() != 3)
+        throw std::invalid_argument("bvh_from_rotations: joint '" + joint.name +
+                                    "' does not have three rotation channels");
+      const int axes[3] = {axis_of(rot_order[0]), axis_of(rot_order[1]), axis_of(rot_order[2])};
+      Eigen::Vector3d near = Eigen::Vector3d::Zero();
+      if (f > 0)
+        for (int i = 0; i < 3; ++i) near[i] = out.channels(f - 1, rot_cols[i]) * kDegree;
+      const Eigen::Vector3d e = euler_near(local, axes, near);
+      for (int i = 0; i < 3; ++i) out.channels(f, rot_cols[i]) = e[i] / kDegree;
+    }
+  }
+  return out;
+}
+
 std::string format_bvh(const BvhData& bvh) {
   std::ostringstream os;
   os << std::fixed << std::setprecision(6);

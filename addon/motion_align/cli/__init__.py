@@ -6,10 +6,12 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from . import align, batch, check, demo, distances, find, group, search, table
+from . import align, batch, check, demo, distances, find, group, search, table, transfer
 from . import map as map_command
 
-SUBCOMMANDS = (align, check, table, batch, group, distances, search, find, map_command, demo)
+SUBCOMMANDS = (
+    align, check, table, batch, group, distances, search, find, map_command, transfer, demo,
+)  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -29,6 +29,7 @@ from .rig import (
     normalize,
     pose_distance,
 )
+from .transfer import Rig, Transfer, TransferReport, load_rig, transfer
 from .verdict import Verdict, verdict
 from .warp import Warp, l1_error, random_warp, reparameterize
 
@@ -49,9 +50,12 @@ __all__ = [
     "JointMap",
     "Motion",
     "Problem",
+    "Rig",
     "SearchIndex",
     "SearchResult",
     "Segment",
+    "Transfer",
+    "TransferReport",
     "Turn",
     "Verdict",
     "Warp",
@@ -67,6 +71,7 @@ __all__ = [
     "l1_error",
     "load_bvh",
     "load_c3d",
+    "load_rig",
     "map_joints",
     "normalize",
     "pose_distance",
@@ -76,5 +81,6 @@ __all__ = [
     "resolved_match",
     "save_retimed_bvh",
     "search",
+    "transfer",
     "verdict",
 ]

@@ -118,4 +118,15 @@ struct PoseGuide {
 PoseChannels pose_from_positions(const RestSkeleton& skeleton, const std::vector<PoseGuide>& guides,
                                  const std::vector<int>& head_tracks, const Positions& targets);
 
+/// Channels that pose `skeleton` so that each bone's pose matrix in armature space has the
+/// rotation q_b R_b, with q_b the bone's rotation in the armature's space relative to its rest
+/// pose (`rotations`: F x 4B unit quaternions (w, x, y, z), as transfer() gives them for a rig's
+/// joints) and R_b its rest rotation; a bone with a head track (head_tracks[b] >= 0) is also
+/// translated so that its head lands on that track (`targets`: F x 3T in armature space).
+/// Written in each bone's rotation mode as pose_from_positions writes them; scale 1. Throws
+/// std::invalid_argument naming the problem for inconsistent sizes, tracks out of range or
+/// non-finite values.
+PoseChannels pose_from_rotations(const RestSkeleton& skeleton, const RowMatrix& rotations,
+                                 const std::vector<int>& head_tracks, const Positions& targets);
+
 }  // namespace motion_align

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "motion_align/matrix.hpp"
 #include "motion_align/motion.hpp"
 #include "motion_align/warp.hpp"
 
@@ -69,6 +70,17 @@ BvhData retime_bvh(const BvhData& bvh, const Warp& warp, double frame_time = 0.0
 /// Frames first..last (inclusive) of `bvh`: the same hierarchy over fewer frames (a partial
 /// match's target). std::invalid_argument unless 0 <= first <= last < frames.
 BvhData crop_bvh(const BvhData& bvh, int first, int last);
+
+/// A BVH of `layout`'s hierarchy (joint names, offsets, channel layout) posed by world rotations:
+/// `rotations` F x 4J (J = layout.joints.size(), End Sites included; unit quaternions (w, x, y,
+/// z) in the library's Z-up axes), each joint's rotation in the world relative to the rest pose
+/// (as transfer() gives a rig's joints), and `root_positions` F x 3 (Z up) where each root joint
+/// goes. A joint's rotation channels get the Euler angles of its local rotation (its parent's
+/// world rotation's inverse times its own, in the file's axes) in its channel order, nearest the
+/// previous frame's; a root's position channels its position; other position channels their
+/// offset. frame_time > 0. std::invalid_argument for inconsistent sizes or non-finite values.
+BvhData bvh_from_rotations(const BvhData& layout, const Eigen::Ref<const RowMatrix>& rotations,
+                           const Eigen::Ref<const RowMatrix>& root_positions, double frame_time);
 
 /// BVH text of `bvh` (6 significant decimals, LF line ends).
 std::string format_bvh(const BvhData& bvh);
