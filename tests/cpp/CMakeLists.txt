@@ -8,7 +8,8 @@ add_executable(motion_align_tests
   test_fuzz_corpus.cpp
   test_animation.cpp
   test_performers.cpp
-  test_time_curve.cpp)
+  test_time_curve.cpp
+  test_transfer.cpp)
 target_link_libraries(motion_align_tests PRIVATE motion_align::core GTest::gtest GTest::gtest_main)
 target_compile_options(motion_align_tests PRIVATE ${MOTION_ALIGN_WARNINGS})
 target_compile_definitions(motion_align_tests PRIVATE

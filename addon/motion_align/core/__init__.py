@@ -29,7 +29,7 @@ from .rig import (
     normalize,
     pose_distance,
 )
-from .transfer import Rig, Transfer, TransferReport, load_rig, transfer
+from .transfer import Rig, Transfer, TransferReport, load_rig, rig_of, transfer
 from .verdict import Verdict, verdict
 from .warp import Warp, l1_error, random_warp, reparameterize
 
@@ -79,6 +79,7 @@ __all__ = [
     "random_warp",
     "reparameterize",
     "resolved_match",
+    "rig_of",
     "save_retimed_bvh",
     "search",
     "transfer",

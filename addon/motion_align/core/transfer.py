@@ -476,9 +476,28 @@ def contact_sync_points(reference: Motion, take: Motion, warp: Warp) -> list[tup
             continue
         if points and (c.first <= points[-1][0] or nearest.first <= points[-1][1]):
             continue
+        # Reachable from the last point (or the start) within a warp's slopes, with room left
+        # to the end: a contact of a take that starts elsewhere is not forced.
+        last = points[-1][:2] if points else (0.0, 0.0)
+        if not (
+            _reachable(c.first - last[0], nearest.first - last[1])
+            and _reachable(reference.frames - 1 - c.first, take.frames - 1 - nearest.first)
+        ):
+            continue  # fmt: skip
         used.add((nearest.foot, nearest.first))
         points.append((float(c.first), float(nearest.first), 1.0))
     return points
+
+
+#: The steepest mean slope between two contact sync points (or a point and an end) that
+#: contact_sync_points keeps: well within the DP's slopes, so the anchored solve can reach them.
+CONTACT_SLOPE = 3.0
+
+
+def _reachable(reference_frames: float, take_frames: float) -> bool:
+    if reference_frames <= 0 or take_frames <= 0:
+        return reference_frames == take_frames == 0
+    return 1.0 / CONTACT_SLOPE <= take_frames / reference_frames <= CONTACT_SLOPE
 
 
 def transfer(
