@@ -38,6 +38,8 @@ SECTIONS = [
      [sys.executable, "bench/scaling.py"], None),
     ("batch", "Many clips on all cores", [sys.executable, "bench/batch.py"], None),
     ("cross_rig", "Across rigs", [sys.executable, "bench/cross_rig.py"], None),
+    ("transfer", "Motion transfer: a take performed by another skeleton",
+     [sys.executable, "bench/transfer.py"], None),
     ("repeating", "Repeating motions: keyframes and the anchored DP",
      [sys.executable, "bench/repeating.py"], None),
     ("performers", "Two performers", [sys.executable, "bench/performers.py"], None),
