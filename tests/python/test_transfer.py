@@ -239,3 +239,38 @@ def test_cli_writes_the_take_on_the_rig_s_skeleton(tmp_path, capsys):
     extent = np.ptp(moved.motion.positions.reshape(-1, 3), axis=0).max()
     # The BVH keeps the rig's offsets: its joints are the transfer's (to the file's precision).
     assert np.abs(written.positions - moved.motion.positions).max() <= 1e-4 * extent
+
+
+def test_bone_channels_play_the_transfer_back():
+    """Onto an armature's rest (a bone per joint, rest frames turned by a seeded rotation each,
+    mixed rotation modes): its channels, played by the compiled forward kinematics, put every
+    bone's head where the transfer put its joint."""
+    from motion_align import _native
+    from motion_align.core import retarget
+
+    take = take_of(CMU_07)
+    rig = rig_of(KARATE)
+    count = rig.joints
+    rng = np.random.default_rng(4)
+    matrices = np.tile(np.eye(4), (count, 1, 1))
+    for b in range(count):
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        matrices[b, :3, :3] = q * np.sign(np.linalg.det(q))
+        matrices[b, :3, 3] = rig.rest[b]
+    modes = [("QUATERNION", "XYZ", "ZXY", "AXIS_ANGLE")[b % 4] for b in range(count)]
+    rest = retarget.RigRest(
+        list(rig.names), list(rig.parents), matrices, np.full(count, 0.1), modes
+    )
+    armature = transfer_module.rig_of_rest(rest)
+    assert np.allclose(armature.rest, rig.rest)
+    moved = ma.transfer(take, armature)
+    posed = transfer_module.bone_channels(rest, moved)
+    frames = take.frames
+    heads = _native.pose_positions(
+        matrices, np.full(count, 0.1), np.asarray(rig.parents, dtype=np.int32), modes, np.eye(4),
+        posed.location.reshape(frames, 3 * count), posed.rotation.reshape(frames, 4 * count),
+        np.ones((frames, 3 * count)), np.array([], dtype=np.int32),
+    )  # fmt: skip
+    extent = np.ptp(moved.motion.positions.reshape(-1, 3), axis=0).max()
+    assert np.abs(heads.reshape(frames, count, 3) - moved.motion.positions).max() <= EXACT * extent
+    assert posed.moved == ("Hips",)

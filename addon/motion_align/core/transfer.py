@@ -115,6 +115,45 @@ def rig_of(take: Motion) -> Rig:
     return _rig_of_bvh(bvh)
 
 
+def rig_of_rest(rest: Any) -> Rig:
+    """An armature's rest skeleton (core.retarget.RigRest: bone matrices in armature space) as a
+    rig: a joint at each bone's head, its own direction along the bone (head to tail)."""
+    matrices = np.asarray(rest.rest, dtype=np.float64)
+    heads = matrices[:, :3, 3]
+    directions = matrices[:, :3, 1] * np.asarray(rest.lengths, dtype=np.float64)[:, None]
+    return Rig(tuple(rest.names), tuple(int(p) for p in rest.parents), heads, directions)
+
+
+def bone_channels(rest: Any, moved: Transfer, name: str = "transfer") -> Any:
+    """The bone channels (core.retarget.PosedTake) that pose the armature `rest` (RigRest) as
+    the transfer `moved` onto rig_of_rest(rest) did: each bone's rotation in its rotation mode,
+    the root bones and the hips bone translated onto their heads' tracks."""
+    from .retarget import PosedTake
+
+    frames, count = moved.rotations.shape[:2]
+    if count != len(rest.names):
+        raise ValueError(
+            f"bone_channels: the transfer has {count} joints, the rig {len(rest.names)}"
+        )
+    hips = _canonical(moved._native_result.rig_map).get("hips", -1)
+    moved_bones = [b for b, p in enumerate(rest.parents) if p < 0 or b == hips]
+    heads = np.full(count, -1, dtype=np.int32)
+    heads[moved_bones] = moved_bones
+    location, rotation, _ = _native.pose_from_rotations(
+        np.asarray(rest.rest, dtype=np.float64), np.asarray(rest.lengths, dtype=np.float64),
+        np.asarray(rest.parents, dtype=np.int32), list(rest.rotation_modes),
+        np.ascontiguousarray(moved.rotations.reshape(frames, 4 * count)), heads,
+        np.ascontiguousarray(moved.motion.positions),
+    )  # fmt: skip
+    posed = tuple(n for n, how in zip(rest.names, moved.how, strict=True) if how != "rest")
+    return PosedTake(
+        np.asarray(location).reshape(frames, count, 3),
+        np.asarray(rotation).reshape(frames, count, 4),
+        tuple(rest.names[b] for b in moved_bones), posed, name,
+        tuple((rest.names[b], how) for b, how in enumerate(moved.how)), moved.report.scale,
+    )  # fmt: skip
+
+
 def bvh_rotations(bvh: Any) -> np.ndarray:
     """(F, N, 4) every joint's world rotation relative to the rest pose (w, x, y, z), Z up: the
     product of the local rotations down the hierarchy."""

@@ -1,9 +1,10 @@
 """Operators (``motion_align.*``), by topic: align (ops_align), sync points (ops_sync), the
 joint mapping (ops_mapping), takes and results (ops_takes), the group's common timing
-(ops_group). Each reads the panel's settings (``scene.motion_align``, the one home of every
-alignment setting) and takes as properties only what a script names: the takes, frame ranges,
-sync points. All are callable headlessly, e.g. ``bpy.ops.motion_align.align(reference="Ref",
-target="Tgt")``; here: the classes to register, and the menu entries.
+(ops_group), motion transfer (ops_transfer). Each reads the panel's settings
+(``scene.motion_align``, the one home of every alignment setting) and takes as properties only
+what a script names: the takes, frame ranges, sync points. All are callable headlessly, e.g.
+``bpy.ops.motion_align.align(reference="Ref", target="Tgt")``; here: the classes to register,
+and the menu entries.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from __future__ import annotations
 import bpy
 
 from ..blender import curves
-from . import common, ops_align, ops_group, ops_mapping, ops_sync, ops_takes
+from . import common, ops_align, ops_group, ops_mapping, ops_sync, ops_takes, ops_transfer
 
 classes = (
     *common.classes,
@@ -22,11 +23,13 @@ classes = (
     *ops_align.classes[2:],
     *ops_takes.classes[1:],
     *ops_mapping.classes,
+    *ops_transfer.classes,
 )
 
 #: The operators Object > Animation lists (so that F3 search finds them).
 MENU_OPERATORS = (
     "motion_align.import_take",
+    "motion_align.transfer",
     "motion_align.align",
     "motion_align.align_selected",
     "motion_align.align_common",

@@ -182,6 +182,7 @@ class MOTIONALIGN_PT_takes(_Sub, bpy.types.Panel):
         col = layout.column(align=True)
         col.operator("motion_align.import_take", icon="IMPORT")
         col.operator("motion_align.find_in_target", icon="VIEWZOOM")
+        col.operator("motion_align.transfer", icon="ARMATURE_DATA")
         row = layout.row()
         row.use_property_split = False  # a checkbox with its label in full
         row.prop(s, "use_custom_ranges", text="Custom Frame Ranges")
