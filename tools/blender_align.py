@@ -6,6 +6,9 @@
         [--method srvt_r3] [--frame auto] [--stiffness 8] [--anchored] [--tolerance 0.1] \\
         [--anchor REF:TGT[:TOL] ...] [--anchors POINTS|FILE.json] \\
         [--retime auto|remap|resample|time_curve] [--save OUT.blend] [--plot OUT.png]
+    blender -b FILE.blend --python tools/blender_align.py -- --reference TAKE --transfer RIG \
+        [--reference-action X] [--timing REF] [--feet planted|free] \
+        [--root scaled|source|in_place] [--save OUT.blend]
 
 or with the bpy module from PyPI (which has no command line of its own to open a file):
 
@@ -19,6 +22,8 @@ aligned and the result's summary, and saves the file and the warp plot if asked.
 are the takes' pose markers of one name (as in the panel) and any --anchor / --anchors, in the
 takes' frames. Exits non-zero with the operator's message on failure.
 Without --reference / --target it uses the armatures chosen in the file's Motion Align panel.
+With --transfer RIG it runs ``motion_align.transfer`` instead: the --reference armature's take
+performed by RIG (a new action on it), in the timing of --timing's take if given.
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ import motion_align  # noqa: E402
 from motion_align.blender import actions  # noqa: E402
 from motion_align.blender.vocabulary import OPTIONS, blender_identifier  # noqa: E402
 from motion_align.cli.options import add_align_options, given_points  # noqa: E402
+from motion_align.core.transfer import FEET, ROOTS  # noqa: E402
 from motion_align.ui.align_settings import RETIME_ITEMS, SETTINGS, performer_method  # noqa: E402
 
 #: The operator's retime modes, spelled as every flag is (lower case).
@@ -71,6 +77,16 @@ def parser() -> argparse.ArgumentParser:
         help="how the target plays in sync: remap (keys moved), resample (a key per frame) or "
         "time_curve (an NLA strip whose time follows the warp)",
     )  # fmt: skip
+    p.add_argument(
+        "--transfer", default="", metavar="RIG",
+        help="transfer the reference's take onto this armature instead of aligning",
+    )  # fmt: skip
+    p.add_argument("--timing", default="", help="with --transfer: the armature whose take sets "
+                   "the timing")  # fmt: skip
+    p.add_argument("--feet", default="planted", choices=FEET, help="with --transfer: feet in "
+                   "contact (default: planted)")  # fmt: skip
+    p.add_argument("--root", default="scaled", choices=ROOTS, help="with --transfer: the hips' "
+                   "travel (default: scaled)")  # fmt: skip
     p.add_argument("--file", help="open this .blend first (for the bpy module)")
     p.add_argument("--save", help="save the .blend here afterwards")
     p.add_argument("--plot", help="save the warp plot (PNG) here")
@@ -133,6 +149,8 @@ def main() -> int:
 def run(args: argparse.Namespace) -> int:
     """Aligns as the Align button does, prints what it did, saves what was asked for."""
     print(f"motion_align in Blender {bpy.app.version_string} (Python {sys.version.split()[0]})")
+    if args.transfer:
+        return transfer(args)
     settings = bpy.context.scene.motion_align
     for name, value in panel_settings(args).items():
         setattr(settings, name, value)
@@ -178,6 +196,29 @@ def run(args: argparse.Namespace) -> int:
         os.makedirs(os.path.dirname(os.path.abspath(args.plot)), exist_ok=True)
         save_png(bpy.data.images[image_name(target.name)], args.plot)
         print(f"  warp plot: {args.plot}")
+    if args.save:
+        os.makedirs(os.path.dirname(os.path.abspath(args.save)), exist_ok=True)
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save), compress=True)
+        print(f"  saved: {args.save}")
+    return 0
+
+
+def transfer(args: argparse.Namespace) -> int:
+    """--transfer: the reference's take onto the rig through the operator; prints its report's
+    summary and saves the file if asked."""
+    try:
+        result = bpy.ops.motion_align.transfer(
+            take=args.reference, take_action=args.reference_action, onto=args.transfer,
+            timing=args.timing, feet=args.feet.upper(), root=args.root.upper(),
+        )  # fmt: skip
+    except RuntimeError as exc:  # the operator's error report
+        print(f"motion_align: {str(exc).strip()}", file=sys.stderr)
+        return 1
+    if result != {"FINISHED"}:
+        return 1
+    rig = bpy.data.objects[args.transfer]
+    action = rig.animation_data.action
+    print(f"transferred onto '{rig.name}': action '{action.name}'")
     if args.save:
         os.makedirs(os.path.dirname(os.path.abspath(args.save)), exist_ok=True)
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save), compress=True)

@@ -114,6 +114,9 @@ void bind_transfer(py::module_& m) {
         return leg_length(p, static_cast<int>(p.cols() / 3), map);
       },
       py::arg("positions"), py::arg("map"));
+  m.def("unit_in_metres", &unit_in_metres, py::arg("leg"),
+        "The length unit of a skeleton in metres from its leg length in its units (metres, "
+        "centimetres, millimetres, inches, CMU's 1/0.45 inch).");
 }
 
 }  // namespace motion_align::bindings

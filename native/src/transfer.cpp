@@ -176,22 +176,6 @@ Eigen::Matrix3d body_frame(const Eigen::Ref<const RowMatrix>& rest, const JointM
   return frame;
 }
 
-// The unit of a skeleton's positions in metres, read from its leg length: metres, centimetres,
-// millimetres, inches or CMU's 1/0.45 inch, whichever makes the leg closest to an adult's.
-double unit_in_metres(double leg) {
-  constexpr double kAdultLeg = 0.85;  // metres, hip joint to ankle
-  const double units[] = {1.0, 0.01, 0.001, 0.0254, 0.0254 / 0.45};
-  double best = 1.0, closest = std::numeric_limits<double>::infinity();
-  for (double u : units) {
-    const double off = std::abs(std::log(leg * u / kAdultLeg));
-    if (off < closest) {
-      closest = off;
-      best = u;
-    }
-  }
-  return best;
-}
-
 Motion rest_motion(const TransferSkeleton& s) {
   Motion m;
   m.positions = Positions(1, 3 * s.joints());
@@ -307,6 +291,22 @@ bool leg_ik(const Vec3& hip, const Vec3& knee, const Vec3& ankle, const Vec3& ta
 }
 
 }  // namespace
+
+double unit_in_metres(double leg) {
+  if (!(leg > 0 && std::isfinite(leg)))
+    throw std::invalid_argument("unit_in_metres: the leg length must be > 0 and finite");
+  constexpr double kAdultLeg = 0.85;  // metres, hip joint to ankle
+  const double units[] = {1.0, 0.01, 0.001, 0.0254, 0.0254 / 0.45};
+  double best = 1.0, closest = std::numeric_limits<double>::infinity();
+  for (double u : units) {
+    const double off = std::abs(std::log(leg * u / kAdultLeg));
+    if (off < closest) {
+      closest = off;
+      best = u;
+    }
+  }
+  return best;
+}
 
 const char* feet_mode_name(FeetMode mode) {
   return mode == FeetMode::Planted ? "planted" : "free";

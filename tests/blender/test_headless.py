@@ -106,3 +106,24 @@ def test_the_headless_tool_aligns_two_takes_of_one_rig_and_a_prop(tmp_path):
     assert "'Sword' follows the warp of 'karate_2'" in r.stdout
     bpy.ops.wm.open_mainfile(filepath=str(saved))
     assert bpy.data.objects["Sword"].animation_data.action.name == "SwordAction_aligned"
+
+
+def test_the_headless_tool_transfers_onto_another_rig(tmp_path):
+    saved = tmp_path / "transferred.blend"
+    r = run_in_new_blender(
+        tmp_path, TOOL, "--file", str(SAMPLES / "karate_rigify_pair.blend"),
+        "--reference", "karate_1", "--transfer", "karate_2_rigify", "--save", str(saved),
+    )  # fmt: skip
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "transferred onto 'karate_2_rigify': action 'karate_1_action_on_karate_2_rigify'" in (
+        r.stdout
+    )
+    assert "contacts 2 of 2 kept" in r.stdout
+    bpy.ops.wm.open_mainfile(filepath=str(saved))
+    rig = bpy.data.objects["karate_2_rigify"]
+    assert rig.animation_data.action.name == "karate_1_action_on_karate_2_rigify"
+    r = run_in_new_blender(
+        tmp_path, TOOL, "--file", str(SAMPLES / "karate_rigify_pair.blend"),
+        "--reference", "karate_1", "--transfer", "karate_1",
+    )  # fmt: skip
+    assert r.returncode == 1 and "both the take and the rig" in r.stderr

@@ -20,6 +20,9 @@ from helpers import use
 #: motion's extent (Blender's float32 keys and matrices; measured 3.95e-7 at worst on a new
 #: armature, in every Blender).
 IMPORTED_EXTENT = 6e-7
+#: A new armature's height over its take, in metres: a person's (the karate take is in
+#: centimetres, the CMU one in CMU's 1/0.45 inch).
+HEIGHT_METRES = (1.2, 2.3)
 #: Across rigs: each mapped joint of the rig against the take's body joint given the rig's
 #: proportions, a share of the rig's height, mean (measured 0.006) and worst (0.04): limbs
 #: follow, the trunk's unmapped bones between the mapped ones bend as a rigid piece.
@@ -49,8 +52,13 @@ def test_a_take_on_a_new_armature_plays_the_files_poses(name):
     obj = bpy.data.objects[name.removesuffix(".bvh")]
     take = ma.load_bvh(DATA / name)
     played = _positions(obj, take.frames, scene)
-    error = _worst(take, played)
-    print(f"{name}: new armature, worst {error:.2e} of the extent")
+    # The object is scaled by the file's unit: the take stands a person's height in metres.
+    scale = obj.scale[0]
+    assert tuple(obj.scale) == pytest.approx((scale,) * 3)
+    height = scale * np.ptp(take.positions[..., 2])
+    assert HEIGHT_METRES[0] < height < HEIGHT_METRES[1], height
+    error = _worst(take, played, scale)
+    print(f"{name}: new armature x{scale:.4g} ({height:.2f} m), worst {error:.2e} of the extent")
     assert error < IMPORTED_EXTENT
 
 

@@ -14,7 +14,8 @@ import bpy
 import numpy as np
 
 from .. import core
-from ..core.retarget import PosedTake, RigRest, rest_positions, take_onto_rig
+from ..core.retarget import PosedTake, RigRest, by_names, rest_positions, take_onto_rig
+from ..core.transfer import bone_channels, rig_of_rest
 from . import compat
 
 #: Pose-bone channels per rotation mode: (data path, the channel values used of the 4).
@@ -83,7 +84,9 @@ def rig_rest(obj: bpy.types.Object) -> RigRest:
 def new_armature(scene: bpy.types.Scene, take: core.Motion, name: str) -> bpy.types.Object:
     """An armature built from the take's rest pose (its BVH OFFSETs, Z up), one bone per joint
     but the End Sites, each pointing at its child (the mean of its children; its End Site), as
-    Blender's importer builds one; quaternion rotations."""
+    Blender's importer builds one; quaternion rotations. The object is scaled by the file's
+    unit (file_unit), so that a take in centimetres or CMU's units stands a person's height in
+    metres."""
     rest = rest_positions(take)
     joints = take._bvh.joints
     children: list[list[int]] = [[] for _ in joints]
@@ -118,7 +121,20 @@ def new_armature(scene: bpy.types.Scene, take: core.Motion, name: str) -> bpy.ty
         view_layer.objects.active = previous if previous is not None else obj
     for pose_bone in obj.pose.bones:
         pose_bone.rotation_mode = "QUATERNION"
+    obj.scale = (file_unit(take),) * 3  # the file's units in metres: a person's height
     return obj
+
+
+def file_unit(take: core.Motion) -> float:
+    """The take's length unit in metres read from its leg length (metres, centimetres,
+    millimetres, inches, CMU's 1/0.45 inch); 1 for a skeleton without mapped legs."""
+    from ..core.native import _native
+
+    try:
+        leg = _native.leg_length(take.positions[:1], _native.map_joints(take.core()))
+        return float(_native.unit_in_metres(leg))
+    except ValueError:
+        return 1.0
 
 
 def _channel_paths(mode: str) -> tuple[str, int]:
@@ -230,7 +246,10 @@ def import_take(
     elif armature.type != "ARMATURE":
         raise ValueError(f"'{armature.name}' is not an armature: select the rig to import onto")
     rig = rig_rest(armature)
-    posed = take_onto_rig(take, rig, match)
+    if by_names(take, rig, match):
+        posed = take_onto_rig(take, rig, "names")
+    else:  # another skeleton: the motion transfer (feet planted, the hips by the leg ratio)
+        posed = bone_channels(rig, core.transfer(take, rig_of_rest(rig)), "canonical")
     fps = scene.render.fps / scene.render.fps_base
     step = fps / take.fps if real_time else 1.0
     frames = 1.0 + np.arange(take.frames, dtype=np.float64) * step

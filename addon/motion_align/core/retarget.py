@@ -281,6 +281,19 @@ def take_onto_rig(take: Motion, rig: RigRest, match: str = "auto") -> PosedTake:
     Raises:
         ValueError: a take without a rest pose, an unknown match, or too few body joints shared.
     """
+    if by_names(take, rig, match):
+        return _by_names(take, rig)
+    return _through_canonical(take, rig)
+
+
+def by_names(take: Motion, rig: RigRest, match: str = "auto") -> bool:
+    """Whether `take` goes onto `rig` bone by bone name: match "names", or "auto" with the rig
+    having NAMES_SHARE of the take's joints (else through the body joints: another skeleton).
+
+    Raises:
+        ValueError: a take without a rest pose, an unknown match, or "names" with no bone named
+            as a joint of the take.
+    """
     if match not in ("auto", "names", "canonical"):
         raise ValueError(f"unknown match {match!r}; valid: auto, names, canonical")
     if getattr(take, "_bvh", None) is None:
@@ -292,5 +305,5 @@ def take_onto_rig(take: Motion, rig: RigRest, match: str = "auto") -> PosedTake:
     if match == "names" or (match == "auto" and shared >= NAMES_SHARE):
         if shared == 0:
             raise ValueError("no bone of the rig is named as a joint of the take")
-        return _by_names(take, rig)
-    return _through_canonical(take, rig)
+        return True
+    return False

@@ -105,6 +105,11 @@ double foot_low_level(const RowMatrix& track);
 /// one frame for a rest pose). std::invalid_argument when no leg is mapped.
 double leg_length(const Positions& positions, int joints, const JointMap& map);
 
+/// The length unit of a skeleton in metres, read from its leg length `leg` (leg_length(), in
+/// its units): metres, centimetres, millimetres, inches or CMU's 1/0.45 inch, whichever makes
+/// the leg closest to an adult's (0.85 m). std::invalid_argument for a leg <= 0 or not finite.
+double unit_in_metres(double leg);
+
 /// Options of transfer().
 struct TransferOptions {
   FeetMode feet = FeetMode::Planted;
