@@ -3,6 +3,7 @@
 #include "motion_align/animation.hpp"
 
 #include "internal/euler.hpp"
+#include "internal/hierarchy.hpp"
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
@@ -144,31 +145,7 @@ Eigen::Matrix3d euler(const Eigen::Vector4d& v, int a, int b, int c) {
 
 /// Bones ordered parents first; throws for out-of-range parents and cycles.
 std::vector<int> parents_first(const std::vector<int>& parents) {
-  const int n = static_cast<int>(parents.size());
-  std::vector<int> order, state(n, 0);  // 0 unvisited, 1 on the path, 2 placed
-  order.reserve(n);
-  for (int start = 0; start < n; ++start) {
-    std::vector<int> path;
-    int b = start;
-    while (b >= 0 && state[b] == 0) {
-      state[b] = 1;
-      path.push_back(b);
-      const int p = parents[b];
-      if (p < -1 || p >= n)
-        throw std::invalid_argument("pose_positions: bone " + std::to_string(b) + " has parent " +
-                                    std::to_string(p) + ", outside [-1, " + std::to_string(n) +
-                                    ")");
-      b = p;
-    }
-    if (b >= 0 && state[b] == 1)
-      throw std::invalid_argument("pose_positions: the bone parents form a cycle through bone " +
-                                  std::to_string(b));
-    for (auto it = path.rbegin(); it != path.rend(); ++it) {
-      state[*it] = 2;
-      order.push_back(*it);
-    }
-  }
-  return order;
+  return internal::parents_first(parents, "pose_positions", "bone");
 }
 
 // The skeleton's bone count, after checking its arrays agree and are finite.

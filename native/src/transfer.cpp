@@ -13,6 +13,8 @@
 // The hips travel by the leg length ratio; feet in contact are planted by a two-bone IK.
 #include "motion_align/transfer.hpp"
 
+#include "internal/hierarchy.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -65,26 +67,7 @@ std::vector<int> limb_ends(int c) {
 }
 
 std::vector<int> parents_first(const std::vector<int>& parents, const std::string& what) {
-  const int n = static_cast<int>(parents.size());
-  std::vector<int> order, state(n, 0);
-  order.reserve(n);
-  for (int start = 0; start < n; ++start) {
-    std::vector<int> path;
-    int j = start;
-    while (j >= 0 && state[j] == 0) {
-      state[j] = 1;
-      path.push_back(j);
-      j = parents[j];
-    }
-    if (j >= 0 && state[j] == 1)
-      throw std::invalid_argument(what + ": the parents have a cycle (at joint " +
-                                  std::to_string(j) + ")");
-    for (auto it = path.rbegin(); it != path.rend(); ++it) {
-      order.push_back(*it);
-      state[*it] = 2;
-    }
-  }
-  return order;
+  return internal::parents_first(parents, what, "joint");
 }
 
 void check_skeleton(const TransferSkeleton& s, const std::string& what) {
