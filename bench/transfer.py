@@ -14,13 +14,13 @@ inches, an A rest pose, a facing turned 120 degrees). Ways:
 - **rotation copy**: every canonical limb in the take's direction at the rig's length from a fixed
   pose, the hips by the leg ratio (the thirty-line copy of the issue).
 
-Every way is scored by the same measure (`core.transfer.measure`, leg lengths so units cancel)
-against the take's own contacts: foot slide in contact (result / take), skating (share of contact
-frames faster than 0.1 leg/s, result minus take), contacts kept (start and end within a frame),
-the worst limb's mean direction error and every limb's 95th percentile, the hips' height and
+Every way is scored by the same measure (`core.transfer_report.measure`, leg lengths so units
+cancel) against the take's own contacts: foot slide in contact (result / take), skating (share of
+contact frames faster than 0.1 leg/s, result minus take), contacts kept (start and end within a
+frame), the worst limb's mean direction error and every limb's 95th percentile, the hips' height and
 travel over the take's times the leg ratio, frames with a foot under z = 0. For the transfer also
-the round trip A -> B -> A (mean squared joint error / height^2) and its time per frame (median
-of 3, the compiled transfer alone and with the report).
+the round trip A -> B -> A (mean squared joint error / height^2) and its time per frame (median of
+3, the compiled transfer alone and with the report).
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ import numpy as np
 
 import motion_align as ma
 from motion_align import _native, testing
-from motion_align.core import retarget
+from motion_align.core import retarget, transfer_report
 
 from common import ASSIMP_BVH, DATA, cpu_name
 
@@ -69,13 +69,14 @@ def _fake_native(moved: transfer.Transfer) -> types.SimpleNamespace:
 def score(take, moved, motion, rig_map, native) -> transfer.TransferReport:
     """measure() of a result `motion` (its canonical map) against the take's contacts."""
     out = moved._native_result
-    take_map = transfer._canonical(out.take_map)
+    take_map = transfer_report._canonical(out.take_map)
     toes = all(f"toe{s}" in rig_map and f"toe{s}" in take_map for s in (".L", ".R"))
     rig_foot = [rig_map.get(f"{'toe' if toes else 'foot'}{s}", -1) for s in (".L", ".R")]
     take_foot = [take_map.get(f"{'toe' if toes else 'foot'}{s}", -1) for s in (".L", ".R")]
     rig_ankle = [rig_map.get(f"foot{s}", -1) for s in (".L", ".R")]
-    return transfer.measure(take, take_map, motion, rig_map, out.contacts, take_foot, rig_foot,
-                            rig_ankle, native)  # fmt: skip
+    return transfer_report.measure(
+        take, take_map, motion, rig_map, out.contacts, take_foot, rig_foot, rig_ankle, native
+    )
 
 
 def onto_rig_today(take: ma.Motion, rig: transfer.Rig) -> ma.Motion:
@@ -103,7 +104,7 @@ def rotation_copy(take: ma.Motion, rig: transfer.Rig, moved: transfer.Transfer) 
     """Every canonical limb in the take's direction at the rig's rest length, the hips scaled by
     the leg ratio: a Motion of the canonical joints both have, and its map."""
     out = moved._native_result
-    tm, rm = transfer._canonical(out.take_map), transfer._canonical(out.rig_map)
+    tm, rm = transfer_report._canonical(out.take_map), transfer_report._canonical(out.rig_map)
     joints = [c for c in CANONICAL if c in tm and c in rm]
     s = out.scale
     p = np.zeros((take.frames, len(joints), 3))
