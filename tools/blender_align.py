@@ -196,10 +196,7 @@ def run(args: argparse.Namespace) -> int:
         os.makedirs(os.path.dirname(os.path.abspath(args.plot)), exist_ok=True)
         save_png(bpy.data.images[image_name(target.name)], args.plot)
         print(f"  warp plot: {args.plot}")
-    if args.save:
-        os.makedirs(os.path.dirname(os.path.abspath(args.save)), exist_ok=True)
-        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save), compress=True)
-        print(f"  saved: {args.save}")
+    _save(args)
     return 0
 
 
@@ -219,11 +216,16 @@ def transfer(args: argparse.Namespace) -> int:
     rig = bpy.data.objects[args.transfer]
     action = rig.animation_data.action
     print(f"transferred onto '{rig.name}': action '{action.name}'")
+    _save(args)
+    return 0
+
+
+def _save(args: argparse.Namespace) -> None:
+    """Saves the .blend to --save, if given."""
     if args.save:
         os.makedirs(os.path.dirname(os.path.abspath(args.save)), exist_ok=True)
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save), compress=True)
         print(f"  saved: {args.save}")
-    return 0
 
 
 def _last_target(args: argparse.Namespace) -> str:

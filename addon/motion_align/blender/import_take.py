@@ -175,6 +175,20 @@ def write_take(
     return writer
 
 
+def play_new_take(
+    obj: bpy.types.Object, posed: PosedTake, rig: RigRest, name: str, frames: np.ndarray
+) -> bpy.types.Action:
+    """write_take's new action played by `obj`; it and the action `obj` played before keep a fake
+    user (nothing is lost)."""
+    writer = write_take(obj, posed, rig, name, frames)
+    writer.action.use_fake_user = True
+    playing = compat.object_action(obj)[0]
+    if playing is not None:
+        playing.use_fake_user = True
+    compat.assign_action(obj, writer.action, writer.slot)
+    return writer.action
+
+
 def import_markers(scene: bpy.types.Scene, path: str, real_time: bool = False) -> ImportedTake:
     """A C3D marker take (ma.load_c3d: gaps filled, the visible span kept) as animated empties:
     one empty per marker, parented to an empty named after the file, each with its own action of
@@ -253,13 +267,7 @@ def import_take(
     fps = scene.render.fps / scene.render.fps_base
     step = fps / take.fps if real_time else 1.0
     frames = 1.0 + np.arange(take.frames, dtype=np.float64) * step
-    writer = write_take(armature, posed, rig, stem, frames)
-    action = writer.action
-    action.use_fake_user = True
-    playing = compat.object_action(armature)[0]
-    if playing is not None:
-        playing.use_fake_user = True
-    compat.assign_action(armature, action, writer.slot)
+    action = play_new_take(armature, posed, rig, stem, frames)
     return ImportedTake(
         armature.name, action.name, take.frames, take.fps, posed.match, len(posed.posed),
         posed.mapping, created, fps, real_time,

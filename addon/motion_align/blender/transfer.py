@@ -16,9 +16,8 @@ import numpy as np
 
 from .. import core
 from ..core.transfer import bone_channels, rig_of_rest
-from . import compat
 from .actions import Playing, Take, action_range, take_of
-from .import_take import rig_rest, write_take
+from .import_take import play_new_take, rig_rest
 from .sampling import check_armature
 
 
@@ -129,13 +128,7 @@ def transfer_motion(
     )  # fmt: skip
     posed = bone_channels(onto_rest, moved)
     frames = first + np.arange(moved.motion.frames, dtype=np.float64)
-    writer = write_take(onto, posed, onto_rest, f"{source.action.name}_on_{onto.name}", frames)
-    action = writer.action
-    action.use_fake_user = True
-    playing = compat.object_action(onto)[0]
-    if playing is not None:
-        playing.use_fake_user = True
-    compat.assign_action(onto, action, writer.slot)
+    action = play_new_take(onto, posed, onto_rest, f"{source.action.name}_on_{onto.name}", frames)
     return TransferDone(
         onto.name, action.name, moved.motion.frames, first, moved.report,
         timing.name if timing is not None else None, moved,
