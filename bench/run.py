@@ -30,6 +30,8 @@ SECTIONS = [
     ("peers", "The DP against fdasrsf and dtaidistance", [sys.executable, "bench/peers.py"], None),
     ("stiffness", "Smooth where the truth is smooth: regularisers side by side",
      [sys.executable, "bench/stiffness.py"], None),
+    ("contacts", "Contact timing: the feet's contacts through the warp, on every walk and dance",
+     [sys.executable, "bench/contacts.py"], None),
     ("events", "Real labelled events: C3D gait trials of five people from four labs",
      [sys.executable, "bench/events.py"], None),
     ("invariance", "Turned and moved takes", [sys.executable, "bench/invariance.py"], None),
