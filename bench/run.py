@@ -129,12 +129,15 @@ def main() -> int:
                 continue
             end = page.find("\n## ", start + 1)
             page = page[:start] + new + (page[end:] if end >= 0 else "")
-        note = (
-            f"Sections re-measured on {datetime.date.today().isoformat()} (bench/run.py --only): "
-            f"{', '.join(sorted(only))}."
-        )
-        lines = [line for line in page.splitlines() if not line.startswith("Sections re-measured")]
-        lines.insert(3, note)
+        # One line per date: the sections re-measured that day, with those of earlier runs.
+        date = datetime.date.today().isoformat()
+        today = f"Sections re-measured on {date} (bench/run.py --only): "
+        lines = page.splitlines()
+        kept = [line for line in lines if line.startswith(today)]
+        names = set(only) | {n for line in kept for n in line[len(today) :].rstrip(".").split(", ")}
+        lines = [line for line in lines if not line.startswith(today)]
+        earlier = [k for k, line in enumerate(lines) if line.startswith("Sections re-measured")]
+        lines.insert(earlier[-1] + 1 if earlier else 3, f"{today}{', '.join(sorted(names))}.")
         out.write_text("\n".join(lines) + "\n", encoding="utf-8")
         print(f"\nupdated {args.out}: {', '.join(sorted(only))}")
     return 0
