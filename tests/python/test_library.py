@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import collections
 import concurrent.futures as cf
+import contextlib
 import multiprocessing
 import os
 import pickle
 import subprocess
 import sys
 import threading
+from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -51,12 +53,33 @@ def local_matrix(library) -> ma.DistanceMatrix:
     return ma.distance_matrix(library, runner=2)
 
 
-@pytest.fixture(scope="module")
-def client():
-    """A real Dask cluster: two worker processes (one thread each) behind nannies."""
+#: How long a test waits for a cluster's workers to be there (a busy machine starts a worker
+#: process slowly; a restarted one more slowly still).
+WORKERS_TIMEOUT = 300
+
+
+@contextlib.contextmanager
+def local_cluster() -> Iterator[distributed.Client]:
+    """A real Dask cluster: two worker processes (one thread each) behind nannies, both there."""
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster, distributed.Client(cluster) as c:  # fmt: skip
+        c.wait_for_workers(2, timeout=WORKERS_TIMEOUT)
+        yield c
+
+
+@pytest.fixture(scope="module")
+def client():
+    """A cluster no test harms: its two workers stay up."""
+    with local_cluster() as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def restarting_client():
+    """A cluster of its own for the tests that restart a worker: on a busy machine the
+    restarted worker may take minutes to come back, and the other tests need both."""
+    with local_cluster() as c:
         yield c
 
 
@@ -250,9 +273,11 @@ def test_dask_collects_a_failing_clip(client, library, tmp_path):
     assert isinstance(out[0], ma.Warp) and "missing.bvh" in str(out[1])
 
 
-def test_a_worker_restarted_mid_run_loses_no_clip(client, library):
+def test_a_worker_restarted_mid_run_loses_no_clip(restarting_client, library):
     """One of the two workers is restarted while it aligns: its tasks are redone elsewhere or
     after the restart, and every clip comes back, equal to the local run."""
+    client = restarting_client
+    client.wait_for_workers(2, timeout=WORKERS_TIMEOUT)
     clips = library * 4  # 120 clips, 15 tasks of 8
     local = ma.align_many(library[0], library)
     results: dict[int, ma.Warp] = {}
@@ -264,7 +289,7 @@ def test_a_worker_restarted_mid_run_loses_no_clip(client, library):
             if busy:
                 restarted.append(busy[0])
                 try:
-                    client.restart_workers([busy[0]], timeout=60)
+                    client.restart_workers([busy[0]], timeout=WORKERS_TIMEOUT)
                 except Exception as exc:  # the nanny restarts it even when the reply is lost
                     restarted.append(f"reply lost: {exc!r}")
                 return
@@ -285,9 +310,13 @@ def test_a_worker_restarted_mid_run_loses_no_clip(client, library):
     assert same_warps([results[i] for i in range(len(clips))], local * 4)
 
 
-def test_results_lost_with_a_worker_before_they_are_fetched_are_recomputed(client, library):
+def test_results_lost_with_a_worker_before_they_are_fetched_are_recomputed(
+    restarting_client, library
+):
     """Every task has finished but the results wait on the workers; one worker is restarted
     with results on it: they are computed again and every clip still comes back."""
+    client = restarting_client
+    client.wait_for_workers(2, timeout=WORKERS_TIMEOUT)  # the other test's restart is over
     clips = library * 2
     local = ma.align_many(library[0], library)
     stream = ma.iter_align_many(library[0], clips, runner=client)
@@ -298,7 +327,7 @@ def test_results_lost_with_a_worker_before_they_are_fetched_are_recomputed(clien
         threading.Event().wait(0.01)
     holding = [w for w, keys in client.has_what().items() if keys]
     assert holding, "no results waiting on the workers"
-    client.restart_workers([holding[0]], timeout=60)
+    client.restart_workers([holding[0]], timeout=WORKERS_TIMEOUT)
     results.update(stream)
     assert sorted(results) == list(range(len(clips)))
     assert same_warps([results[i] for i in range(len(clips))], local * 2)
@@ -337,6 +366,7 @@ def test_search_command_on_a_scheduler(client, library):
     """The command joins a running cluster by its scheduler's address."""
     folder = os.path.dirname(library[0])
     address = client.scheduler.address
+    client.wait_for_workers(2, timeout=WORKERS_TIMEOUT)
     r = run("search", library[2], folder, "-k", "4", "--scheduler", address, "--workers", "2")
     assert r.returncode == 0, r.stderr
     assert "on a Dask cluster of 2 workers" in r.stdout.splitlines()[-1]
