@@ -37,6 +37,7 @@ from common import DATA, cpu_name
 
 # isort: split
 
+import events
 import motion_align as ma
 
 #: (reference, target, performers): every pair of walks and dances of tests/data.
@@ -55,8 +56,8 @@ MIN_CONTACT = 0.1  #: seconds: the shortest contact that counts (second table)
 FEET = ("foot.L", "foot.R")
 
 
-def contact_starts(motion: ma.Motion, steady: bool = False) -> list[np.ndarray]:
-    """Per foot (left, right): the first frames of its contacts (steady: without flicker)."""
+def contact_runs(motion: ma.Motion) -> list[list[tuple[int, int]]]:
+    """Per foot (left, right): its runs of contact frames, [first, past the last)."""
     body = ma.canonical_motion(motion)
     p = body.positions
     extent = float(p[..., 2].max() - p[..., 2].min())
@@ -69,14 +70,21 @@ def contact_starts(motion: ma.Motion, steady: bool = False) -> list[np.ndarray]:
         slow = speed < SPEED_SHARE * np.percentile(speed, 95)
         on = np.concatenate([[False], low & slow, [False]])
         edges = np.flatnonzero(np.diff(on.astype(int)))
-        runs = [[int(a), int(b)] for a, b in zip(edges[0::2], edges[1::2], strict=True)]
+        out.append([(int(a), int(b)) for a, b in zip(edges[0::2], edges[1::2], strict=True)])
+    return out
+
+
+def contact_starts(runs: list[list[tuple[int, int]]], fps: float, steady: bool) -> list[np.ndarray]:
+    """Per foot: the first frames of its contacts (steady: without flicker)."""
+    out = []
+    for foot in runs:
         joined: list[list[int]] = []
-        for run in runs:
-            if steady and joined and run[0] - joined[-1][1] < MERGE_GAP * motion.fps:
-                joined[-1][1] = run[1]
+        for first, end in foot:
+            if steady and joined and first - joined[-1][1] < MERGE_GAP * fps:
+                joined[-1][1] = end
             else:
-                joined.append(run)
-        shortest = MIN_CONTACT * motion.fps if steady else 0
+                joined.append([first, end])
+        shortest = MIN_CONTACT * fps if steady else 0
         starts = [a for a, b in joined if b - a >= shortest and a > 0]
         out.append(np.array(starts, dtype=float))
     return out
@@ -94,15 +102,13 @@ def one_way(samples: np.ndarray, reference: list[np.ndarray], target: list[np.nd
 
 
 def timing_error(
-    samples: np.ndarray, reference: list[np.ndarray], target: list[np.ndarray], both_ways: bool
+    warp: ma.Warp, reference: list[np.ndarray], target: list[np.ndarray], both_ways: bool
 ) -> float | None:
     """The pair's contact timing: the mean of one_way(), with both_ways also from the target
     through the inverse warp; None where no foot has contacts on both takes."""
-    errors = one_way(samples, reference, target)
+    errors = one_way(warp.samples, reference, target)
     if both_ways:
-        frames = np.arange(round(float(samples[-1])) + 1)
-        inverse = np.interp(frames, samples, np.arange(len(samples)))
-        errors += one_way(inverse, target, reference)
+        errors += one_way(warp.inverse().samples, target, reference)
     return float(np.mean(errors)) if errors else None
 
 
@@ -110,10 +116,10 @@ def variants(performers: str):
     extra = {"performers": "different"} if performers == "different" else {}
 
     def call(**kwargs):
-        return lambda r, t: ma.align(r, t, **extra, **kwargs).samples
+        return lambda r, t: ma.align(r, t, **extra, **kwargs)
 
     def linear(r, t):
-        return np.linspace(0.0, t.frames - 1, r.frames)
+        return ma.Warp(events.linear(r, t), t.frames)
 
     return [
         ("default", call()),
@@ -134,8 +140,8 @@ def main() -> int:
     warps = []
     for ref_name, tgt_name, performers in PAIRS:
         reference, target = ma.load_bvh(DATA / ref_name), ma.load_bvh(DATA / tgt_name)
-        samples = [warp_of(reference, target) for _, warp_of in variants(performers)]
-        warps.append((reference, target, samples))
+        found = [warp_of(reference, target) for _, warp_of in variants(performers)]
+        warps.append((contact_runs(reference), contact_runs(target), reference, target, found))
     for steady in (False, True):
         print()
         if steady:
@@ -146,14 +152,14 @@ def main() -> int:
         print()
         print("| pair | performers | contacts (ref / tgt) | " + " | ".join(names) + " |")
         print("|---|---|---:|" + "---:|" * len(names))
-        for (ref_name, tgt_name, performers), (reference, target, samples) in zip(
+        for (ref_name, tgt_name, performers), (ref_runs, tgt_runs, reference, target, found) in zip(
             PAIRS, warps, strict=True
         ):
-            ref_starts = contact_starts(reference, steady)
-            tgt_starts = contact_starts(target, steady)
+            ref_starts = contact_starts(ref_runs, reference.fps, steady)
+            tgt_starts = contact_starts(tgt_runs, target.fps, steady)
             cells = []
-            for s in samples:
-                e = timing_error(s, ref_starts, tgt_starts, both_ways=steady)
+            for warp in found:
+                e = timing_error(warp, ref_starts, tgt_starts, both_ways=steady)
                 cells.append("—" if e is None else f"{e:.1f}")
             count = f"{sum(map(len, ref_starts))} / {sum(map(len, tgt_starts))}"
             label = f"{ref_name.removesuffix('.bvh')} → {tgt_name.removesuffix('.bvh')}"
