@@ -6,9 +6,9 @@ reparameterisation of it (target), N = M. fdasrsf gets the SRVF sampled at the N
 (`optimum_reparam_curve`, its DP at its default grid); ours gets the same samples
 (`features_on_frames`: linear between frames, exact integrals), and, for the kernel's throughput,
 its own SRVT on frame intervals; dtaidistance aligns the positions themselves (DTW with its
-warping path: a simpler problem, three moves and no slopes). Energies are compared on fdasrsf's
-discretisation: fdasrsf's group action of gamma on q2 and its inner product
-(`group_action_by_gamma`, `innerprod_q2`), the same evaluator for both warps.
+warping path: a simpler problem, three moves and no slopes; one thread, as ours). Energies are
+compared on fdasrsf's discretisation: fdasrsf's group action of gamma on q2 and its inner
+product (`group_action_by_gamma`, `innerprod_q2`), the same evaluator for both warps.
 """
 
 from __future__ import annotations
@@ -24,8 +24,10 @@ from common import DATA, cpu_name, median_ms, timed
 import motion_align as ma
 from motion_align import _native
 
-SIZES = (100, 185, 500, 1000)
-REPEATS = {100: 15, 185: 15, 500: 5, 1000: 3}
+SIZES = (100, 185, 500, 1000, 2000)
+REPEATS = {100: 15, 185: 15, 500: 5, 1000: 5, 2000: 3}
+#: fdasrsf takes seconds per call above this size: left out there.
+FDASRSF_MAX = 1000
 
 
 def srvf(curve: np.ndarray) -> np.ndarray:
@@ -50,16 +52,20 @@ def main() -> int:
     from dtaidistance import dtw_ndim
 
     motion = ma.load_bvh(DATA / "karate_right_arm_1.bvh").select(["RightHand"])
-    print(f"CPU: {cpu_name()}")
+    isa = _native.dp_instruction_set()
+    print(f"CPU: {cpu_name()}; the DP's inner loop runs on {isa} (dp_instruction_set())")
     print(
         "elastic DP (35 slopes, d = 3) vs fdasrsf optimum_reparam_curve (DP) and "
-        "dtaidistance DTW warping_path; medians in one run\n"
+        "dtaidistance DTW warping_path; medians in one run. 'baseline': the same DP on x86-64's "
+        "SSE2 variant (set_dp_instruction_set('default')), what a CPU without AVX2 runs; the "
+        "same bits\n"
     )
     print(
-        "| N = M | ours, intervals ms | Mcells/s | ours, fdasrsf's samples ms | fdasrsf ms "
-        "| × faster | dtaidistance DTW ms | energy ours / fdasrsf |"
+        "| N = M | ours, intervals ms | Mcells/s | ours / dtaidistance | baseline ms | ours, "
+        "fdasrsf's samples ms | fdasrsf ms | × faster | dtaidistance DTW ms | energy ours / "
+        "fdasrsf |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     srvt = _native.SrvtOptions()
     srvt.smoothing, srvt.speed_guard = 0, 1e-3
     model, on_frames = _native.DpOptions(), _native.DpTerms()
@@ -74,19 +80,29 @@ def main() -> int:
         q1c, q2c = _native.srvt(c1, srvt), _native.srvt(c2, srvt)
         cells_model = timed(lambda a=q1c, b=q2c: _native.elastic_dp(a, b, model), REPEATS[n])
         cells = _native.elastic_dp(q1c, q2c, model).cells
+        _native.set_dp_instruction_set("default")
+        baseline = timed(lambda a=q1c, b=q2c: _native.elastic_dp(a, b, model), REPEATS[n])
+        _native.set_dp_instruction_set("")
+        dtw = timed(lambda a=c1, b=c2: dtw_ndim.warping_path(a, b, use_c=True), REPEATS[n])
+        t_cells, t_dtw = median_ms(cells_model), median_ms(dtw)
+        head = (
+            f"| {n} | {t_cells:.2f} | {cells / t_cells / 1e3:.1f} | {t_cells / t_dtw:.1f} | "
+            f"{median_ms(baseline):.2f} |"
+        )
+        if n > FDASRSF_MAX:
+            print(f"{head} — | — | — | {t_dtw:.2f} | — |")
+            continue
         # fdasrsf's discretisation: its SRVF samples, linear between frames, for both DPs.
         s1, s2 = np.ascontiguousarray(f1.T), np.ascontiguousarray(f2.T)
         ours = timed(lambda a=s1, b=s2: _native.elastic_dp(a, b, model, on_frames), REPEATS[n])
         theirs = timed(lambda a=f1, b=f2: cf.optimum_reparam_curve(a, b), REPEATS[n])
-        dtw = timed(lambda a=c1, b=c2: dtw_ndim.warping_path(a, b, use_c=True), REPEATS[n])
         gam_ours = _native.elastic_dp(s1, s2, model, on_frames).warp.samples / (n - 1)
         gam_theirs = cf.optimum_reparam_curve(f1, f2)
         e_ours, e_theirs = energy(f1, f2, gam_ours), energy(f1, f2, gam_theirs)
-        t_cells, t_ours, t_theirs = median_ms(cells_model), median_ms(ours), median_ms(theirs)
+        t_ours, t_theirs = median_ms(ours), median_ms(theirs)
         verdict = "no worse" if e_ours <= e_theirs else "WORSE"
         print(
-            f"| {n} | {t_cells:.2f} | {cells / t_cells / 1e3:.1f} | {t_ours:.2f} | "
-            f"{t_theirs:.1f} | {t_theirs / t_ours:.0f} | {median_ms(dtw):.2f} | "
+            f"{head} {t_ours:.2f} | {t_theirs:.1f} | {t_theirs / t_ours:.0f} | {t_dtw:.2f} | "
             f"{e_ours:.4g} / {e_theirs:.4g} ({verdict}) |"
         )
     return 0

@@ -4,6 +4,7 @@ add_library(motion_align_core STATIC
   src/features.cpp
   src/dp.cpp
   src/dp_kernel.cpp
+  src/dp_sweep.cpp
   src/dp_windows.cpp
   src/options.cpp
   src/joint_pairs.cpp
@@ -31,3 +32,6 @@ target_include_directories(motion_align_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(motion_align_core PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(motion_align_core PRIVATE ${MOTION_ALIGN_WARNINGS})
+# The kernel's inner loop is built for several instruction sets (dp_sweep.cpp); none may fuse a
+# multiply and an add, so that every CPU computes the same scores.
+set_source_files_properties(src/dp_sweep.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

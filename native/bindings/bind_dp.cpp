@@ -58,6 +58,12 @@ void bind_dp(py::module_& m) {
       .def_readonly("window", &DpResult::window)
       .def_readonly("reference_range", &DpResult::reference_range)
       .def_readonly("target_range", &DpResult::target_range);
+  m.def("dp_instruction_set", &dp_instruction_set,
+        "The instruction set the DP kernel runs on: 'avx512', 'avx2' or 'default' (the same "
+        "bits on every one).");
+  m.def("set_dp_instruction_set", &set_dp_instruction_set, py::arg("name"),
+        "Makes the DP run on one instruction set ('' for the widest this CPU runs), for the whole "
+        "process: for benchmarks and tests. ValueError for one this CPU cannot run.");
   m.def(
       "elastic_dp",
       [](const py::object& q1, const py::object& q2, const DpOptions& options,

@@ -1,4 +1,4 @@
-// The DP kernel and its stencils: one pass per slope over a window, sums in Eigen packets.
+// The DP kernel and its stencils: per row, every slope in one pass over the window (sweep_row).
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "internal/kernel.hpp"
+#include "internal/sweep.hpp"
 
 namespace motion_align::internal {
 namespace {
@@ -70,11 +71,17 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
   std::vector<std::int64_t> offset(n + 1, 0);
   for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + (window.hi[i] - window.lo[i] + 1);
   std::vector<std::uint8_t> back(static_cast<std::size_t>(offset[n]), kNoPredecessor);
-  std::size_t max_terms = 0;
-  for (const auto& st : stencils) max_terms = std::max(max_terms, st.size());
-  std::vector<const double*> term_rows(max_terms);
-  std::vector<int> term_offsets(max_terms);
-  std::vector<double> term_weights(max_terms);
+  // Each slope's stencil terms as (score row, column offset, weight), rebuilt per row; the
+  // slopes' stretches of these arrays never move (sized once for every stencil).
+  std::vector<std::size_t> first_term(stencils.size() + 1, 0);
+  for (std::size_t s = 0; s < stencils.size(); ++s) {
+    first_term[s + 1] = first_term[s] + stencils[s].size();
+  }
+  std::vector<const double*> term_rows(first_term.back());
+  std::vector<int> term_offsets(first_term.back());
+  std::vector<double> term_weights(first_term.back());
+  std::vector<SlopeSweep> sweeps;
+  sweeps.reserve(slopes.size());
 
   row_of(0)[0] = 0.0;
   if (ends.target_start) {
@@ -96,6 +103,7 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
       cur[0] = 0.0;
       bp[0] = kStart;
     }
+    sweeps.clear();
     for (std::size_t s = 0; s < slopes.size(); ++s) {
       const int a = slopes[s].a;
       const int b = slopes[s].b;
@@ -104,52 +112,22 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
       const int j_begin = std::max(lo, window.lo[k] + b);
       const int j_end = std::min(hi, window.hi[k] + b);  // inclusive
       if (j_begin > j_end) continue;
-      const double* prev = row_of(k);
-      // The slope's stencil terms as (score row, column offset, weight); then one pass over the
-      // columns in blocks of kBlock with the terms inner, so that the sums stay in registers.
       const auto& stencil = stencils[s];
-      const std::size_t nt = stencil.size();
-      for (std::size_t t = 0; t < nt; ++t) {
-        term_rows[t] = score.rows[k + stencil[t].u];
-        term_offsets[t] = stencil[t].v - b - score.col0[k + stencil[t].u];
-        term_weights[t] = stencil[t].weight;
+      const std::size_t t0 = first_term[s];
+      for (std::size_t t = 0; t < stencil.size(); ++t) {
+        term_rows[t0 + t] = score.rows[k + stencil[t].u];
+        term_offsets[t0 + t] = stencil[t].v - b - score.col0[k + stencil[t].u];
+        term_weights[t0 + t] = stencil[t].weight;
       }
-      const std::uint8_t tag = static_cast<std::uint8_t>(s);
-      const double fixed = penalty.weight == 0.0 ? 0.0 : penalty.step(s, k, i);
-      constexpr int kBlock = 8;
-      using Block = Eigen::Array<double, kBlock, 1>;
-      for (int j0 = j_begin; j0 <= j_end; j0 += kBlock) {
-        const int width = std::min(kBlock, j_end - j0 + 1);
-        double acc[kBlock];
-        if (width == kBlock) {  // Eigen's packets: explicit SIMD with the sums in registers
-          Block sum = Eigen::Map<const Block>(prev + j0 - b) - fixed;
-          for (std::size_t t = 0; t < nt; ++t) {
-            sum += term_weights[t] * Eigen::Map<const Block>(term_rows[t] + (j0 + term_offsets[t]));
-          }
-          Eigen::Map<Block> out(acc);
-          out = sum;
-        } else {
-          for (int q = 0; q < width; ++q) acc[q] = prev[j0 + q - b] - fixed;
-          for (std::size_t t = 0; t < nt; ++t) {
-            const double* g = term_rows[t] + (j0 + term_offsets[t]);
-            const double w = term_weights[t];
-            for (int q = 0; q < width; ++q) acc[q] += w * g[q];
-          }
-        }
-        if (costs) {  // the matched features' norms, at weight tau
-          const double rows_norm = ends.p1[i] - ends.p1[k];
-          for (int q = 0; q < width; ++q) {
-            acc[q] -= ends.tau * (rows_norm + ends.p2[j0 + q] - ends.p2[j0 + q - b]);
-          }
-        }
-        for (int q = 0; q < width; ++q) {
-          if (acc[q] > cur[j0 + q]) {
-            cur[j0 + q] = acc[q];
-            bp[j0 + q] = tag;
-          }
-        }
-      }
+      sweeps.push_back({row_of(k), b, term_rows.data() + t0, term_offsets.data() + t0,
+                        term_weights.data() + t0, static_cast<int>(stencil.size()),
+                        penalty.weight == 0.0 ? 0.0 : penalty.step(s, k, i), ends.tau,
+                        costs ? ends.p1[i] - ends.p1[k] : 0.0, costs ? ends.p2 : nullptr, j_begin,
+                        j_end, static_cast<std::uint8_t>(s)});
     }
+    // Every slope into the row in one pass over its columns (sweep_row: in blocks, the row's
+    // best held in registers across the slopes, each slope's terms summed there too).
+    sweep_row({sweeps.data(), static_cast<int>(sweeps.size()), lo, hi, cur, bp});
     if (field) {
       double* f = field + i * field_stride;
       for (int j = lo; j <= hi; ++j) f[j] = cur[j] == kNegInf ? kNaN : cur[j];

@@ -6,6 +6,7 @@
 
 #include "internal/banded.hpp"
 #include "internal/stencil.hpp"
+#include "internal/sweep.hpp"
 #include "motion_align/dp.hpp"
 
 namespace ma = motion_align;
@@ -401,4 +402,68 @@ TEST(Dp, SyncPointsRefusedAreNamed) {
   EXPECT_NE(message({{30, 25}}, {-1}).find("sync point 0"), std::string::npos);
   EXPECT_NE(message({{30, 25}}, {0, 1}).find("one tolerance per anchor"), std::string::npos);
   EXPECT_EQ(message({{30, 25}, {40, 30}}, {0, 3}), "");
+}
+
+// The kernel's inner loop is built for AVX-512, AVX2 and the baseline (internal/sweep.hpp): each
+// variant this CPU runs gives the baseline's scores bit for bit, on elastic and frame-cost DPs,
+// with free ends, a slope penalty, a window, sync points and widths that are not a multiple of
+// the vector width.
+TEST(Dp, EveryInstructionSetGivesTheSameBits) {
+  struct Case {
+    ma::DpResult elastic, free, penalised, corridor, anchored, frame;
+  };
+  auto solve = [&](std::uint64_t seed) {
+    std::mt19937_64 local(seed);
+    const ma::RowMatrix q1 = random_features(61, 3, local);
+    const ma::RowMatrix q2 = random_features(77, 3, local);
+    ma::DpOptions o;
+    ma::DpTerms t;
+    Case c;
+    c.elastic = ma::elastic_dp(q1, q2, o, t);
+    t.free_target_start = t.free_target_end = true;
+    t.free_end_weight = 0.2;
+    c.free = ma::elastic_dp(q1, q2, o, t);
+    t = {};
+    t.slope_penalty = 0.5;
+    c.penalised = ma::elastic_dp(q1, q2, o, t);
+    o.anchors = {{20.0, 30.0}};
+    c.corridor = ma::elastic_dp(q1, q2, o, {});  // keyframe anchors: a corridor window
+    o.anchor_tolerances = {2.0};
+    c.anchored = ma::elastic_dp(q1, q2, o, {});
+    ma::RowMatrix cost = (q1 * q2.transpose()).array().abs();
+    c.frame = ma::frame_cost_dp(cost, {}, {});
+    return c;
+  };
+  const char* const baseline = ma::internal::sweep_isa();
+  ma::internal::set_sweep_isa("default");
+  std::vector<Case> expected;
+  for (std::uint64_t seed = 0; seed < 4; ++seed) expected.push_back(solve(seed));
+  int compared = 0;
+  for (const char* isa : {"avx2", "avx512"}) {
+    try {
+      ma::internal::set_sweep_isa(isa);
+    } catch (const std::invalid_argument&) {
+      continue;  // this CPU does not run it
+    }
+    EXPECT_STREQ(ma::internal::sweep_isa(), isa);
+    for (std::uint64_t seed = 0; seed < 4; ++seed) {
+      const Case got = solve(seed);
+      const Case& want = expected[seed];
+      for (auto [g, w] : {std::pair{&got.elastic, &want.elastic},
+                          {&got.free, &want.free},
+                          {&got.penalised, &want.penalised},
+                          {&got.corridor, &want.corridor},
+                          {&got.anchored, &want.anchored},
+                          {&got.frame, &want.frame}}) {
+        EXPECT_EQ(g->energy, w->energy) << isa << " seed " << seed;  // bit for bit
+        EXPECT_EQ(g->regularization, w->regularization) << isa << " seed " << seed;
+        EXPECT_EQ(g->path, w->path) << isa << " seed " << seed;
+      }
+      ++compared;
+    }
+  }
+  ma::internal::set_sweep_isa("");
+  EXPECT_STREQ(ma::internal::sweep_isa(), baseline);
+  EXPECT_THROW(ma::internal::set_sweep_isa("sse9"), std::invalid_argument);
+  RecordProperty("instruction_sets_compared", compared);
 }

@@ -204,3 +204,37 @@ def test_energy_field(karate):
     assert field[0, 0] == 0 and field[-1, -1] == pytest.approx(end, rel=1e-9, abs=1e-9)
     assert np.all(field[inside] >= 0)
     assert ma.align(karate, target).energy_field is None
+
+
+@pytest.mark.parametrize("method,anchored", [*VARIANTS, ("ctw", False)])
+def test_every_instruction_set_gives_the_same_warp(samples, method, anchored):
+    """The DP kernel's inner loop runs on AVX-512, AVX2 or x86-64's baseline, the widest this CPU
+    has (dp_instruction_set()); each one this CPU runs gives the same warp and energy bit for bit,
+    on every method, on a real pair (the karate takes, whose 238 target frames are no multiple of
+    any vector width)."""
+    from motion_align import _native
+
+    ref, tgt = samples["karate_right_arm_1.bvh"], samples["karate_right_arm_2.bvh"]
+    chosen = _native.dp_instruction_set()
+    assert chosen in ("avx512", "avx2", "default")
+    runs = {}
+    try:
+        for isa in ("default", "avx2", "avx512"):
+            try:
+                _native.set_dp_instruction_set(isa)
+            except ValueError as error:
+                assert isa in str(error)  # this CPU does not run it, and the error says which
+                continue
+            warp = ma.align(ref, tgt, method=method, anchored=anchored)
+            runs[isa] = (warp.samples.tobytes(), warp.result.energy)
+    finally:
+        _native.set_dp_instruction_set("")
+    assert _native.dp_instruction_set() == chosen
+    assert "default" in runs and len(set(runs.values())) == 1, sorted(runs)
+
+
+def test_an_unknown_instruction_set_is_refused():
+    from motion_align import _native
+
+    with pytest.raises(ValueError, match="sse9"):
+        _native.set_dp_instruction_set("sse9")

@@ -189,4 +189,14 @@ DpResult frame_cost_dp(const RowMatrix& cost, const DpOptions& options = {},
 /// The warp through increasing path nodes, linear in between.
 Warp warp_from_path(const std::vector<std::pair<int, int>>& path);
 
+/// The instruction set the DP kernel's inner loop runs on: "avx512", "avx2" or "default"
+/// (x86-64's SSE2, or the compiler's default elsewhere); by default the widest this CPU runs.
+/// Every one gives the same scores bit for bit (no fused multiply-add).
+std::string dp_instruction_set();
+
+/// Makes the DP run on one instruction set ("" for the widest this CPU runs), for the whole
+/// process: for benchmarks and tests. Throws std::invalid_argument naming the sets this CPU runs
+/// for one it cannot run or does not know.
+void set_dp_instruction_set(const std::string& name);
+
 }  // namespace motion_align
