@@ -247,7 +247,13 @@ Solution run_dp(const GridView& whole, SubView&& sub, DpCost cost, const DpOptio
 }
 
 void require_finite(const RowMatrix& a, const char* what) {
-  if (!a.allFinite()) throw std::invalid_argument(std::string(what) + ": non-finite values");
+  // In memory order: Eigen's allFinite() walks column by column, across the rows of a row-major
+  // matrix (5 % of a 1000 x 1000 alignment on its cross-Gram matrix).
+  const double* const x = a.data();
+  const Eigen::Index size = a.size();
+  if (!Eigen::Map<const Eigen::ArrayXd>(x, size).allFinite()) {
+    throw std::invalid_argument(std::string(what) + ": non-finite values");
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <random>
 
 #include "internal/banded.hpp"
@@ -466,4 +467,28 @@ TEST(Dp, EveryInstructionSetGivesTheSameBits) {
   EXPECT_STREQ(ma::internal::sweep_isa(), baseline);
   EXPECT_THROW(ma::internal::set_sweep_isa("sse9"), std::invalid_argument);
   RecordProperty("instruction_sets_compared", compared);
+}
+
+// Features or a cross-Gram matrix with a non-finite value anywhere (the last row, the middle,
+// a corner) are refused with the problem named, never run.
+TEST(Dp, NonFiniteInputsAreRefused) {
+  std::mt19937_64 local(11);
+  const ma::RowMatrix q1 = random_features(40, 3, local);
+  const ma::RowMatrix q2 = random_features(50, 3, local);
+  for (auto [r, c] : {std::pair{39, 2}, {20, 1}, {0, 0}}) {
+    ma::RowMatrix bad = q1;
+    bad(r, c) = std::numeric_limits<double>::quiet_NaN();
+    try {
+      ma::elastic_dp(bad, q2);
+      ADD_FAILURE() << "NaN at " << r << ", " << c << " ran";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+    }
+  }
+  ma::RowMatrix gram = q1 * q2.transpose();
+  gram(39, 0) = std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd n1 = q1.rowwise().squaredNorm(), n2 = q2.rowwise().squaredNorm();
+  EXPECT_THROW(ma::elastic_dp_gram(gram, n1, n2), std::invalid_argument);
+  gram(39, 0) = 0.0;
+  EXPECT_NO_THROW(ma::elastic_dp_gram(gram, n1, n2));
 }
