@@ -181,8 +181,8 @@ Solution run_dp(const GridView& whole, SubView&& sub, DpCost cost, const DpOptio
         for (const auto& a : anchors) must_rows.push_back(a.first);
       }
     }
-    const Solution k =
-        run_kernel(whole, slopes, stencils, window, field, m, must_rows, ends, penalty);
+    const Solution k = run_kernel(whole, slopes, stencils, window, field, m, must_rows, ends,
+                                  penalty, options.threads);
     if (k.path.empty()) {
       throw std::invalid_argument(no_path_message(n, m, options.neighbourhood, ""));
     }

@@ -1,9 +1,11 @@
 // The DP kernel and its stencils: per row, every slope in one pass over the window (sweep_row).
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 
 #include "internal/kernel.hpp"
 #include "internal/sweep.hpp"
@@ -15,6 +17,35 @@ constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::uint8_t kNoPredecessor = 255;
 constexpr std::uint8_t kStart = 254;  // a free start: the path begins at this cell
+/// Grids from this many cells run on two threads where the options allow (DpOptions::threads).
+constexpr std::int64_t kSplitCells = 250'000;
+/// How many rows the left part may run ahead of the right (the buffer's extra rows).
+constexpr int kSlackRows = 56;
+
+bool is_full_window(const Window& w, int m) {
+  for (std::size_t i = 0; i < w.lo.size(); ++i) {
+    if (w.lo[i] != 0 || w.hi[i] != m - 1) return false;
+  }
+  return true;
+}
+
+/// Where a part of the grid waits for the other before a row, and says it has done one. Alone
+/// (no counters) it never waits.
+struct RowGate {
+  std::atomic<int>* mine = nullptr;         ///< the last row this part has done
+  const std::atomic<int>* other = nullptr;  ///< the last row the other part has done
+  int lag = 0;                              ///< row i waits for the other to have done row i + lag
+
+  void wait(int i) const {
+    if (!other) return;
+    for (int spin = 0; other->load(std::memory_order_acquire) < i + lag; ++spin) {
+      if (spin >= 64) std::this_thread::yield();  // a busy machine: give the core away
+    }
+  }
+  void done(int i) const {
+    if (mine) mine->store(i, std::memory_order_release);
+  }
+};
 
 }  // namespace
 
@@ -53,7 +84,7 @@ GridView full_gram_view(const RowMatrix& g, int i0, int j0, int sn, int sm) {
 Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
                     const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
                     double* field, Eigen::Index field_stride, const std::vector<int>& must_rows,
-                    const FreeEnds& ends, const SlopePenalty& penalty) {
+                    const FreeEnds& ends, const SlopePenalty& penalty, int threads) {
   const int n = score.n;
   const int m = score.m;
   // barrier[i]: the last row a step into row i may start from no earlier than.
@@ -63,8 +94,14 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
   }
   int max_a = 1;
   for (const Slope& s : slopes) max_a = std::max(max_a, s.a);
-  // Rolling buffer of the last max_a + 1 rows of scores (full width, -inf outside windows).
-  const int rows = max_a + 1;
+  // Two threads on one grid: the left columns' part runs ahead of the right's, which reads the
+  // left's last columns; only on a full window (on a band the parts' rows do not overlap).
+  const bool split = threads != 1 && std::thread::hardware_concurrency() >= 2 &&
+                     static_cast<std::int64_t>(n) * m >= kSplitCells && m >= 64 &&
+                     is_full_window(window, m);
+  // Rolling buffer of the last rows of scores (full width, -inf outside windows): max_a + 1, and
+  // with two parts kSlackRows more, so that the left part may run that far ahead of the right.
+  const int rows = max_a + 1 + (split ? kSlackRows : 0);
   std::vector<double> best(static_cast<std::size_t>(rows) * m, kNegInf);
   auto row_of = [&](int i) { return best.data() + static_cast<std::size_t>(i % rows) * m; };
   // One byte of back-pointer per window cell.
@@ -77,11 +114,6 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
   for (std::size_t s = 0; s < stencils.size(); ++s) {
     first_term[s + 1] = first_term[s] + stencils[s].size();
   }
-  std::vector<const double*> term_rows(first_term.back());
-  std::vector<int> term_offsets(first_term.back());
-  std::vector<double> term_weights(first_term.back());
-  std::vector<SlopeSweep> sweeps;
-  sweeps.reserve(slopes.size());
 
   row_of(0)[0] = 0.0;
   if (ends.target_start) {
@@ -93,49 +125,70 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
   // Free reference end: the best score on the last target frame, per row.
   std::vector<double> last_column(n, kNegInf);
   const bool costs = ends.tau != 0.0;
-  for (int i = 1; i < n; ++i) {
-    double* cur = row_of(i);
-    std::fill(cur, cur + m, kNegInf);
-    const int lo = window.lo[i];
-    const int hi = window.hi[i];
-    std::uint8_t* bp = back.data() + offset[i] - lo;
-    if (ends.reference_start && lo == 0) {
-      cur[0] = 0.0;
-      bp[0] = kStart;
-    }
-    sweeps.clear();
-    for (std::size_t s = 0; s < slopes.size(); ++s) {
-      const int a = slopes[s].a;
-      const int b = slopes[s].b;
-      if (i - a < barrier[i]) continue;
-      const int k = i - a;
-      const int j_begin = std::max(lo, window.lo[k] + b);
-      const int j_end = std::min(hi, window.hi[k] + b);  // inclusive
-      if (j_begin > j_end) continue;
-      const auto& stencil = stencils[s];
-      const std::size_t t0 = first_term[s];
-      for (std::size_t t = 0; t < stencil.size(); ++t) {
-        term_rows[t0 + t] = score.rows[k + stencil[t].u];
-        term_offsets[t0 + t] = stencil[t].v - b - score.col0[k + stencil[t].u];
-        term_weights[t0 + t] = stencil[t].weight;
+  // Rows 1 .. n-1 on the columns [c0, c1] (inclusive); each part its own slope tables.
+  auto sweep_part = [&](int c0, int c1, const RowGate& gate) {
+    std::vector<const double*> term_rows(first_term.back());
+    std::vector<int> term_offsets(first_term.back());
+    std::vector<double> term_weights(first_term.back());
+    std::vector<SlopeSweep> sweeps;
+    sweeps.reserve(slopes.size());
+    for (int i = 1; i < n; ++i) {
+      gate.wait(i);
+      double* cur = row_of(i);
+      std::fill(cur + c0, cur + c1 + 1, kNegInf);
+      const int lo = std::max(window.lo[i], c0);
+      const int hi = std::min(window.hi[i], c1);
+      std::uint8_t* bp = back.data() + offset[i] - window.lo[i];
+      if (ends.reference_start && window.lo[i] == 0 && c0 == 0) {
+        cur[0] = 0.0;
+        bp[0] = kStart;
       }
-      sweeps.push_back({row_of(k), b, term_rows.data() + t0, term_offsets.data() + t0,
-                        term_weights.data() + t0, static_cast<int>(stencil.size()),
-                        penalty.weight == 0.0 ? 0.0 : penalty.step(s, k, i), ends.tau,
-                        costs ? ends.p1[i] - ends.p1[k] : 0.0, costs ? ends.p2 : nullptr, j_begin,
-                        j_end, static_cast<std::uint8_t>(s)});
+      sweeps.clear();
+      for (std::size_t s = 0; s < slopes.size(); ++s) {
+        const int a = slopes[s].a;
+        const int b = slopes[s].b;
+        if (i - a < barrier[i]) continue;
+        const int k = i - a;
+        const int j_begin = std::max(lo, window.lo[k] + b);
+        const int j_end = std::min(hi, window.hi[k] + b);  // inclusive
+        if (j_begin > j_end) continue;
+        const auto& stencil = stencils[s];
+        const std::size_t t0 = first_term[s];
+        for (std::size_t t = 0; t < stencil.size(); ++t) {
+          term_rows[t0 + t] = score.rows[k + stencil[t].u];
+          term_offsets[t0 + t] = stencil[t].v - b - score.col0[k + stencil[t].u];
+          term_weights[t0 + t] = stencil[t].weight;
+        }
+        sweeps.push_back({row_of(k), b, term_rows.data() + t0, term_offsets.data() + t0,
+                          term_weights.data() + t0, static_cast<int>(stencil.size()),
+                          penalty.weight == 0.0 ? 0.0 : penalty.step(s, k, i), ends.tau,
+                          costs ? ends.p1[i] - ends.p1[k] : 0.0, costs ? ends.p2 : nullptr, j_begin,
+                          j_end, static_cast<std::uint8_t>(s)});
+      }
+      // Every slope into the row in one pass over its columns (sweep_row: in blocks, the row's
+      // best held in registers across the slopes, each slope's terms summed there too).
+      if (lo <= hi) sweep_row({sweeps.data(), static_cast<int>(sweeps.size()), lo, hi, cur, bp});
+      if (field) {
+        double* f = field + i * field_stride;
+        for (int j = lo; j <= hi; ++j) f[j] = cur[j] == kNegInf ? kNaN : cur[j];
+      }
+      // A path may not end where it starts: only cells reached by a step count as ends.
+      if (hi == m - 1 && !(bp[m - 1] == kStart || bp[m - 1] == kNoPredecessor)) {
+        last_column[i] = cur[m - 1];
+      }
+      gate.done(i);
     }
-    // Every slope into the row in one pass over its columns (sweep_row: in blocks, the row's
-    // best held in registers across the slopes, each slope's terms summed there too).
-    sweep_row({sweeps.data(), static_cast<int>(sweeps.size()), lo, hi, cur, bp});
-    if (field) {
-      double* f = field + i * field_stride;
-      for (int j = lo; j <= hi; ++j) f[j] = cur[j] == kNegInf ? kNaN : cur[j];
-    }
-    // A path may not end where it starts: only cells reached by a step count as ends.
-    if (hi == m - 1 && !(bp[m - 1] == kStart || bp[m - 1] == kNoPredecessor)) {
-      last_column[i] = cur[m - 1];
-    }
+  };
+  if (!split) {
+    sweep_part(0, m - 1, RowGate{});
+  } else {
+    // The left part may write row i once the right has left behind the row whose place in the
+    // buffer it takes (done >= i - rows + max_a); the right part reads row i - 1 of the left.
+    const int mid = m / 2;
+    std::atomic<int> left_done{0}, right_done{0};
+    std::thread right([&] { sweep_part(mid, m - 1, RowGate{&right_done, &left_done, -1}); });
+    sweep_part(0, mid - 1, RowGate{&left_done, &right_done, max_a - rows});
+    right.join();
   }
 
   Solution out;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <random>
@@ -491,4 +492,35 @@ TEST(Dp, NonFiniteInputsAreRefused) {
   EXPECT_THROW(ma::elastic_dp_gram(gram, n1, n2), std::invalid_argument);
   gram(39, 0) = 0.0;
   EXPECT_NO_THROW(ma::elastic_dp_gram(gram, n1, n2));
+}
+
+// A full window of at least 250,000 cells runs on two threads (the left columns ahead of the
+// right): the same energy, path and energy field bit for bit as on one, with free ends and a
+// slope penalty too; an odd width puts the split off the middle of a vector block.
+TEST(Dp, TwoThreadsOnOneGridGiveTheSameBits) {
+  std::mt19937_64 local(5);
+  const ma::RowMatrix q1 = random_features(601, 3, local);
+  const ma::RowMatrix q2 = random_features(517, 3, local);
+  for (int variant = 0; variant < 3; ++variant) {
+    ma::DpOptions o;
+    o.keep_energy_field = variant != 1;  // free ends keep no field
+    ma::DpTerms t;
+    if (variant == 1) {
+      t.free_target_start = t.free_target_end = t.free_reference_end = true;
+      t.free_end_weight = 0.2;
+    }
+    if (variant == 2) t.slope_penalty = 0.5;
+    o.threads = 1;
+    const ma::DpResult one = ma::elastic_dp(q1, q2, o, t);
+    o.threads = 2;
+    const ma::DpResult two = ma::elastic_dp(q1, q2, o, t);
+    EXPECT_EQ(one.energy, two.energy) << "variant " << variant;
+    EXPECT_EQ(one.path, two.path) << "variant " << variant;
+    EXPECT_EQ(one.cells, two.cells);
+    ASSERT_EQ(one.energy_field.size(), two.energy_field.size());
+    EXPECT_EQ(std::memcmp(one.energy_field.data(), two.energy_field.data(),
+                          sizeof(double) * one.energy_field.size()),
+              0)
+        << "variant " << variant;  // bit for bit, NaN outside the reachable cells included
+  }
 }

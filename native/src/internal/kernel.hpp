@@ -75,11 +75,13 @@ struct SlopePenalty {
 /// Maximises the sum over path edges of sum_t weight_t * score[k + u_t][l + v_t], less each
 /// step's slope penalty, from (0, 0) to (n-1, m-1) inside `window`, with a node on every row of
 /// `must_rows` (no step jumps over one). Writes each window cell's best score to `field` (row
-/// stride `field_stride`) when not null.
+/// stride `field_stride`) when not null. `threads` other than 1 (0: as many as the CPU has) lets
+/// a full window of at least 250,000 cells run on two threads, the left columns ahead of the
+/// right: the same cells, scores and path as on one.
 Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
                     const std::vector<std::vector<StencilTerm>>& stencils, const Window& window,
                     double* field, Eigen::Index field_stride,
                     const std::vector<int>& must_rows = {}, const FreeEnds& ends = {},
-                    const SlopePenalty& penalty = {});
+                    const SlopePenalty& penalty = {}, int threads = 1);
 
 }  // namespace motion_align::internal
