@@ -156,8 +156,8 @@ OPTIONS: tuple[Option, ...] = (
            ("dp.neighbourhood",), None, frozenset({"cli"}), "dp"),
     Option("window", "window", "the DP's window (lo, hi): per reference frame, the target "
            "frames it may pair with", (), None, frozenset(), "dp"),
-    Option("threads", "int", "threads of the per-joint DPs and sub-grids (0: all cores)",
-           ("dp.threads",), None, frozenset(), "dp"),
+    Option("threads", "int", "threads of the per-joint DPs, sub-grids and the two halves of one "
+           "large DP (0: all cores)", ("dp.threads",), None, frozenset(), "dp"),
     Option("keep_energy_field", "bool", "keep the DP's energy field (warp.energy_field)",
            ("dp.keep_energy_field",), None, frozenset(), "dp"),
     Option("smoothing", "int", "Savitzky-Golay half-window in frames before differentiation "

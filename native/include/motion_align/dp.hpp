@@ -66,8 +66,9 @@ struct DpOptions {
   std::vector<double> anchor_tolerances;
   /// Keep the accumulated energy of every cell in DpResult::energy_field (N x M).
   bool keep_energy_field = false;
-  /// Threads for the independent sub-grids of tolerance-0 anchors, and in align() for the
-  /// per-joint DPs (0 = hardware concurrency).
+  /// Threads for the independent sub-grids of tolerance-0 anchors, in align() for the per-joint
+  /// DPs, and for one DP on a full window of at least 250,000 cells, which runs on two (its left
+  /// and right columns; the same result as on one). 0 = hardware concurrency; 1: one thread.
   int threads = 0;
 
   /// Whether the options that do not depend on the grid are in range (neighbourhood in 1..16,
