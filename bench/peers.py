@@ -55,21 +55,25 @@ def main() -> int:
     isa = _native.dp_instruction_set()
     print(f"CPU: {cpu_name()}; the DP's inner loop runs on {isa} (dp_instruction_set())")
     print(
-        "elastic DP (35 slopes, d = 3) vs fdasrsf optimum_reparam_curve (DP) and "
-        "dtaidistance DTW warping_path; medians in one run. 'baseline': the same DP on x86-64's "
-        "SSE2 variant (set_dp_instruction_set('default')), what a CPU without AVX2 runs; the "
-        "same bits\n"
+        "elastic DP (35 slopes, d = 3) vs fdasrsf optimum_reparam_curve (DP) and dtaidistance "
+        "DTW warping_path; medians in one run; ours on one thread, as dtaidistance. '2 threads': "
+        "one DP on two (a full window of at least 250,000 cells splits its columns), × one "
+        "thread. 'baseline': one thread on x86-64's SSE2 variant (set_dp_instruction_set("
+        "'default')), what a CPU without AVX2 runs. The same bits on every variant\n"
     )
     print(
-        "| N = M | ours, intervals ms | Mcells/s | ours / dtaidistance | baseline ms | ours, "
-        "fdasrsf's samples ms | fdasrsf ms | × faster | dtaidistance DTW ms | energy ours / "
-        "fdasrsf |"
+        "| N = M | ours, intervals ms | Mcells/s | ours / dtaidistance | 2 threads ms | "
+        "baseline ms | ours, fdasrsf's samples ms | fdasrsf ms | × faster | "
+        "dtaidistance DTW ms | energy ours / fdasrsf |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     srvt = _native.SrvtOptions()
     srvt.smoothing, srvt.speed_guard = 0, 1e-3
     model, on_frames = _native.DpOptions(), _native.DpTerms()
     model.neighbourhood = 7
+    model.threads = 1  # one thread, as dtaidistance; `two` below
+    two = _native.DpOptions()
+    two.neighbourhood, two.threads = 7, 2
     on_frames.features_on_frames = True
     for n in SIZES:
         ref = motion.resampled(n)
@@ -80,6 +84,7 @@ def main() -> int:
         q1c, q2c = _native.srvt(c1, srvt), _native.srvt(c2, srvt)
         cells_model = timed(lambda a=q1c, b=q2c: _native.elastic_dp(a, b, model), REPEATS[n])
         cells = _native.elastic_dp(q1c, q2c, model).cells
+        threads2 = timed(lambda a=q1c, b=q2c: _native.elastic_dp(a, b, two), REPEATS[n])
         _native.set_dp_instruction_set("default")
         baseline = timed(lambda a=q1c, b=q2c: _native.elastic_dp(a, b, model), REPEATS[n])
         _native.set_dp_instruction_set("")
@@ -87,6 +92,7 @@ def main() -> int:
         t_cells, t_dtw = median_ms(cells_model), median_ms(dtw)
         head = (
             f"| {n} | {t_cells:.2f} | {cells / t_cells / 1e3:.1f} | {t_cells / t_dtw:.1f} | "
+            f"{median_ms(threads2):.2f} ({t_cells / median_ms(threads2):.2f}×) | "
             f"{median_ms(baseline):.2f} |"
         )
         if n > FDASRSF_MAX:
