@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "internal/kernel.hpp"
@@ -186,9 +188,33 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
     // buffer it takes (done >= i - rows + max_a); the right part reads row i - 1 of the left.
     const int mid = m / 2;
     std::atomic<int> left_done{0}, right_done{0};
-    std::thread right([&] { sweep_part(mid, m - 1, RowGate{&right_done, &left_done, -1}); });
-    sweep_part(0, mid - 1, RowGate{&left_done, &right_done, max_a - rows});
-    right.join();
+    // A part that throws (out of memory) says it has done every row, so that the other never
+    // waits for it, and its exception is rethrown once both have stopped.
+    std::exception_ptr right_error;
+    std::thread right;
+    try {
+      right = std::thread([&] {
+        try {
+          sweep_part(mid, m - 1, RowGate{&right_done, &left_done, -1});
+        } catch (...) {
+          right_error = std::current_exception();
+          right_done.store(n, std::memory_order_release);
+        }
+      });
+    } catch (const std::system_error&) {  // no thread to be had: the whole row on this one
+      sweep_part(0, m - 1, RowGate{});
+    }
+    if (right.joinable()) {
+      try {
+        sweep_part(0, mid - 1, RowGate{&left_done, &right_done, max_a - rows});
+      } catch (...) {
+        left_done.store(n, std::memory_order_release);
+        right.join();
+        throw;
+      }
+      right.join();
+    }
+    if (right_error) std::rethrow_exception(right_error);
   }
 
   Solution out;
