@@ -249,9 +249,7 @@ Solution run_dp(const GridView& whole, SubView&& sub, DpCost cost, const DpOptio
 void require_finite(const RowMatrix& a, const char* what) {
   // In memory order: Eigen's allFinite() walks column by column, across the rows of a row-major
   // matrix (5 % of a 1000 x 1000 alignment on its cross-Gram matrix).
-  const double* const x = a.data();
-  const Eigen::Index size = a.size();
-  if (!Eigen::Map<const Eigen::ArrayXd>(x, size).allFinite()) {
+  if (!Eigen::Map<const Eigen::ArrayXd>(a.data(), a.size()).allFinite()) {
     throw std::invalid_argument(std::string(what) + ": non-finite values");
   }
 }

@@ -146,7 +146,7 @@ struct Simd {
     store();
   }
 
-  /// The row: Chains * W columns at a time, then W at a time, then each slope on the last few.
+  /// The row: Chains * W columns at a time, then W at a time, then the last few one by one.
   template <int Chains>
   static MOTION_ALIGN_INLINE void row(const RowSweep& r) {
     int j0 = r.lo;
@@ -156,7 +156,7 @@ struct Simd {
     for (int q = 0; q < r.count; ++q) {
       const SlopeSweep& s = r.slopes[q];
       const int from = std::max(j0, s.j_begin);
-      if (from <= s.j_end) stretch(s, from, s.j_end, r.cur, r.back);
+      if (from <= s.j_end) columns(s, from, s.j_end, r.cur, r.back);
     }
   }
 };
@@ -210,36 +210,28 @@ void sweep_row(const RowSweep& r) {
   chosen().load(std::memory_order_relaxed)(r);
 }
 
-const char* sweep_isa() {
-  const Sweep fn = chosen().load();
-#ifdef MOTION_ALIGN_X86_DISPATCH
-  if (fn == row_avx512) return "avx512";
-  if (fn == row_avx2) return "avx2";
-#endif
-  (void)fn;
-  return "default";
-}
-
-void set_sweep_isa(const char* name) {
-  const std::string n = name ? name : "";
-  Sweep fn = n.empty() ? best() : variant(n);
-  if (!fn) {
-    throw std::invalid_argument(
-        "sweep_isa: '" + n + "' is not an instruction set this CPU runs (avx512, avx2, default)");
-  }
-  chosen().store(fn);
-}
-
 }  // namespace motion_align::internal
 
 namespace motion_align {
 
 std::string dp_instruction_set() {
-  return internal::sweep_isa();
+  const internal::Sweep fn = internal::chosen().load();
+#ifdef MOTION_ALIGN_X86_DISPATCH
+  if (fn == internal::row_avx512) return "avx512";
+  if (fn == internal::row_avx2) return "avx2";
+#endif
+  (void)fn;
+  return "default";
 }
 
 void set_dp_instruction_set(const std::string& name) {
-  internal::set_sweep_isa(name.c_str());
+  const internal::Sweep fn = name.empty() ? internal::best() : internal::variant(name);
+  if (!fn) {
+    throw std::invalid_argument("set_dp_instruction_set: '" + name +
+                                "' is not an instruction set this CPU runs (avx512, avx2, "
+                                "default)");
+  }
+  internal::chosen().store(fn);
 }
 
 }  // namespace motion_align

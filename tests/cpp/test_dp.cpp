@@ -8,7 +8,6 @@
 
 #include "internal/banded.hpp"
 #include "internal/stencil.hpp"
-#include "internal/sweep.hpp"
 #include "motion_align/dp.hpp"
 
 namespace ma = motion_align;
@@ -436,18 +435,18 @@ TEST(Dp, EveryInstructionSetGivesTheSameBits) {
     c.frame = ma::frame_cost_dp(cost, {}, {});
     return c;
   };
-  const char* const baseline = ma::internal::sweep_isa();
-  ma::internal::set_sweep_isa("default");
+  const std::string baseline = ma::dp_instruction_set();
+  ma::set_dp_instruction_set("default");
   std::vector<Case> expected;
   for (std::uint64_t seed = 0; seed < 4; ++seed) expected.push_back(solve(seed));
   int compared = 0;
   for (const char* isa : {"avx2", "avx512"}) {
     try {
-      ma::internal::set_sweep_isa(isa);
+      ma::set_dp_instruction_set(isa);
     } catch (const std::invalid_argument&) {
       continue;  // this CPU does not run it
     }
-    EXPECT_STREQ(ma::internal::sweep_isa(), isa);
+    EXPECT_EQ(ma::dp_instruction_set(), isa);
     for (std::uint64_t seed = 0; seed < 4; ++seed) {
       const Case got = solve(seed);
       const Case& want = expected[seed];
@@ -464,9 +463,9 @@ TEST(Dp, EveryInstructionSetGivesTheSameBits) {
       ++compared;
     }
   }
-  ma::internal::set_sweep_isa("");
-  EXPECT_STREQ(ma::internal::sweep_isa(), baseline);
-  EXPECT_THROW(ma::internal::set_sweep_isa("sse9"), std::invalid_argument);
+  ma::set_dp_instruction_set("");
+  EXPECT_EQ(ma::dp_instruction_set(), baseline);
+  EXPECT_THROW(ma::set_dp_instruction_set("sse9"), std::invalid_argument);
   RecordProperty("instruction_sets_compared", compared);
 }
 

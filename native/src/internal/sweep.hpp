@@ -38,15 +38,9 @@ struct RowSweep {
 };
 
 /// Runs one row with the widest instruction set this CPU has (AVX-512, AVX2 or x86-64's SSE2;
-/// elsewhere the compiler's default). Every variant does the same IEEE operations in the same
-/// order (no fused multiply-add): the scores are bit for bit the same on every CPU.
+/// elsewhere the compiler's default), or the one set_dp_instruction_set() chose (dp.hpp). Every
+/// variant does the same IEEE operations in the same order (no fused multiply-add): the scores
+/// are bit for bit the same on every CPU.
 void sweep_row(const RowSweep& row);
-
-/// The instruction set sweep_row() uses: "avx512", "avx2" or "default".
-const char* sweep_isa();
-
-/// Forces an instruction set ("avx512", "avx2", "default", or "" for the best this CPU has);
-/// for tests. Throws std::invalid_argument for a name this CPU cannot run.
-void set_sweep_isa(const char* name);
 
 }  // namespace motion_align::internal
