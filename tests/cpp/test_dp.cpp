@@ -517,9 +517,11 @@ TEST(Dp, TwoThreadsOnOneGridGiveTheSameBits) {
     EXPECT_EQ(one.path, two.path) << "variant " << variant;
     EXPECT_EQ(one.cells, two.cells);
     ASSERT_EQ(one.energy_field.size(), two.energy_field.size());
-    EXPECT_EQ(std::memcmp(one.energy_field.data(), two.energy_field.data(),
-                          sizeof(double) * one.energy_field.size()),
-              0)
-        << "variant " << variant;  // bit for bit, NaN outside the reachable cells included
+    if (one.energy_field.size() > 0) {  // an empty field's data() is null: nothing to compare
+      EXPECT_EQ(std::memcmp(one.energy_field.data(), two.energy_field.data(),
+                            sizeof(double) * one.energy_field.size()),
+                0)
+          << "variant " << variant;  // bit for bit, NaN outside the reachable cells included
+    }
   }
 }
