@@ -88,6 +88,39 @@ struct Simd {
     columns(s, j, to, cur, back);
   }
 
+  /// One slope on the W columns from j0 (inside its range), kept only on columns [from, to]: the
+  /// few columns at the ends of a slope's range that the row's blocks leave, in one vector.
+  static MOTION_ALIGN_INLINE void masked(const SlopeSweep& s, int j0, int from, int to, double* cur,
+                                         std::uint8_t* back) {
+    Mask lane;
+    for (int l = 0; l < W; ++l) lane[l] = j0 + l;
+    const Mask keep = (lane >= from) & (lane <= to);
+    Lanes sum = load(s.prev - s.b + j0) - s.fixed;
+    for (int t = 0; t < s.terms; ++t) sum += s.weights[t] * load(s.rows[t] + (j0 + s.offsets[t]));
+    if (s.p2) sum -= s.tau * ((s.rows_norm + load(s.p2 + j0)) - load(s.p2 + j0 - s.b));
+    const Lanes best = load(cur + j0);
+    const Mask wins = (sum > best) & keep;
+    const Lanes kept = wins ? sum : best;
+    std::memcpy(cur + j0, &kept, sizeof kept);
+    Tags t;
+    std::memcpy(&t, back + j0, sizeof t);
+    const Mask slope = Mask{} + static_cast<std::int64_t>(s.tag);
+    const Mask tags = wins ? slope : __builtin_convertvector(t, Mask);
+    t = __builtin_convertvector(tags, Tags);
+    std::memcpy(back + j0, &t, sizeof t);
+  }
+
+  /// One slope on columns [from, to] of a range at least W wide: W at a time, the rest in one
+  /// more vector inside the range (masked()).
+  static MOTION_ALIGN_INLINE void edge(const SlopeSweep& s, int from, int to, double* cur,
+                                       std::uint8_t* back) {
+    int j = from;
+    for (; j + W - 1 <= to; j += W) masked(s, j, j, to, cur, back);
+    if (j > to) return;
+    const int j0 = std::min(j, s.j_end - W + 1);
+    masked(s, j0, j, to, cur, back);
+  }
+
   /// Chains * W columns from j0 through every slope, the row's best and back-pointers held in
   /// registers from the first slope to the last (stored once). Each block of W columns has its
   /// own sum, a dependency chain of its own, so that the adder's latency is hidden behind the
@@ -146,17 +179,45 @@ struct Simd {
     store();
   }
 
-  /// The row: Chains * W columns at a time, then W at a time, then the last few one by one.
+  /// Blocks of Chains * W columns from j0 while they fit before hi, then of half as many chains,
+  /// down to one: j0 ends past the last column a block covered.
+  template <int Chains>
+  static MOTION_ALIGN_INLINE void blocks(const RowSweep& r, int& j0, int hi) {
+    for (; j0 + Chains * W - 1 <= hi; j0 += Chains * W) block<Chains>(r, j0);
+    if constexpr (Chains > 1) blocks<Chains / 2>(r, j0, hi);
+  }
+
+  /// The row. The columns every slope covers (all but the first few: a slope of b target frames
+  /// starts b columns in) run in blocks of Chains * W, then of fewer chains; the last few, fewer
+  /// than W, in one more block of W that ends on the last (a column run twice keeps its score
+  /// and back-pointer: no slope beats it strictly a second time). The columns only some slopes
+  /// cover run slope by slope, in order, before and after, in vectors of W that stay inside each
+  /// slope's range and keep only those columns (edge()). A window narrower than W: each slope
+  /// over its range, in order.
   template <int Chains>
   static MOTION_ALIGN_INLINE void row(const RowSweep& r) {
-    int j0 = r.lo;
-    for (; j0 + Chains * W - 1 <= r.hi; j0 += Chains * W) block<Chains>(r, j0);
-    for (; j0 + W - 1 <= r.hi; j0 += W) block<1>(r, j0);
-    if (j0 > r.hi) return;
+    int inner_lo = r.lo, inner_hi = r.hi;
+    for (int q = 0; q < r.count; ++q) {
+      inner_lo = std::max(inner_lo, r.slopes[q].j_begin);
+      inner_hi = std::min(inner_hi, r.slopes[q].j_end);
+    }
+    if (inner_hi - inner_lo + 1 < W) {
+      for (int q = 0; q < r.count; ++q) {
+        const SlopeSweep& s = r.slopes[q];
+        stretch(s, s.j_begin, s.j_end, r.cur, r.back);
+      }
+      return;
+    }
     for (int q = 0; q < r.count; ++q) {
       const SlopeSweep& s = r.slopes[q];
-      const int from = std::max(j0, s.j_begin);
-      if (from <= s.j_end) columns(s, from, s.j_end, r.cur, r.back);
+      if (s.j_begin < inner_lo) edge(s, s.j_begin, inner_lo - 1, r.cur, r.back);
+    }
+    int j0 = inner_lo;
+    blocks<Chains>(r, j0, inner_hi);
+    if (j0 <= inner_hi) block<1>(r, inner_hi - W + 1);
+    for (int q = 0; q < r.count; ++q) {
+      const SlopeSweep& s = r.slopes[q];
+      if (s.j_end > inner_hi) edge(s, inner_hi + 1, s.j_end, r.cur, r.back);
     }
   }
 };

@@ -5,6 +5,8 @@
 #include <functional>
 #include <limits>
 #include <random>
+#include <string>
+#include <tuple>
 
 #include "internal/banded.hpp"
 #include "internal/stencil.hpp"
@@ -196,6 +198,60 @@ TEST(Dp, MatchesBruteForceOnSmallGrids) {
     EXPECT_NEAR(path_energy(q1, q2, dp.path), dp.energy, kEnergyTolerance);
     EXPECT_EQ(dp.path, best_path) << "trial " << trial;
   }
+}
+
+// The least energy into every cell of `window`, cell by cell over the grid, each step's energy
+// from path_energy (not the DP's stencils): a reference for grids too wide to enumerate.
+double reference_dp(const ma::RowMatrix& q1, const ma::RowMatrix& q2, int size,
+                    const ma::Window& window) {
+  const int n = static_cast<int>(q1.rows()) + 1, m = static_cast<int>(q2.rows()) + 1;
+  const auto slopes = ma::slope_neighbourhood(size);
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> best(static_cast<std::size_t>(n) * m, inf);
+  best[0] = 0.0;
+  for (int i = 1; i < n; ++i) {
+    for (int j = window.lo[i]; j <= window.hi[i]; ++j) {
+      for (const auto& s : slopes) {
+        const int k = i - s.a, l = j - s.b;
+        if (k < 0 || l < window.lo[k] || l > window.hi[k]) continue;
+        const double from = best[static_cast<std::size_t>(k) * m + l];
+        if (from == inf) continue;
+        const double e = from + path_energy(q1, q2, {{k, l}, {i, j}});
+        best[static_cast<std::size_t>(i) * m + j] =
+            std::min(best[static_cast<std::size_t>(i) * m + j], e);
+      }
+    }
+  }
+  return best.back();
+}
+
+// Grids wide enough for every part of a row's sweep (the blocks of each width, the columns only
+// some slopes reach, the last block that ends on the row's last column), full and banded, on
+// every instruction set this CPU runs: the least energy of a cell-by-cell reference.
+TEST(Dp, MatchesACellByCellReferenceOnWideGrids) {
+  std::mt19937_64 rng(8);
+  const std::string baseline = ma::dp_instruction_set();
+  for (const auto& [n, m, radius] :
+       {std::tuple{10, 14, -1}, std::tuple{24, 41, -1}, std::tuple{41, 24, -1},
+        std::tuple{71, 76, -1}, std::tuple{60, 90, 6}, std::tuple{90, 60, 13}}) {
+    const ma::RowMatrix q1 = random_features(n - 1, 3, rng);
+    const ma::RowMatrix q2 = random_features(m - 1, 3, rng);
+    ma::DpOptions o;
+    if (radius > 0) o.window = diagonal_band(n, m, radius);
+    const ma::Window window = radius > 0 ? o.window : ma::full_window(n, m);
+    const double want = reference_dp(q1, q2, o.neighbourhood, window);
+    for (const char* isa : {"default", "avx2", "avx512"}) {
+      try {
+        ma::set_dp_instruction_set(isa);
+      } catch (const std::invalid_argument&) {
+        continue;  // this CPU does not run it
+      }
+      const ma::DpResult dp = ma::elastic_dp(q1, q2, o);
+      EXPECT_NEAR(dp.energy, want, kEnergyTolerance) << n << " x " << m << " on " << isa;
+      EXPECT_NEAR(path_energy(q1, q2, dp.path), dp.energy, kEnergyTolerance);
+    }
+  }
+  ma::set_dp_instruction_set(baseline);
 }
 
 TEST(Dp, IdentityIsOptimalForEqualFeatures) {
