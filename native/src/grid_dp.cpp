@@ -271,6 +271,11 @@ std::vector<double> anchor_prior(const std::vector<std::pair<double, double>>& a
   return out;
 }
 
+std::int64_t estimate_size(const Grid& grid, const AlignOptions& options) {
+  const std::int64_t share = std::max(kEstimateFloor, grid.cells() / kEstimateShare);
+  return std::min({grid.cells(), share, options.estimate_cells});
+}
+
 Estimate estimate(const Grid& grid, const AlignOptions& options, std::int64_t cells) {
   const auto [nc, mc] = coarse_size(grid, cells);
   const Grid g = nc == grid.n && mc == grid.m ? grid : coarse_grid(grid, nc, mc);

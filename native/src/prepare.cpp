@@ -195,6 +195,13 @@ internal::Grid grid_of(const Problem& p) {
              : internal::elastic_grid(p.q1, p.q2, p.cross);
 }
 
+// prepare()'s estimate of a problem, on a `divisor`-th of the estimate's cells.
+internal::Estimate estimate_of(const Problem& p, const AlignOptions& o, std::int64_t divisor = 1,
+                               const AlignOptions* dp = nullptr) {
+  const internal::Grid grid = grid_of(p);
+  return internal::estimate(grid, dp ? *dp : o, internal::estimate_size(grid, o) / divisor);
+}
+
 // The features of a variant for its method (ctw: srvt_r3, its start).
 void make_features(Variant& v, const AlignOptions& o) {
   Problem& p = v.problem;
@@ -207,9 +214,26 @@ void make_features(Variant& v, const AlignOptions& o) {
   }
 }
 
+// Elastic features (F x 3J) of a motion turned by `heading` (radians) about the vertical, from
+// its own: the turn applied to each joint's feature. Exact for the methods whose turn matters
+// (MethodTraits::turn_matters): their features turn with the motion and ignore a shift.
+RowMatrix turned_features(const RowMatrix& q, double heading) {
+  const double c = std::cos(heading), s = std::sin(heading);
+  RowMatrix out = q;
+  for (Eigen::Index j = 0; j + 2 < q.cols(); j += 3) {
+    out.col(j) = c * q.col(j) - s * q.col(j + 1);
+    out.col(j + 1) = s * q.col(j) + c * q.col(j + 1);
+  }
+  return out;
+}
+
 // The floor frame: the turn and shift of the target fitted with the warp, a 2-D Procrustes fit
 // of the paired frames and a coarse DP in turn, from the fit of the linear pairing, until the
-// turn moves by less than 0.05 degrees (at most 8 rounds). The last estimate is kept.
+// turn moves by less than 0.05 degrees (at most 8 rounds), then once more on the estimate's own
+// cells and slopes, whose energy is the mismatch. The rounds before the last only bring the turn
+// near (the last fit moves it by a fraction of a degree whatever they found): a quarter of the
+// estimate's cells and slopes of 2 frames at most (if the grid allows). The features are computed
+// once and turned each round. The last estimate is kept.
 internal::Estimate fit_floor(Variant& v, const AlignOptions& o, std::int64_t* cells) {
   Problem& p = v.problem;
   const Motion original = v.b;
@@ -217,21 +241,46 @@ internal::Estimate fit_floor(Variant& v, const AlignOptions& o, std::int64_t* ce
   internal::Estimate est;
   constexpr int kRounds = 8;
   const double settled = 0.05 * M_PI / 180.0;
-  for (int round = 1; round <= kRounds; ++round) {
-    v.b = turned(original, fit.heading, fit.target_centre, fit.reference_centre);
+  const bool turning = traits_of(o.method).turn_matters;
+  RowMatrix own;            // the original target's features
+  AlignOptions coarse = o;  // the rounds before the last: slopes up to 2 frames, or as steep as
+                            // the coarse grid's sides need
+  if (turning) {
     make_features(v, o);
-    est = internal::estimate(grid_of(p), o, o.estimate_cells);
+    const internal::Grid grid = grid_of(p);
+    const auto [nc, mc] = internal::coarse_size(grid, internal::estimate_size(grid, o) / 4);
+    const double steep =
+        std::max((mc - 1.0) / std::max(1, nc - 1), (nc - 1.0) / std::max(1, mc - 1));
+    coarse.dp.neighbourhood =
+        std::min(o.dp.neighbourhood, std::max(2, static_cast<int>(std::ceil(steep))));
+    own = std::move(p.q2);
+  }
+  int rounds = turning ? kRounds + 1 : 1;
+  for (int round = 1; round <= rounds; ++round) {
+    if (turning) {
+      p.q2 = turned_features(own, fit.heading);
+    } else {
+      v.b = turned(original, fit.heading, fit.target_centre, fit.reference_centre);
+      make_features(v, o);
+    }
+    const bool last = round == rounds;
+    est = last ? estimate_of(p, o) : estimate_of(p, o, 4, &coarse);
     *cells += est.cells;
     p.turn.rounds = round;
     const FloorFit next =
         floor_fit(v.a, original, est.warp, est.reference_range.first, est.target_range.first);
     const bool done = std::abs(angle_difference(next.heading, fit.heading)) < settled;
     fit = next;
-    if (done || !traits_of(o.method).turn_matters) break;
+    if (last) break;
+    if (done) rounds = round + 1;  // settled: the last round on the estimate's cells
   }
   v.b = turned(original, fit.heading, fit.target_centre, fit.reference_centre);
   v.full_b = turned(v.full_b, fit.heading, fit.target_centre, fit.reference_centre);
-  make_features(v, o);
+  if (turning) {
+    p.q2 = turned_features(own, fit.heading);
+  } else {
+    make_features(v, o);
+  }
   p.turn.frame = FeatureFrame::Floor;
   p.turn.heading = fit.heading;
   p.turn.translation = fit.reference_centre - fit.target_centre;
@@ -382,9 +431,7 @@ Problem prepare(const Motion& reference, const Motion& target, const AlignOption
     if (mirrors.size() > 1) {
       // Auto: both ways with the same features (ctw: its srvt_r3 start), the lower energy wins.
       if (!has_estimate) {
-        est = o.method == Method::Keyframes
-                  ? internal::Estimate{}
-                  : internal::estimate(grid_of(v.problem), o, o.estimate_cells);
+        est = o.method == Method::Keyframes ? internal::Estimate{} : estimate_of(v.problem, o);
         cells += est.cells;
         has_estimate = true;
       }
@@ -421,7 +468,7 @@ Problem prepare(const Motion& reference, const Motion& target, const AlignOption
     }
     if (stiffness_of(o) > 0) {
       if (!estimated) {
-        best_estimate = internal::estimate(grid_of(p), o, o.estimate_cells);
+        best_estimate = estimate_of(p, o);
         cells += best_estimate.cells;
       }
       p.mismatch = best_estimate.normalized_energy;

@@ -86,6 +86,42 @@ TEST(Features, GramCostIsRotationInvariantAndZeroOnTheDiagonal) {
   EXPECT_GT(same.maxCoeff(), 1.0);
 }
 
+// The floor frame's turn rounds turn the target's features instead of recomputing them
+// (prepare.cpp, turned_features): the features of every method whose turn matters turn with
+// the motion about the vertical and ignore a shift.
+TEST(Features, ElasticFeaturesTurnWithTheMotion) {
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> n(0.0, 1.0);
+  ma::Motion a;
+  a.positions.resize(60, 3 * 4);
+  for (int k = 0; k < a.frames(); ++k) {  // smooth paths: sums of a few sines
+    for (int c = 0; c < a.positions.cols(); ++c) {
+      a.positions(k, c) = std::sin(0.11 * k * (1 + c % 5) + c) + 0.1 * n(rng);
+    }
+  }
+  const double heading = 1.1, c = std::cos(heading), s = std::sin(heading);
+  ma::Motion b = a;
+  for (int k = 0; k < b.frames(); ++k) {
+    for (int j = 0; j < b.joints(); ++j) {
+      const double x = a.positions(k, 3 * j), y = a.positions(k, 3 * j + 1);
+      b.positions(k, 3 * j) = c * x - s * y + 3.0;
+      b.positions(k, 3 * j + 1) = s * x + c * y - 2.0;
+    }
+  }
+  for (const ma::Method method : {ma::Method::SrvtR3, ma::Method::SrvtS2}) {
+    ASSERT_TRUE(ma::traits_of(method).turn_matters);
+    const ma::RowMatrix qa = method == ma::Method::SrvtR3 ? ma::srvt_r3(a) : ma::srvt_s2(a);
+    const ma::RowMatrix qb = method == ma::Method::SrvtR3 ? ma::srvt_r3(b) : ma::srvt_s2(b);
+    ma::RowMatrix turned = qa;
+    for (Eigen::Index j = 0; j < qa.cols(); j += 3) {
+      turned.col(j) = c * qa.col(j) - s * qa.col(j + 1);
+      turned.col(j + 1) = s * qa.col(j) + c * qa.col(j + 1);
+    }
+    EXPECT_LT((qb - turned).cwiseAbs().maxCoeff(), 1e-9 * qa.cwiseAbs().maxCoeff())
+        << ma::method_name(method);
+  }
+}
+
 TEST(Dp, FrameCostDpIsReflexiveAndPassesAnchorsExactlyAtToleranceZero) {
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> u(0.0, 1.0);

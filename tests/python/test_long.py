@@ -10,8 +10,10 @@ import motion_align as ma
 from conftest import DATA
 from test_cli import run
 
-#: coarse-to-fine against the full DP, L1 points (measured: srvt_r3 0.0, gram 0.00084).
-COARSE_GAP_POINTS = 0.0013
+#: coarse-to-fine against the full DP, L1 points (measured: srvt_r3 0.0, gram 0.0024 — 0.03 of
+#: a frame over 1247 — with the mismatch estimated on 77,000 cells; 0.00084 on 250,000, whose
+#: smaller mismatch made the slope penalty 11 times weaker).
+COARSE_GAP_POINTS = 0.0035
 
 
 @pytest.fixture(scope="module")

@@ -184,8 +184,9 @@ OPTIONS: tuple[Option, ...] = (
            frozenset(), "long"),
     Option("band", "int", "coarse-to-fine: target frames on either side of the coarser path",
            ("band",), None, frozenset(), "long"),
-    Option("estimate_cells", "int", "cells of the coarse alignments behind the stiffness, the "
-           "floor's turn and mirror auto", ("estimate_cells",), None, frozenset(), "long"),
+    Option("estimate_cells", "int", "at most this many cells (else 1/16 of the grid, at least "
+           "62,500) for the coarse alignments behind the stiffness, the floor's turn, mirror auto",
+           ("estimate_cells",), None, frozenset(), "long"),
     Option("max_memory_mb", "float", "a full DP that would allocate more is refused",
            ("max_memory_mb",), None, frozenset(), "long"),
 )  # fmt: skip
@@ -400,7 +401,9 @@ def native_options(method: str, joints: Sequence[str] | None, **options: Any) ->
     o.method = _native.parse_method(method)
     o.joints = _names(joints, "joints")
     for opt in OPTIONS:
-        if opt.paths and opt.name != "method":
+        # A fresh AlignOptions holds every default (DEFAULTS reads them from it): only what
+        # the call gives is checked and set.
+        if opt.paths and opt.name != "method" and opt.name in options:
             value = _checked(opt, values[opt.name])
             for path in opt.paths:
                 _set(o, path, value)

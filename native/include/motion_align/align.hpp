@@ -142,14 +142,15 @@ struct AlignOptions {
   /// stiffness): a penalty on the warp's local slope away from 1, lambda int (sqrt(gamma') - 1)^2
   /// dt (DpTerms::slope_penalty = stiffness x mismatch^2, in units of the energy scale), where
   /// the mismatch is the normalised energy an unconstrained alignment leaves without it
-  /// (Problem::mismatch; on at most estimate_cells cells). A take and a retimed copy of itself
-  /// leave 0.01-0.1, two takes or two people 0.45-0.6 (measured, docs/measurements.md): the former
-  /// keep the exact warp, the latter get one whose speed changes smoothly instead of freezing and
-  /// skipping. 0: the paper's DP.
+  /// (Problem::mismatch; on 1/16 of the grid, 62,500 to estimate_cells cells). A take
+  /// and a retimed copy of itself leave 0.01-0.1, two takes or two people 0.45-0.6 (measured,
+  /// docs/measurements.md): the former keep the exact warp, the latter get one whose speed changes
+  /// smoothly instead of freezing and skipping. 0: the paper's DP.
   double stiffness = -1.0;
   /// Grid cells of the coarse alignments prepare() runs for its own estimates (the stiffness'
-  /// mismatch, the floor's turn, mirror "auto"): the motions are resampled onto at most this many
-  /// cells, >= 1000.
+  /// mismatch, the floor's turn, mirror "auto"): the motions are resampled onto 1/16 of the
+  /// grid's cells, but no fewer than 62,500 (the whole grid where smaller) and at most this
+  /// many, >= 1000 (the floor's earlier turn rounds on a quarter of that).
   std::int64_t estimate_cells = 250'000;
   /// The target's ends: with any but Pinned the warp may match only part of the target (a take
   /// with a T-pose before, a longer hold after, a move inside a long capture). Every method, no

@@ -49,7 +49,8 @@ struct Problem {
   /// warp through the keyframes is kept only where it matches them better than the linear one.
   Eigen::MatrixXd keyframe_reference, keyframe_target;
   /// With stiffness: the normalised energy (E / S) an unconstrained alignment without it leaves
-  /// on at most options.estimate_cells cells; the slope penalty is stiffness x mismatch.
+  /// on 1/16 of the grid (at least 62,500 cells, at most options.estimate_cells); the slope penalty
+  /// is stiffness x mismatch^2.
   double mismatch = 0.0;
   int ctw_rounds = 0;
   Eigen::VectorXd ctw_correlations;

@@ -87,6 +87,14 @@ struct Estimate {
 };
 Estimate estimate(const Grid& grid, const AlignOptions& options, std::int64_t cells);
 
+/// The cells prepare()'s estimates run on (the stiffness' mismatch, the floor's last turn round,
+/// mirror "auto"): 1 / kEstimateShare of the grid's, but no fewer than kEstimateFloor (coarser,
+/// a retimed copy's mismatch grows: 0.005 on the Table 1 pair at full size, 0.018 at 1/16) and
+/// no more than options.estimate_cells; the whole grid where it is smaller.
+constexpr std::int64_t kEstimateShare = 16;
+constexpr std::int64_t kEstimateFloor = 62'500;
+std::int64_t estimate_size(const Grid& grid, const AlignOptions& options);
+
 /// The normalised energy of a pinned solve: energy / energy_scale.
 inline double ratio(double energy, double scale) {
   return scale > 0 ? energy / scale : 0.0;
