@@ -4,8 +4,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "internal/grid_dp.hpp"
 #include "motion_align/align.hpp"
 #include "motion_align/bvh.hpp"
+#include "motion_align/problem.hpp"
 
 namespace ma = motion_align;
 
@@ -14,6 +16,9 @@ namespace {
 constexpr double kReflexivityPercent = 0.01;  // align(R, R): the identity (measured 0.000)
 // A known warp of 150 karate frames recovered within this L1 % (measured 0.087).
 constexpr double kKnownWarpPercent = 0.13;
+// prepare()'s mismatch on 1/16 of the CMU 131 pair's grid against the whole grid's, relative
+// (measured 0.5161 against 0.5105: 1.1 %; 0.5131 on the 250,000 cells of before).
+constexpr double kCoarseMismatchRelative = 0.02;
 
 ma::Motion sample(const char* name) {
   return ma::bvh_to_motion(ma::read_bvh(std::string(MOTION_ALIGN_TEST_DATA "/") + name));
@@ -135,4 +140,22 @@ TEST(Align, RejectsBadInput) {
   o = {};
   o.dp.neighbourhood = 0;
   EXPECT_THROW(ma::align(m, m, o), std::invalid_argument);
+}
+
+// prepare() estimates the stiffness' mismatch on 1/16 of a large grid: within 2 % of the whole
+// grid's on the CMU 131 pair; a grid under 62,500 cells is estimated whole (the same value).
+TEST(Align, MismatchOnPartOfTheGridIsTheWholeGrids) {
+  const ma::Motion a = sample("cmu_131_01_start_walk_stop.bvh");
+  const ma::Motion b = sample("cmu_131_02_start_walk_stop.bvh");
+  const auto whole = [](const ma::Problem& p) {
+    const ma::internal::Grid grid = ma::internal::elastic_grid(p.q1, p.q2);
+    return ma::internal::estimate(grid, p.options, grid.cells()).normalized_energy;
+  };
+  const ma::Problem large = ma::prepare(a, b);
+  ASSERT_GT(static_cast<std::int64_t>(large.reference_frames) * large.target_frames, 16 * 62'500);
+  const double full = whole(large);
+  EXPECT_GT(large.mismatch, 0.3);  // two takes
+  EXPECT_NEAR(large.mismatch, full, kCoarseMismatchRelative * full);
+  const ma::Problem small = ma::prepare(downsampled(a, 150), downsampled(b, 180));
+  EXPECT_EQ(small.mismatch, whole(small));
 }
