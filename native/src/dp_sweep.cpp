@@ -64,37 +64,10 @@ struct Simd {
     }
   }
 
-  /// One slope on columns [from, to] in memory, W columns at a time, then one by one: the part
-  /// of a block a slope covers only in part (near the ends of its range).
-  static MOTION_ALIGN_INLINE void stretch(const SlopeSweep& s, int from, int to, double* cur,
-                                          std::uint8_t* back) {
-    const double* const prev = s.prev - s.b;
-    const Mask slope = Mask{} + static_cast<std::int64_t>(s.tag);
-    int j = from;
-    for (; j + W - 1 <= to; j += W) {
-      Lanes sum = load(prev + j) - s.fixed;
-      for (int t = 0; t < s.terms; ++t) sum += s.weights[t] * load(s.rows[t] + (j + s.offsets[t]));
-      if (s.p2) sum -= s.tau * ((s.rows_norm + load(s.p2 + j)) - load(s.p2 + j - s.b));
-      const Lanes best = load(cur + j);
-      const Mask wins = sum > best;
-      const Lanes kept = wins ? sum : best;
-      std::memcpy(cur + j, &kept, sizeof kept);
-      Tags t;
-      std::memcpy(&t, back + j, sizeof t);
-      const Mask tags = wins ? slope : __builtin_convertvector(t, Mask);
-      t = __builtin_convertvector(tags, Tags);
-      std::memcpy(back + j, &t, sizeof t);
-    }
-    columns(s, j, to, cur, back);
-  }
-
-  /// One slope on the W columns from j0 (inside its range), kept only on columns [from, to]: the
-  /// few columns at the ends of a slope's range that the row's blocks leave, in one vector.
-  static MOTION_ALIGN_INLINE void masked(const SlopeSweep& s, int j0, int from, int to, double* cur,
+  /// One slope on the W columns from j0 (inside its range), stored only where `keep` is set:
+  /// each column's sum in the block's order, the best and back-pointer updated where it wins.
+  static MOTION_ALIGN_INLINE void vector(const SlopeSweep& s, int j0, Mask keep, double* cur,
                                          std::uint8_t* back) {
-    Mask lane;
-    for (int l = 0; l < W; ++l) lane[l] = j0 + l;
-    const Mask keep = (lane >= from) & (lane <= to);
     Lanes sum = load(s.prev - s.b + j0) - s.fixed;
     for (int t = 0; t < s.terms; ++t) sum += s.weights[t] * load(s.rows[t] + (j0 + s.offsets[t]));
     if (s.p2) sum -= s.tau * ((s.rows_norm + load(s.p2 + j0)) - load(s.p2 + j0 - s.b));
@@ -110,15 +83,29 @@ struct Simd {
     std::memcpy(back + j0, &t, sizeof t);
   }
 
+  /// Every lane set: a whole vector kept.
+  static MOTION_ALIGN_INLINE Mask all() { return Mask{} - 1; }
+
+  /// One slope on columns [from, to] in memory, W columns at a time, then one by one: the part
+  /// of a block a slope covers only in part (near the ends of its range).
+  static MOTION_ALIGN_INLINE void stretch(const SlopeSweep& s, int from, int to, double* cur,
+                                          std::uint8_t* back) {
+    int j = from;
+    for (; j + W - 1 <= to; j += W) vector(s, j, all(), cur, back);
+    columns(s, j, to, cur, back);
+  }
+
   /// One slope on columns [from, to] of a range at least W wide: W at a time, the rest in one
-  /// more vector inside the range (masked()).
+  /// more vector inside the range that keeps only those columns.
   static MOTION_ALIGN_INLINE void edge(const SlopeSweep& s, int from, int to, double* cur,
                                        std::uint8_t* back) {
     int j = from;
-    for (; j + W - 1 <= to; j += W) masked(s, j, j, to, cur, back);
+    for (; j + W - 1 <= to; j += W) vector(s, j, all(), cur, back);
     if (j > to) return;
     const int j0 = std::min(j, s.j_end - W + 1);
-    masked(s, j0, j, to, cur, back);
+    Mask lane;
+    for (int l = 0; l < W; ++l) lane[l] = j0 + l;
+    vector(s, j0, (lane >= j) & (lane <= to), cur, back);
   }
 
   /// Chains * W columns from j0 through every slope, the row's best and back-pointers held in

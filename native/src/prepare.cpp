@@ -195,11 +195,10 @@ internal::Grid grid_of(const Problem& p) {
              : internal::elastic_grid(p.q1, p.q2, p.cross);
 }
 
-// prepare()'s estimate of a problem, on a `divisor`-th of the estimate's cells.
-internal::Estimate estimate_of(const Problem& p, const AlignOptions& o, std::int64_t divisor = 1,
-                               const AlignOptions* dp = nullptr) {
+// prepare()'s estimate of a problem, on the estimate's cells (estimate_size).
+internal::Estimate estimate_of(const Problem& p, const AlignOptions& o) {
   const internal::Grid grid = grid_of(p);
-  return internal::estimate(grid, dp ? *dp : o, internal::estimate_size(grid, o) / divisor);
+  return internal::estimate(grid, o, internal::estimate_size(grid, o));
 }
 
 // The features of a variant for its method (ctw: srvt_r3, its start).
@@ -245,10 +244,12 @@ internal::Estimate fit_floor(Variant& v, const AlignOptions& o, std::int64_t* ce
   RowMatrix own;            // the original target's features
   AlignOptions coarse = o;  // the rounds before the last: slopes up to 2 frames, or as steep as
                             // the coarse grid's sides need
+  std::int64_t coarse_cells = 0;
   if (turning) {
     make_features(v, o);
     const internal::Grid grid = grid_of(p);
-    const auto [nc, mc] = internal::coarse_size(grid, internal::estimate_size(grid, o) / 4);
+    coarse_cells = internal::estimate_size(grid, o) / 4;
+    const auto [nc, mc] = internal::coarse_size(grid, coarse_cells);
     const double steep =
         std::max((mc - 1.0) / std::max(1, nc - 1), (nc - 1.0) / std::max(1, mc - 1));
     coarse.dp.neighbourhood =
@@ -264,7 +265,7 @@ internal::Estimate fit_floor(Variant& v, const AlignOptions& o, std::int64_t* ce
       make_features(v, o);
     }
     const bool last = round == rounds;
-    est = last ? estimate_of(p, o) : estimate_of(p, o, 4, &coarse);
+    est = last ? estimate_of(p, o) : internal::estimate(grid_of(p), coarse, coarse_cells);
     *cells += est.cells;
     p.turn.rounds = round;
     const FloorFit next =
