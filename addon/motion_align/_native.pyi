@@ -372,6 +372,7 @@ class AlignOptions:
     max_memory_mb: float
     reference_map: list[tuple[str, str]]
     stiffness: float
+    stiffness_rise: float
     target_map: list[tuple[str, str]]
 class DroppedAnchor:
     confidence: typing.Final[float]
@@ -393,6 +394,7 @@ class AlignResult:
     energy: typing.Final[float]
     energy_field: typing.Final[typing.Annotated[numpy.typing.NDArray[numpy.float64], '[m, n]']]
     energy_scale: typing.Final[float]
+    fallbacks: typing.Final[list[str]]
     frame: typing.Final[FeatureFrame]
     joint_warps: typing.Final[list[Warp]]
     joints_used: typing.Final[list[str]]
@@ -410,6 +412,7 @@ class AlignResult:
     regularization: typing.Final[float]
     slope_penalty: typing.Final[float]
     speed_range: typing.Final[tuple[float, float]]
+    stiffness: typing.Final[float]
     target_joints: typing.Final[list[str]]
     target_map: typing.Final[JointMap]
     target_range: typing.Final[tuple[int, int]]

@@ -117,6 +117,7 @@ void bind_align(py::module_& m) {
       .def_readwrite("band", &AlignOptions::band)
       .def_readwrite("max_memory_mb", &AlignOptions::max_memory_mb)
       .def_readwrite("stiffness", &AlignOptions::stiffness)
+      .def_readwrite("stiffness_rise", &AlignOptions::stiffness_rise)
       .def_readwrite("estimate_cells", &AlignOptions::estimate_cells)
       .def("is_valid", [](const AlignOptions& o) {
         std::string error;
@@ -166,7 +167,9 @@ void bind_align(py::module_& m) {
       .def_readonly("mismatch", &AlignResult::mismatch)
       .def_readonly("slope_penalty", &AlignResult::slope_penalty)
       .def_readonly("regularization", &AlignResult::regularization)
-      .def_readonly("speed_range", &AlignResult::speed_range);
+      .def_readonly("speed_range", &AlignResult::speed_range)
+      .def_readonly("stiffness", &AlignResult::stiffness)
+      .def_readonly("fallbacks", &AlignResult::fallbacks);
 
   py::class_<Problem>(m, "Problem", "A pair of motions prepared once for solve(); problem.hpp")
       .def_readonly("options", &Problem::options)

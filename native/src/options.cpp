@@ -215,6 +215,9 @@ bool AlignOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(stiffness) && (stiffness >= 0 || stiffness == -1.0))) {
     return fail(error, "stiffness must be >= 0, or -1 for the method's default");
   }
+  if (!(stiffness_rise >= 0)) {
+    return fail(error, "stiffness_rise must be >= 0 (inf: the default stiffness is never halved)");
+  }
   if (estimate_cells < 1000) return fail(error, "estimate_cells must be >= 1000");
   return true;
 }

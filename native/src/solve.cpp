@@ -3,8 +3,10 @@
 // refinement; then what the result reports (speeds, the turn).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "internal/anchors.hpp"
 #include "internal/coarse_to_fine.hpp"
@@ -86,6 +88,15 @@ void keyframe_solve(const Problem& p, Ends ends, Ends reference_ends, AlignResul
   for (const KeyframePair& k : kept) {
     result.keyframes.emplace_back(k.reference, k.target);
     result.keyframe_confidence.push_back(k.confidence);
+  }
+  if (kept.empty()) {
+    const std::string why = p.keyframes.empty()
+                                ? "no keyframes were found"
+                                : "no keyframe matched the elevations better than the linear "
+                                  "warp (dropped_anchors)";
+    result.fallbacks.push_back(free_ends(ends, reference_ends)
+                                   ? "own rate: " + why + "; the target plays at its own rate"
+                                   : "linear: " + why);
   }
   if (!free_ends(ends, reference_ends)) {
     result.warp = warp_of(kept);
@@ -259,7 +270,8 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
   } else {
     const Grid grid = grid_of(problem);
     // The stiffness' penalty, on top of any fixed one of the DP options.
-    terms.slope_penalty = stiffness_of(o) * problem.mismatch * problem.mismatch;
+    result.stiffness = stiffness_of(o);
+    terms.slope_penalty = result.stiffness * problem.mismatch * problem.mismatch;
     result.slope_penalty = terms.slope_penalty;
     // Anchors: explicit ones as given (nodes of the path); keyframes checked (bounding the
     // corridor only) or, without anchor_checks, every reachable one a node (the paper's).
@@ -307,54 +319,100 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
     const bool coarse = !user_window && n >= 8 && m >= 8 &&
                         (o.coarse_to_fine == CoarseToFine::On ||
                          (o.coarse_to_fine == CoarseToFine::Auto && too_big));
-    if (coarse) {
-      const auto level_too_big = [&](int ln, int lm) {
-        const std::int64_t c = static_cast<std::int64_t>(ln) * lm;
-        return c > o.coarse_to_fine_cells ||
-               internal::dp_bytes(ln, lm, c, o) > o.max_memory_mb * 1024 * 1024;
-      };
-      dp.window = internal::multiresolution_window(grid, plan, ends, reference_ends, level_too_big,
-                                                   o.band, &result.coarse_levels, &result.cells);
-    } else {
-      internal::check_memory(n, m, o, user_window ? window_cells(dp.window) : cells);
-    }
+    if (!coarse) internal::check_memory(n, m, o, user_window ? window_cells(dp.window) : cells);
     // Checked anchors only bound the corridor: where the best path inside it runs along its
     // edge, the corridor, not the motion, decided the path there; the anchor nearest goes and
     // the DP runs again. The check reads the DP without slope penalty (which keeps a path off
     // the edge, and so would keep a wrong anchor); the penalty then runs with the anchors kept.
     const bool corridor_check = check_anchors && !coarse && !user_window &&
                                 (grid.frame_cost || o.combine == Combine::Stacked);
-    internal::DpPlan checking = plan;
-    if (corridor_check) checking.terms.slope_penalty = 0.0;
-    LevelResult solved = internal::grid_dp(grid, checking, o.combine, ends, reference_ends);
-    if (corridor_check) {
-      while (!checking.options.anchors.empty()) {
-        DpResult probe;
-        probe.path = solved.path;
-        probe.window = solved.window;
-        const int row = internal::window_edge_row(probe, m);
-        if (row < 0) break;
-        auto& anchors = checking.options.anchors;
-        std::size_t nearest = 0;
-        for (std::size_t a = 1; a < anchors.size(); ++a) {
-          if (std::abs(anchors[a].first - row) < std::abs(anchors[nearest].first - row)) {
-            nearest = a;
+    // The DP(s) of the plan at its slope penalty: the window of the coarse levels, the corridor
+    // check, then the DP.
+    auto run = [&]() {
+      if (coarse) {
+        const auto level_too_big = [&](int ln, int lm) {
+          const std::int64_t c = static_cast<std::int64_t>(ln) * lm;
+          return c > o.coarse_to_fine_cells ||
+                 internal::dp_bytes(ln, lm, c, o) > o.max_memory_mb * 1024 * 1024;
+        };
+        result.coarse_levels = 0;
+        dp.window =
+            internal::multiresolution_window(grid, plan, ends, reference_ends, level_too_big,
+                                             o.band, &result.coarse_levels, &result.cells);
+      }
+      internal::DpPlan checking = plan;
+      if (corridor_check) checking.terms.slope_penalty = 0.0;
+      LevelResult solved = internal::grid_dp(grid, checking, o.combine, ends, reference_ends);
+      if (corridor_check) {
+        while (!checking.options.anchors.empty()) {
+          DpResult probe;
+          probe.path = solved.path;
+          probe.window = solved.window;
+          const int row = internal::window_edge_row(probe, m);
+          if (row < 0) break;
+          auto& anchors = checking.options.anchors;
+          std::size_t nearest = 0;
+          for (std::size_t a = 1; a < anchors.size(); ++a) {
+            if (std::abs(anchors[a].first - row) < std::abs(anchors[nearest].first - row)) {
+              nearest = a;
+            }
           }
+          result.dropped_anchors.push_back({anchors[nearest].first, anchors[nearest].second,
+                                            result.keyframe_confidence[nearest], "corridor", 0.0});
+          anchors.erase(anchors.begin() + static_cast<long>(nearest));
+          result.keyframe_confidence.erase(result.keyframe_confidence.begin() +
+                                           static_cast<long>(nearest));
+          result.cells += solved.cells;  // the discarded DP's work
+          solved = internal::grid_dp(grid, checking, o.combine, ends, reference_ends);
         }
-        result.dropped_anchors.push_back({anchors[nearest].first, anchors[nearest].second,
-                                          result.keyframe_confidence[nearest], "corridor", 0.0});
-        anchors.erase(anchors.begin() + static_cast<long>(nearest));
-        result.keyframe_confidence.erase(result.keyframe_confidence.begin() +
-                                         static_cast<long>(nearest));
-        result.cells += solved.cells;  // the discarded DP's work
-        solved = internal::grid_dp(grid, checking, o.combine, ends, reference_ends);
+        dp.anchors = checking.options.anchors;
+        result.keyframes = dp.anchors;
+        if (terms.slope_penalty > 0) {
+          result.cells += solved.cells;
+          solved = internal::grid_dp(grid, plan, o.combine, ends, reference_ends);
+        }
       }
-      dp.anchors = checking.options.anchors;
-      result.keyframes = dp.anchors;
-      if (terms.slope_penalty > 0) {
-        result.cells += solved.cells;
-        solved = internal::grid_dp(grid, plan, o.combine, ends, reference_ends);
+      return solved;
+    };
+    LevelResult solved = run();
+    // The default stiffness halved while its warp's energy rises more than stiffness_rise above
+    // the mismatch (the unconstrained alignment's): the penalty then chose the route.
+    // Anchors and windows raise the energy themselves: only a free DP is judged. A halving that
+    // does not bring the rise down by a quarter is undone (the rise was not the penalty's).
+    const bool relaxable = o.stiffness < 0 && terms.slope_penalty > 0 && problem.mismatch > 0 &&
+                           dp.anchors.empty() && !user_window &&
+                           (grid.frame_cost || o.combine == Combine::Stacked);
+    auto rise_of = [&](const LevelResult& r) {
+      const double e = freed ? r.normalized_energy : internal::ratio(r.energy, r.energy_scale);
+      return e / problem.mismatch - 1.0;
+    };
+    for (int halving = 0; relaxable && halving < kStiffnessHalvings; ++halving) {
+      const double rise = rise_of(solved);
+      if (!(rise > o.stiffness_rise)) break;
+      const double before = result.stiffness;
+      terms.slope_penalty /= 2;
+      LevelResult relaxed = run();
+      if (!(rise_of(relaxed) < 0.75 * rise)) {
+        result.cells += relaxed.cells;  // undone
+        terms.slope_penalty *= 2;
+        break;
       }
+      result.cells += solved.cells;  // the stiffer solve's work
+      solved = std::move(relaxed);
+      result.stiffness /= 2;
+      result.slope_penalty = terms.slope_penalty;
+      char why[240];
+      std::snprintf(why, sizeof why,
+                    "stiffness %g -> %g: at %g the warp's energy rose %.0f %% above the "
+                    "unconstrained alignment's (stiffness_rise %.0f %%): the penalty chose its "
+                    "route",
+                    before, result.stiffness, before, 100 * rise, 100 * o.stiffness_rise);
+      result.fallbacks.emplace_back(why);
+    }
+    if (check_anchors && result.keyframes.empty()) {
+      result.fallbacks.emplace_back(
+          "dp: no keyframe passed the anchor checks (dropped_anchors says why), so the anchored "
+          "DP ran as the plain DP");
     }
     // ctw's refinement: the joints' own features inside +-refine_band target frames of the path.
     if (o.method == Method::Ctw && problem.ctw_rounds > 0 && o.ctw.refine_band > 0 &&

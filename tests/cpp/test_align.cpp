@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -158,4 +159,69 @@ TEST(Align, MismatchOnPartOfTheGridIsTheWholeGrids) {
   EXPECT_NEAR(large.mismatch, full, kCoarseMismatchRelative * full);
   const ma::Problem small = ma::prepare(downsampled(a, 150), downsampled(b, 180));
   EXPECT_EQ(small.mismatch, whole(small));
+}
+
+// The CMU 131 pair: the default stiffness (8) raises the energy 29 % above the unconstrained
+// alignment's, past stiffness_rise (20 %): halved once (the rise then 9 %), and said.
+TEST(Align, TheDefaultStiffnessIsHalvedWhereItChoosesTheRoute) {
+  const ma::Motion a = sample("cmu_131_01_start_walk_stop.bvh");
+  const ma::Motion b = sample("cmu_131_02_start_walk_stop.bvh");
+  const ma::Problem p = ma::prepare(a, b);
+  const ma::AlignResult relaxed = ma::solve(p);
+  EXPECT_EQ(relaxed.stiffness, 4.0);
+  ASSERT_EQ(relaxed.fallbacks.size(), 1u);
+  EXPECT_EQ(relaxed.fallbacks[0].rfind("stiffness 8 -> 4:", 0), 0u) << relaxed.fallbacks[0];
+  EXPECT_LT(relaxed.energy / relaxed.energy_scale, (1 + p.options.stiffness_rise) * p.mismatch);
+  ma::AlignOptions never;
+  never.stiffness_rise = std::numeric_limits<double>::infinity();
+  const ma::AlignResult stiff = ma::align(a, b, never);
+  EXPECT_EQ(stiff.stiffness, 8.0);
+  EXPECT_TRUE(stiff.fallbacks.empty());
+  EXPECT_GT(stiff.energy / stiff.energy_scale, (1 + p.options.stiffness_rise) * p.mismatch);
+  ma::AlignOptions given;
+  given.stiffness = 8.0;  // an explicit stiffness is kept
+  const ma::AlignResult kept = ma::align(a, b, given);
+  EXPECT_EQ(kept.stiffness, 8.0);
+  EXPECT_EQ(kept.warp.samples(), stiff.warp.samples());
+}
+
+// A retimed copy leaves the penalty nothing to choose: the default runs as it is.
+TEST(Align, ARetimedCopyKeepsTheDefaultStiffness) {
+  const ma::Motion a = downsampled(sample("karate_right_arm_1.bvh"), 150);
+  const ma::Motion b = ma::reparameterize(a, ma::random_warp(140, 150, {0.5, 3, 3}));
+  for (bool anchored : {false, true}) {
+    ma::AlignOptions o;
+    o.anchored = anchored;
+    const ma::AlignResult r = ma::align(a, b, o);
+    EXPECT_EQ(r.stiffness, 8.0);
+    EXPECT_TRUE(r.fallbacks.empty());
+  }
+}
+
+// Keyframes that match nothing (a take against itself played backwards: every pair fits the
+// elevations worse than the linear warp), and an anchored DP whose every keyframe is dropped,
+// say what they ran instead.
+TEST(Align, FallbacksSayWhatRanInstead) {
+  const ma::Motion a = downsampled(sample("karate_right_arm_1.bvh"), 150);
+  ma::Motion backwards = a;
+  backwards.positions = a.positions.colwise().reverse();
+  ma::AlignOptions keyframes;
+  keyframes.method = ma::Method::Keyframes;
+  const ma::AlignResult linear = ma::align(a, backwards, keyframes);
+  EXPECT_TRUE(linear.keyframes.empty());
+  EXPECT_FALSE(linear.dropped_anchors.empty());
+  ASSERT_EQ(linear.fallbacks.size(), 1u);
+  EXPECT_EQ(linear.fallbacks[0].rfind("linear: no keyframe matched", 0), 0u) << linear.fallbacks[0];
+  EXPECT_EQ(linear.warp.samples(), ma::Warp::linear(150, 150).samples());
+
+  const ma::Motion b = ma::reparameterize(a, ma::random_warp(140, 150, {0.5, 3, 3}));
+  ma::AlignOptions anchored;
+  anchored.anchored = true;
+  anchored.anchor_spacing = 1.0;  // every keyframe too close to an end
+  const ma::AlignResult r = ma::align(a, b, anchored);
+  EXPECT_TRUE(r.keyframes.empty());
+  ASSERT_FALSE(r.dropped_anchors.empty());
+  ASSERT_EQ(r.fallbacks.size(), 1u);
+  EXPECT_EQ(r.fallbacks[0].rfind("dp: ", 0), 0u) << r.fallbacks[0];
+  EXPECT_EQ(r.warp.samples(), ma::align(a, b).warp.samples());
 }

@@ -147,6 +147,18 @@ struct AlignOptions {
   /// docs/measurements.md): the former keep the exact warp, the latter get one whose speed changes
   /// smoothly instead of freezing and skipping. 0: the paper's DP.
   double stiffness = -1.0;
+  /// The method's default stiffness (stiffness -1) is halved, at most kStiffnessHalvings times,
+  /// while the warp it gives leaves a normalised energy more than this fraction above the
+  /// mismatch (the unconstrained alignment's): the penalty then chose the warp's route, not only
+  /// its speed. Measured at the default (docs/methods.md, "Stiffness"): 0-14 % on two takes of
+  /// one performer, two dancers and two gait trials, where the stiffness smooths; 29 % on the
+  /// CMU 131 pair, whose stop it then maps 1.45 s early (0.17 s late at half the stiffness).
+  /// Pinned ends compare E / energy_scale, free ends E / S. Not with anchors (sync points, the
+  /// anchored DP's), a window or per-joint combine, which raise the energy themselves; a halving
+  /// that does not bring the rise down by a quarter is undone; an explicit stiffness is kept as
+  /// given. >= 0; inf: never (performers="different": two people keep the smooth warp).
+  /// AlignResult::stiffness and fallbacks say what ran.
+  double stiffness_rise = 0.2;
   /// Grid cells of the coarse alignments prepare() runs for its own estimates (the stiffness'
   /// mismatch, the floor's turn, mirror "auto"): the motions are resampled onto 1/16 of the
   /// grid's cells, but no fewer than 62,500 (the whole grid where smaller) and at most this
@@ -310,6 +322,12 @@ struct AlignResult {
   double mismatch = 0.0;
   double slope_penalty = 0.0;
   double regularization = 0.0;
+  /// The stiffness the solve ran with: stiffness_of(options), or less (stiffness_rise).
+  double stiffness = 0.0;
+  /// What the solve fell back to, each "what: why" (empty: none): a lower stiffness
+  /// (stiffness_rise), the anchored DP run as the plain DP (no keyframe passed the anchor
+  /// checks), the keyframe method's linear warp (no keyframe kept).
+  std::vector<std::string> fallbacks;
   /// The smallest and largest local speed of the target as the warp plays it: target seconds
   /// per reference second over windows of max(1, round(reference fps / 24)) reference frames
   /// (1: the target plays at its own speed).
@@ -322,8 +340,10 @@ struct AlignResult {
 /// The same as solve(prepare(reference, target, options)) (problem.hpp).
 AlignResult align(const Motion& reference, const Motion& target, const AlignOptions& options = {});
 
-/// The stiffness align() runs with: options.stiffness, or the method's default for -1.
+/// The stiffness align() starts from: options.stiffness, or the method's default for -1.
 double stiffness_of(const AlignOptions& options);
+/// How many times the default stiffness may be halved (AlignOptions::stiffness_rise).
+constexpr int kStiffnessHalvings = 3;
 
 /// How align() pairs the joints of these two motions: options.match, with Auto resolved (see
 /// Match). The Blender add-on asks it too, so that every surface has one rule.
