@@ -19,10 +19,10 @@ from helpers import action_snapshot, duplicate, use
 MEAN_HEIGHTS = 0.00025
 WORST_HEIGHTS = 0.0135
 WARP_PERCENT = 0.2
-#: Real pairs: how much the pose distance drops at least (measured with the default stiffness:
-#: CMU 131 19 %, its takes step differently and a steady warp matches fewer poses than one that
-#: freezes and skips (31 % without stiffness); the CMU 07 / 08 walks 60 %).
-POSE_DROP = {"cmu_131_pair.blend": 0.13, "cmu_07_08_walks.blend": 0.4}
+#: Real pairs: how much the pose distance drops at least (measured with the default: CMU 131
+#: 34 %, issue 32's goal 25 % (19 % at stiffness 8, whose warp maps the takes' stop 1.45 s early:
+#: stiffness_rise halves it there); the CMU 07 / 08 walks 65 %).
+POSE_DROP = {"cmu_131_pair.blend": 0.25, "cmu_07_08_walks.blend": 0.4}
 
 
 def _height(motion: ma.Motion) -> float:

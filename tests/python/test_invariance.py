@@ -153,34 +153,69 @@ def test_the_result_reports_the_local_speeds_and_the_stiffness(samples):
         samples["cmu_131_01_start_walk_stop.bvh"],
         samples["cmu_131_02_start_walk_stop.bvh"],
     )
-    stiff = ma.align(reference, target)
+    stiff = ma.align(reference, target, stiffness=8)
     loose = ma.align(reference, target, stiffness=0)
     lo, hi = stiff.result.speed_range
     assert 0 < lo < 1 < hi and stiff.result.stiffness == 8.0 and stiff.result.slope_penalty > 0
+    assert stiff.result.fallbacks == ()  # an explicit stiffness is kept as given
     assert loose.result.slope_penalty == 0 and loose.result.regularization == 0
     assert loose.result.speed_range[1] > hi  # without stiffness the warp skips ahead faster
-    # Two takes: the mismatch the stiffness scales by (0.513 measured).
+    # Two takes: the mismatch the stiffness scales by (0.516 measured).
     assert 0.45 < stiff.result.mismatch < 0.58
+    # The default (8) raises this pair's energy 29 % above the unconstrained alignment's: halved.
+    default = ma.align(reference, target)
+    assert default.result.stiffness == 4.0
+    assert default.result.slope_penalty == pytest.approx(stiff.result.slope_penalty / 2)
+    (why,) = default.result.fallbacks
+    assert why.startswith("stiffness 8 -> 4:") and "stiffness_rise 20 %" in why
+    assert "fell back: stiffness 8 -> 4" in default.result.report()
+    assert "fell back: stiffness 8 -> 4," in default.result.summary()
+    never = ma.align(reference, target, stiffness_rise=float("inf"))
+    assert never.result.stiffness == 8.0 and np.array_equal(never.samples, stiff.samples)
+    different = ma.align(reference, target, performers="different")
+    assert different.result.fallbacks == ()  # two people keep the smooth warp
 
 
 #: The CMU 131 pair, the 994-frame take as the reference (as in blend_samples/cmu_131_pair):
 #: the target's speed over 5-frame windows in which the reference moves, 1st to 99th
-#: percentile: measured 0.59-2.33 (0.18-7.00 without stiffness).
-SPEED_LIMITS = (0.4, 3.0)
+#: percentile: measured 0.60-4.40 with the default (stiffness halved to 4), 0.59-2.33 at
+#: stiffness 8, 0.14-7.00 without. Issue 22 asked for [1/3, 3]; at 8 the warp keeps it but maps
+#: the takes' stop 1.45 s early (docs/measurements.md, "Contact timing"): the stop is kept.
+SPEED_LIMITS = (0.4, 5.0)
+#: The takes start walking and stop (their hips' speed on the floor): the reference's stop,
+#: mapped through the warp, within this many seconds of the target's (measured 0.17 s; 1.45 s
+#: at stiffness 8).
+STOP_SECONDS = 0.3
 
 
-def test_the_cmu_131_pair_plays_at_a_plausible_speed(samples):
+def _walking(motion: ma.Motion) -> tuple[int, int]:
+    """The first and last frame whose hips move faster on the floor than a quarter of the take's
+    95th-percentile speed, over 0.25 s (bench/contacts.py's)."""
+    body = ma.canonical_motion(motion)
+    hips = body.positions[:, body.joint_names.index("hips"), :2]
+    k = round(0.25 * motion.fps)
+    speed = np.linalg.norm(hips[k:] - hips[:-k], axis=1)
+    fast = np.flatnonzero(speed > 0.25 * np.percentile(speed, 95))
+    return int(fast[0]) + k // 2, int(fast[-1]) + k // 2
+
+
+def test_the_cmu_131_pair_plays_at_a_plausible_speed_and_stops_with_the_target(samples):
     reference, target = (
         samples["cmu_131_01_start_walk_stop.bvh"],
         samples["cmu_131_02_start_walk_stop.bvh"],
     )
-    s = ma.align(reference, target).samples
+    warp = ma.align(reference, target)
+    s = warp.samples
     p = reference.positions
     moved = np.linalg.norm(p[5:] - p[:-5], axis=2).mean(axis=1)
     moving = moved > 0.25 * np.median(moved)
     speed = ((s[5:] - s[:-5]) / 5)[moving]
     lo, hi = np.percentile(speed, [1, 99])
     assert SPEED_LIMITS[0] <= lo and hi <= SPEED_LIMITS[1], (lo, hi)
+    stop = _walking(reference)[1]
+    assert abs(warp(stop) - _walking(target)[1]) <= STOP_SECONDS * target.fps
+    stiff = ma.align(reference, target, stiffness=8)  # what the halving avoids
+    assert abs(stiff(stop) - _walking(target)[1]) > 4 * STOP_SECONDS * target.fps
 
 
 def test_keyframes_are_no_worse_than_no_alignment_on_a_repeating_arm(samples):

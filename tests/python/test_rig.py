@@ -24,8 +24,12 @@ TURNED_RIG_PERCENT = 0.17
 TURNED_RIG_WORLD_PERCENT = 7.9
 #: The same take on a renamed, rescaled, turned rig against the same rig: 0.165 % measured.
 RENAMED_RIG_PERCENT = 0.25
-#: Two skeletons of one family, by name against through the canonical joints: 0.25 % worst.
-NAMES_VS_CANONICAL_PERCENT = 0.37
+#: Two skeletons of one family, by name against through the canonical joints: 0.25 % worst,
+#: but the CMU 131 pair 2.52 %: the stiffness halved there (stiffness_rise) leaves the stretch
+#: where the reference turns while the target walks on (reference frames 350-620) to the data,
+#: which the two joint sets read a little differently (both map the stop within 0.2 s).
+NAMES_VS_CANONICAL_PERCENT = {"cmu_131_01_start_walk_stop.bvh": 3.0}
+NAMES_VS_CANONICAL_DEFAULT_PERCENT = 0.37
 #: normalize() puts the turned rig back within this share of its size (0.00054 measured).
 NORMALIZED_POSE_SHARE = 0.0008
 CROSS_RIG_SEED = 20261213
@@ -198,10 +202,9 @@ def test_unmappable_skeletons_are_refused_with_the_mappings(samples):
 
 
 #: Pose distance drop through the canonical joints on real pairs (measured: CMU 07/08 68 %, CMU
-#: 131 12.9 % (30 % without stiffness: its takes step differently, and a warp whose speed stays
-#: steady matches fewer poses than one that freezes and skips), karate 3 %: its takes differ in
-#: stance more than in timing: 3.7 %).
-POSE_DROP = {"cmu_07_01_walk.bvh": 0.5, "cmu_131_01_start_walk_stop.bvh": 0.09,
+#: 131 26.2 % (12.9 % at stiffness 8, whose warp misses the takes' stop by 1.45 s: halved by
+#: stiffness_rise), karate 3 %: its takes differ in stance more than in timing: 3.7 %).
+POSE_DROP = {"cmu_07_01_walk.bvh": 0.5, "cmu_131_01_start_walk_stop.bvh": 0.2,
              "karate_right_arm_1.bvh": 0.025}  # fmt: skip
 
 
@@ -212,7 +215,8 @@ def test_real_pairs_align_through_the_canonical_joints(samples, ref_name, tgt_na
     canonical = ma.align(reference, target, match="canonical")
     assert canonical.result.match == "canonical"
     # Two skeletons of one family: the canonical joints give (nearly) the same timing.
-    assert ma.l1_error(by_name, canonical) < NAMES_VS_CANONICAL_PERCENT
+    limit = NAMES_VS_CANONICAL_PERCENT.get(ref_name, NAMES_VS_CANONICAL_DEFAULT_PERCENT)
+    assert ma.l1_error(by_name, canonical) < limit
     linear = ma.Warp.linear(reference.frames, target.frames)
     before = ma.pose_distance(reference, linear.apply(target), match="canonical")
     after = ma.pose_distance(reference, canonical.apply(target), match="canonical")

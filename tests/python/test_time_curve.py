@@ -9,10 +9,11 @@ import pytest
 import motion_align as ma
 from motion_align.core import time_curve
 
-#: On the CMU 131 pair (994 reference frames): keys and largest distance, measured: 77 keys
-#: (one per 12.9 frames) within 0.247 frames at the tolerance 0.25.
+#: On the CMU 131 pair (994 reference frames): keys and largest distance, measured: 114 keys
+#: (one per 8.7 frames) within the tolerance 0.25 (77 at stiffness 8, whose warp is smoother
+#: but misses the takes' stop: the default halves it there).
 TOLERANCE = 0.25
-FRAMES_PER_KEY = 10
+FRAMES_PER_KEY = 8
 
 
 @pytest.fixture(scope="module")

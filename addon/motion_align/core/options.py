@@ -100,6 +100,10 @@ OPTIONS: tuple[Option, ...] = (
     Option("stiffness", "float", "how much the timing may bend: 0 lets it follow every detail "
            "(the paper's), higher keeps its speed steadier where the takes differ; -1: the "
            "method's default", ("stiffness",), None, ALL, "timing"),
+    Option("stiffness_rise", "float", "the default stiffness is halved (up to 3 times) while "
+           "its warp's energy rises more than this fraction above the unconstrained "
+           "alignment's: the penalty then chose the route (inf: never; inf for "
+           "performers=different)", ("stiffness_rise",), None, frozenset(), "timing"),
     Option("mirror", "mirror", "compare with the target's mirror image: off, on, or auto (both, "
            "the closer wins)", ("mirror",), None, ALL, "frame"),
     Option("ends", "enum", "which ends of the target must match: pinned (both), free_start, "
@@ -240,6 +244,7 @@ DIFFERENT_PERFORMERS: dict[str, Any] = {
     "frame": "height",
     "mirror": "auto",
     "ctw_refine_band": 0,
+    "stiffness_rise": float("inf"),
 }
 
 

@@ -52,7 +52,8 @@ class AlignResult:
     energy_scale and normalized_energy (free ends: of the match), the joints on each side, the
     keyframes and the anchors left out, the matched ranges, ctw's rounds, the frame and turn, the
     stiffness (the value used, the mismatch it scaled, the slope penalty and its regularization)
-    and the target's local speed range; plus the options that decided it.
+    and the target's local speed range, and what the solve fell back to and why (`fallbacks`:
+    "what: why" each, empty when nothing did); plus the options that decided it.
     """
 
     method: str
@@ -87,6 +88,7 @@ class AlignResult:
     slope_penalty: float = 0.0
     regularization: float = 0.0
     speed_range: tuple[float, float] = (1.0, 1.0)
+    fallbacks: tuple[str, ...] = ()
     cells: int = 0
     prepare_cells: int = 0
     coarse_levels: int = 0
@@ -125,6 +127,8 @@ class AlignResult:
                 f"free ends: reference frames {r0}-{r1} matched target frames {t0}-{t1} "
                 f"(normalised energy {self.normalized_energy:.4f})"
             )
+        # What it fell back to, without the why (report() has it): "stiffness 8 -> 4".
+        parts += [f"fell back: {f.split(':', 1)[0]}" for f in self.fallbacks]
         parts += [
             f"energy {self.energy:.4g}",
             f"{self.cells} DP cells",
@@ -165,6 +169,7 @@ class AlignResult:
             lines.append(f"keyframes / anchors: {anchors_text(self) or len(self.keyframes)}")
         if self.ctw_rounds:
             lines.append(f"ctw: {self.ctw_rounds} rounds")
+        lines += [f"fell back: {f}" for f in self.fallbacks]
         lines.append(
             f"cost: {self.cells} DP cells ({self.prepare_cells} preparing), "
             f"{self.coarse_levels} coarser levels, {1e3 * self.seconds:.1f} ms"
@@ -304,11 +309,12 @@ def from_native(native: Any, o: Any, **fields: Any) -> AlignResult:
         ctw_rounds=int(native.ctw_rounds),
         ctw_correlations=tuple(float(c) for c in native.ctw_correlations),
         turn=_turn(native.turn),
-        stiffness=float(_native.stiffness_of(o)),
+        stiffness=float(native.stiffness),
         mismatch=float(native.mismatch),
         slope_penalty=float(native.slope_penalty),
         regularization=float(native.regularization),
         speed_range=(float(lo), float(hi)),
+        fallbacks=tuple(native.fallbacks),
         cells=int(native.cells),
         coarse_levels=int(native.coarse_levels),
         **fields,
