@@ -195,12 +195,14 @@ def main() -> int:
         f"Gait events: {len(TRIALS)} C3D trials (five people, four labs), every ordered pair cut "
         "to the same strides; mean event error in ms (per-pair mean, then over pairs)\n"
     )
-    print("| method | cycles pinned: mean ms | worst pair ms | pairs worse than identity | "
+    print("| method | cycles pinned: mean ms | worst pair ms | pairs worse than identity "
+          "(by more than a frame) | "
           "free target ends: mean ms | worst pair ms | median ms per alignment |")  # fmt: skip
     print("|---|---:|---:|---:|---:|---:|---:|")
     pinned, free = cases(), cases(free=True)
     base_pinned, _ = errors(identity, pinned)
     base_free, _ = errors(identity, free)
+    frame_ms = np.array([1e3 / target.fps for _, _, target, _ in pinned])  # a target frame
     rows = [
         ("no alignment (identity)", identity, identity),
         ("linear stretch of the cycles", linear, None),
@@ -217,7 +219,8 @@ def main() -> int:
         for label, fn_pinned, fn_free in rows:
             e, seconds = errors(fn_pinned, pinned)
             worse = int(np.sum(e > base_pinned + 1e-9))
-            cells = [f"{e.mean():.0f}", f"{e.max():.0f}", str(worse)]
+            by_a_frame = int(np.sum(e > base_pinned + frame_ms))
+            cells = [f"{e.mean():.0f}", f"{e.max():.0f}", f"{worse} ({by_a_frame})"]
             if fn_free is not None:
                 f, seconds_free = errors(fn_free, free, free=True)
                 cells += [f"{f.mean():.0f}", f"{f.max():.0f}"]

@@ -4,7 +4,8 @@ measured side by side in one run on the same data.
 - the paper's DP (no regulariser);
 - the default: a penalty lambda int (sqrt(gamma') - 1)^2 per step (fdasrsf's `lam`, no extra DP
   state) whose weight is stiffness x mismatch^2, the mismatch being what an unconstrained
-  alignment leaves (a retimed copy ~0.01-0.1, two takes ~0.5);
+  alignment leaves (a retimed copy ~0.01-0.1, two takes ~0.5), halved where the warp's energy
+  rises more than stiffness_rise (20 %) above the mismatch; and the same with stiffness 8 kept;
 - the same penalty at a fixed weight (lambda = 0.3 x the energy scale, as fdasrsf's `lam`);
 - Kovar and Gleicher's slope limits: the DP's slopes within [1/3, 3] (neighbourhood 3) or [1/4,
   4] (neighbourhood 4);
@@ -19,8 +20,11 @@ measured side by side in one run on the same data.
 Rows: Table 1's protocol (srvt_r3, each take against a seeded retimed copy of itself, 3 frame
 counts x 2 seeds over the ten takes; L1 %), the CMU salsa whole takes (performers="different",
 the true warp is the identity: mean / worst frames off), the CMU 131 pair (the target's speed
-over 5-frame windows in which the reference moves, 1st-99th percentile), the C3D gait events
-(bench/events.py, cycles pinned, mean ms) and the time of one CMU 131 alignment.
+over 5-frame windows in which the reference moves, 1st-99th percentile, and how much closer
+its poses play than through the linear warp), the C3D gait events (bench/events.py, cycles
+pinned, mean ms) and the time of one CMU 131 alignment. Then held out: stiffness_rise on every
+ordered pair of four segments of three captures of Debian's assimp-testmodels (the defaults were
+set on none of them).
 
     python bench/stiffness.py
 """
@@ -30,11 +34,12 @@ from __future__ import annotations
 import sys
 import time
 import warnings
+from itertools import permutations
 from math import gcd
 
 import numpy as np
 
-from common import DATA, cpu_name
+from common import ASSIMP_BVH, DATA, cpu_name
 
 # isort: split
 
@@ -68,17 +73,57 @@ def salsa(align) -> list[tuple[float, float]]:
     return out
 
 
-def speeds(align) -> tuple[float, float, float]:
+def speeds(align) -> tuple[float, float, float, float]:
+    """The CMU 131 pair: the target's speed (1st and 99th percentile), the pose distance's drop
+    against the linear warp (canonical joints, %) and the seconds of the alignment."""
     reference = ma.load_bvh(DATA / "cmu_131_01_start_walk_stop.bvh")
     target = ma.load_bvh(DATA / "cmu_131_02_start_walk_stop.bvh")
     start = time.perf_counter()
-    s = align(reference, target).samples
+    warp = align(reference, target)
     seconds = time.perf_counter() - start
+    s = warp.samples
     p = reference.positions
     moved = np.linalg.norm(p[5:] - p[:-5], axis=2).mean(axis=1)
     speed = ((s[5:] - s[:-5]) / 5)[moved > 0.25 * np.median(moved)]
     lo, hi = np.percentile(speed, [1, 99])
-    return float(lo), float(hi), seconds
+    return float(lo), float(hi), pose_drop(reference, target, warp), seconds
+
+
+def pose_drop(reference: ma.Motion, target: ma.Motion, warp: ma.Warp) -> float:
+    """How much closer the poses play through the warp than through the linear one, %."""
+    linear = ma.Warp.linear(reference.frames, target.frames)
+    before = ma.pose_distance(reference, linear.apply(target), match="canonical")
+    return 100 * (1 - ma.pose_distance(reference, warp.apply(target), match="canonical") / before)
+
+
+#: Held-out captures (Debian's assimp-testmodels) cut into four segments each; every ordered pair
+#: of one capture's segments is aligned with the default and with stiffness 8 kept.
+HELD_OUT = ("01_01.bvh", "01_03.bvh", "Boxing_Toes.bvh")
+
+
+def held_out() -> None:
+    """stiffness_rise on pairs the defaults were not set on: how many pairs it halves the
+    stiffness on, and what that does to the pose distance."""
+    print("\nHeld out: stiffness_rise on every ordered pair of four segments of each capture")
+    print("(pose distance drop against the linear warp, canonical joints, %)\n")
+    print("| capture | pairs | halved | pose drop, stiffness 8 kept | default | change min / max |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for name in HELD_OUT:
+        motion = ma.load_bvh(ASSIMP_BVH / name)
+        size = motion.frames // 4
+        segments = [motion.with_positions(motion.positions[k * size : (k + 1) * size])
+                    for k in range(4)]  # fmt: skip
+        kept, default, changes = [], [], []
+        for a, b in permutations(segments, 2):
+            w = ma.align(a, b)
+            stiff = ma.align(a, b, stiffness=8)
+            kept.append(pose_drop(a, b, stiff))
+            default.append(pose_drop(a, b, w))
+            if w.result.fallbacks:
+                changes.append(default[-1] - kept[-1])
+        spread = f"{min(changes):+.1f} / {max(changes):+.1f}" if changes else "—"
+        print(f"| {name} | {len(kept)} | {len(changes)} | {np.mean(kept):.1f} | "
+              f"{np.mean(default):.1f} | {spread} |")  # fmt: skip
 
 
 def gait(align, cases) -> float:
@@ -195,14 +240,15 @@ def main() -> int:
     print(f"CPU: {cpu_name()}")
     print("Regularisers side by side (one run; see the docstring for the protocol)\n")
     print("| regulariser | Table 1 L1 % | salsa 60_02 mean / worst frames | salsa 60_03 | "
-          "CMU 131 speed 1-99 % | gait events ms | CMU 131 ms |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|---:|")
+          "CMU 131 speed 1-99 % | CMU 131 pose drop % | gait events ms | CMU 131 ms |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         cases = events.cases()
     rows = [
         ("none (the paper's DP)", options(stiffness=0)),
-        ("default: slope penalty, stiffness 8 x mismatch^2", options()),
+        ("default: stiffness 8 x mismatch^2, halved past stiffness_rise", options()),
+        ("stiffness 8 kept (stiffness_rise inf)", options(stiffness_rise=float("inf"))),
         ("slope penalty at a fixed weight (0.3)", fixed_weight(0.3)),
         ("slope limits [1/3, 3] (neighbourhood 3)", options(stiffness=0, neighbourhood=3)),
         ("slope limits [1/4, 4] (neighbourhood 4)", options(stiffness=0, neighbourhood=4)),
@@ -213,14 +259,15 @@ def main() -> int:
     for label, align in rows:
         t1 = table1(align)
         pairs = salsa(align) if align(*_tiny(), different=True) is not None else None
-        lo, hi, seconds = speeds(align)
+        lo, hi, drop, seconds = speeds(align)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             ms = gait(align, cases)
         cells = [f"{t1:.3f}"]
         cells += [f"{m:.1f} / {x:.0f}" for m, x in pairs] if pairs else ["—", "—"]
-        cells += [f"{lo:.2f} - {hi:.2f}", f"{ms:.0f}", f"{1e3 * seconds:.0f}"]
+        cells += [f"{lo:.2f} - {hi:.2f}", f"{drop:.1f}", f"{ms:.0f}", f"{1e3 * seconds:.0f}"]
         print(f"| {label} | {' | '.join(cells)} |", flush=True)
+    held_out()
     return 0
 
 
