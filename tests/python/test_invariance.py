@@ -172,8 +172,6 @@ def test_the_result_reports_the_local_speeds_and_the_stiffness(samples):
     assert "fell back: stiffness 8 -> 4," in default.result.summary()
     never = ma.align(reference, target, stiffness_rise=float("inf"))
     assert never.result.stiffness == 8.0 and np.array_equal(never.samples, stiff.samples)
-    different = ma.align(reference, target, performers="different")
-    assert different.result.fallbacks == ()  # two people keep the smooth warp
 
 
 #: The CMU 131 pair, the 994-frame take as the reference (as in blend_samples/cmu_131_pair):

@@ -18,12 +18,12 @@ sys.path.insert(0, str(ROOT / "bench"))
 import performers as protocol  # bench/performers.py: one protocol for the bench and here
 
 #: The salsa protocol (5-second segments, the follower retimed by strength-0.5 random warps):
-#: measured mean 2.24 % (1.54 without stiffness); the third segment of 60_02 repeats one step
-#: and, under such a warp, the stiff DP keeps the steady step rate: 5.9 % against 6.5 % for no
-#: alignment (the same stretch of the whole take is where the DP without stiffness slipped a
-#: whole step, test_whole_salsa_takes_are_in_sync).
-SALSA_MEAN_PERCENT = 3.0
-SALSA_IDENTITY_RATIO = 1.0  # no segment worse than no alignment; measured 0.91 at worst
+#: measured mean 1.62 % (2.23 with stiffness 8 kept); the third segment of 60_02 repeats one
+#: step and, under one of its warps, the stiff DP kept the steady step rate: 5.9 % against 6.5 %
+#: for no alignment; its energy rose past stiffness_rise there, the stiffness is halved, and the
+#: segment's error is 0.35 of no alignment's (the issue's goal: each under half).
+SALSA_MEAN_PERCENT = 2.0
+SALSA_IDENTITY_RATIO = 0.5  # each segment under half of no alignment's; measured 0.35 at worst
 #: The whole takes, lead against follower (the true warp is the identity): mean and worst frames
 #: off, measured 7.6 / 38 (60_02) and 5.0 / 19 (60_03); 41 / 186 and 6.6 / 40 without stiffness.
 WHOLE_MEAN_FRAMES, WHOLE_WORST_FRAMES = 12.0, 48.0

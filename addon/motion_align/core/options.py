@@ -102,8 +102,8 @@ OPTIONS: tuple[Option, ...] = (
            "method's default", ("stiffness",), None, ALL, "timing"),
     Option("stiffness_rise", "float", "the default stiffness is halved (up to 3 times) while "
            "its warp's energy rises more than this fraction above the unconstrained "
-           "alignment's: the penalty then chose the route (inf: never; inf for "
-           "performers=different)", ("stiffness_rise",), None, frozenset(), "timing"),
+           "alignment's: the penalty then chose the route (inf: never)", ("stiffness_rise",),
+           None, frozenset(), "timing"),
     Option("mirror", "mirror", "compare with the target's mirror image: off, on, or auto (both, "
            "the closer wins)", ("mirror",), None, ALL, "frame"),
     Option("ends", "enum", "which ends of the target must match: pinned (both), free_start, "
@@ -244,7 +244,6 @@ DIFFERENT_PERFORMERS: dict[str, Any] = {
     "frame": "height",
     "mirror": "auto",
     "ctw_refine_band": 0,
-    "stiffness_rise": float("inf"),
 }
 
 

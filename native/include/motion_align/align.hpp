@@ -156,8 +156,7 @@ struct AlignOptions {
   /// Pinned ends compare E / energy_scale, free ends E / S. Not with anchors (sync points, the
   /// anchored DP's), a window or per-joint combine, which raise the energy themselves; a halving
   /// that does not bring the rise down by a quarter is undone; an explicit stiffness is kept as
-  /// given. >= 0; inf: never (performers="different": two people keep the smooth warp).
-  /// AlignResult::stiffness and fallbacks say what ran.
+  /// given. >= 0; inf: never. AlignResult::stiffness and fallbacks say what ran.
   double stiffness_rise = 0.2;
   /// Grid cells of the coarse alignments prepare() runs for its own estimates (the stiffness'
   /// mismatch, the floor's turn, mirror "auto"): the motions are resampled onto 1/16 of the
