@@ -18,9 +18,10 @@ from motion_align.blender.plot import image_name
 from helpers import use
 
 #: Simplify's tolerance (the issue's) and, on the CMU 131 pair, at most one key per this many
-#: reference frames (measured: 77 keys over 994 frames, 1 per 12.9; largest distance 0.247).
+#: reference frames (measured: 114 keys over 994 frames, 1 per 8.7; 77 at stiffness 8, whose
+#: smoother warp misses the takes' stop: the default halves it there).
 TOLERANCE_FRAMES = 0.25
-FRAMES_PER_KEY = 10
+FRAMES_PER_KEY = 8
 #: float32 keys: the curve read back within this of what was written, in frames.
 FLOAT32_FRAMES = 2e-3
 
