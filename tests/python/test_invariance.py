@@ -4,6 +4,8 @@ the turn is reported; prepare() once and solve() again equals align()."""
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -11,7 +13,10 @@ from hypothesis import strategies as st
 
 import motion_align as ma
 
-from conftest import DATA
+from conftest import DATA, ROOT
+
+sys.path.insert(0, str(ROOT / "bench"))
+import contacts  # bench/contacts.py: the takes' start and stop, one definition for both
 
 METHODS = ("keyframes", "srvt_r3", "gram", "moving_frames", "srvt_s2", "ctw")
 ANGLES = (0.0, 30.0, 90.0, 180.0)
@@ -186,17 +191,6 @@ SPEED_LIMITS = (0.4, 5.0)
 STOP_SECONDS = 0.3
 
 
-def _walking(motion: ma.Motion) -> tuple[int, int]:
-    """The first and last frame whose hips move faster on the floor than a quarter of the take's
-    95th-percentile speed, over 0.25 s (bench/contacts.py's)."""
-    body = ma.canonical_motion(motion)
-    hips = body.positions[:, body.joint_names.index("hips"), :2]
-    k = round(0.25 * motion.fps)
-    speed = np.linalg.norm(hips[k:] - hips[:-k], axis=1)
-    fast = np.flatnonzero(speed > 0.25 * np.percentile(speed, 95))
-    return int(fast[0]) + k // 2, int(fast[-1]) + k // 2
-
-
 def test_the_cmu_131_pair_plays_at_a_plausible_speed_and_stops_with_the_target(samples):
     reference, target = (
         samples["cmu_131_01_start_walk_stop.bvh"],
@@ -210,10 +204,10 @@ def test_the_cmu_131_pair_plays_at_a_plausible_speed_and_stops_with_the_target(s
     speed = ((s[5:] - s[:-5]) / 5)[moving]
     lo, hi = np.percentile(speed, [1, 99])
     assert SPEED_LIMITS[0] <= lo and hi <= SPEED_LIMITS[1], (lo, hi)
-    stop = _walking(reference)[1]
-    assert abs(warp(stop) - _walking(target)[1]) <= STOP_SECONDS * target.fps
+    stop = contacts.walking(reference)[1]
+    assert abs(warp(stop) - contacts.walking(target)[1]) <= STOP_SECONDS * target.fps
     stiff = ma.align(reference, target, stiffness=8)  # what the halving avoids
-    assert abs(stiff(stop) - _walking(target)[1]) > 4 * STOP_SECONDS * target.fps
+    assert abs(stiff(stop) - contacts.walking(target)[1]) > 4 * STOP_SECONDS * target.fps
 
 
 def test_keyframes_are_no_worse_than_no_alignment_on_a_repeating_arm(samples):
