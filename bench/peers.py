@@ -9,6 +9,11 @@ its own SRVT on frame intervals; dtaidistance aligns the positions themselves (D
 warping path: a simpler problem, three moves and no slopes; one thread, as ours). Energies are
 compared on fdasrsf's discretisation: fdasrsf's group action of gamma on q2 and its inner
 product (`group_action_by_gamma`, `innerprod_q2`), the same evaluator for both warps.
+
+Then through `ma.align` (features, prepare()'s estimates, the DP, the warp), one thread: the raw
+DP (srvt_r3 on the world frame, no stiffness) against the default, the anchored DP and keyframes,
+on the Table 1 pair and the karate, CMU 131 and salsa pairs (issue 33's table); and one joint of
+two 1000-frame takes against dtaidistance's DTW of the same frames.
 """
 
 from __future__ import annotations
@@ -111,7 +116,57 @@ def main() -> int:
             f"{head} {t_ours:.2f} | {t_theirs:.1f} | {t_theirs / t_ours:.0f} | {t_dtw:.2f} | "
             f"{e_ours:.4g} / {e_theirs:.4g} ({verdict}) |"
         )
+    through_align(motion, dtw_ndim)
     return 0
+
+
+#: The pairs of issue 33's table and Table 1's, through ma.align (what a user calls).
+ALIGN_PAIRS = (
+    ("karate arm, 202 x 238", "karate_right_arm_1.bvh", "karate_right_arm_2.bvh"),
+    ("CMU 131, 994 x 1247", "cmu_131_01_start_walk_stop.bvh", "cmu_131_02_start_walk_stop.bvh"),
+    ("salsa 60_02 / 61_02, 2101 x 2101", "cmu_salsa_60_02_lead.bvh", "cmu_salsa_61_02_follow.bvh"),
+)
+RAW = {"method": "srvt_r3", "frame": "world", "stiffness": 0}
+
+
+def through_align(motion: ma.Motion, dtw_ndim) -> None:
+    """ma.align's medians, one thread: raw (the DP on the world frame, no stiffness) against the
+    default (the turn fit and the stiffness' estimates on top), the anchored DP and keyframes;
+    and one joint of two 1000-frame takes against dtaidistance's DTW of the same frames."""
+    import table1_times
+
+    print("\nThrough ma.align, one thread (threads=1), medians in the same run; raw: "
+          f"{', '.join(f'{k}={v!r}' for k, v in RAW.items())}\n")  # fmt: skip
+    print("| pair | raw ms | default ms | default / raw | anchored ms | anchored / default | "
+          "keyframes ms |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    karate = ma.load_bvh(DATA / "karate_right_arm_1.bvh")
+    t1 = karate.select(table1_times.JOINTS).resampled(table1_times.FRAMES)
+    t1_target = ma.reparameterize(
+        t1, ma.random_warp(table1_times.FRAMES, table1_times.FRAMES, strength=0.5, seed=1)
+    )
+    pairs = [("Table 1 pair, 185 x 185, 10 joints", t1, t1_target, 31)]
+    for label, a, b in ALIGN_PAIRS:
+        pairs.append((label, ma.load_bvh(DATA / a), ma.load_bvh(DATA / b), 7))
+
+    def ms(a: ma.Motion, b: ma.Motion, repeats: int, **kw) -> float:
+        return median_ms(timed(lambda: ma.align(a, b, threads=1, **kw), repeats))
+
+    for label, a, b, repeats in pairs:
+        raw, default = ms(a, b, repeats, **RAW), ms(a, b, repeats)
+        anchored = ms(a, b, repeats, anchored=True)
+        keyframes = ms(a, b, repeats, method="keyframes")
+        print(f"| {label} | {raw:.2f} | {default:.2f} | {default / raw:.2f} | {anchored:.2f} | "
+              f"{anchored / default:.2f} | {keyframes:.2f} |")  # fmt: skip
+    ref = motion.resampled(1000)
+    tgt = ma.reparameterize(ref, ma.random_warp(1000, 1000, strength=0.5, seed=1))
+    c1, c2 = ref.positions[:, 0], tgt.positions[:, 0]
+    dtw = median_ms(timed(lambda: dtw_ndim.warping_path(c1, c2, use_c=True), 5))
+    default = median_ms(timed(lambda: ma.align(ref, tgt, threads=1), 5))
+    raw = median_ms(timed(lambda: ma.align(ref, tgt, threads=1, **RAW), 5))
+    print(f"\nOne joint (the right hand), two 1000-frame takes: ma.align default {default:.2f} ms "
+          f"({default / dtw:.1f}x dtaidistance's DTW, {dtw:.2f} ms), raw {raw:.2f} ms "
+          f"({raw / dtw:.1f}x)")  # fmt: skip
 
 
 if __name__ == "__main__":
