@@ -41,7 +41,8 @@ def main() -> None:
     print("\n| Align | retime mode | median ms | sampling |")
     print("|---|---|---:|---|")
     for mode in ("TIME_CURVE", "AUTO"):
-        kw = dict(reference=ref.name, target=target.name, retime_mode=mode)
+        s.retime_mode = mode  # the panel's setting, which every operator reads
+        kw = dict(reference=ref.name, target=target.name)
 
         def full(kw=kw):
             jobs.forget_problems()
