@@ -143,6 +143,10 @@ void keyframe_solve(const Problem& p, Ends ends, Ends reference_ends, AlignResul
   result.target_range = {ti0, ti1};
 }
 
+// stiffness_rise: a halving of the stiffness is kept only where the rise falls below this share
+// of what it was (else the rise was not the penalty's: anchors, a window).
+constexpr double kHalvedRiseShare = 0.75;
+
 // The coarse DP of the anchor check: the grid on anchor_check_frames nodes, forward or with
 // both motions reversed in time, keeping its energy field.
 internal::CoarseDp coarse_check(const Grid& grid, const DpOptions& options) {
@@ -392,7 +396,7 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
       const double before = result.stiffness;
       terms.slope_penalty /= 2;
       LevelResult relaxed = run();
-      if (!(rise_of(relaxed) < 0.75 * rise)) {
+      if (!(rise_of(relaxed) < kHalvedRiseShare * rise)) {
         result.cells += relaxed.cells;  // undone
         terms.slope_penalty *= 2;
         break;
