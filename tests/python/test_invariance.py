@@ -175,6 +175,7 @@ def test_the_result_reports_the_local_speeds_and_the_stiffness(samples):
     assert why.startswith("stiffness 8 -> 4:") and "stiffness_rise 20 %" in why
     assert "fell back: stiffness 8 -> 4" in default.result.report()
     assert "fell back: stiffness 8 -> 4," in default.result.summary()
+    assert ma.Warp.from_dict(default.to_dict()).result.fallbacks == default.result.fallbacks
     never = ma.align(reference, target, stiffness_rise=float("inf"))
     assert never.result.stiffness == 8.0 and np.array_equal(never.samples, stiff.samples)
 
