@@ -46,3 +46,14 @@ def timed(fn: Callable[[], object], repeats: int, warmup: int = 1) -> list[float
 def median_ms(times: list[float]) -> float:
     """Median in milliseconds."""
     return 1e3 * statistics.median(times)
+
+
+def assimp_pieces(name: str, count: int) -> list:
+    """A capture of Debian's assimp-testmodels (ASSIMP_BVH / name) cut into `count` pieces of
+    equal length (frames past the last whole piece left out): held-out clips for the benches."""
+    import motion_align as ma
+
+    motion = ma.load_bvh(ASSIMP_BVH / name)
+    size = motion.frames // count
+    cuts = [slice(k * size, (k + 1) * size) for k in range(count)]
+    return [motion.with_positions(motion.positions[cut]) for cut in cuts]

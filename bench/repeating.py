@@ -18,7 +18,7 @@ import sys
 
 import numpy as np
 
-from common import ASSIMP_BVH, DATA, cpu_name
+from common import DATA, assimp_pieces, cpu_name
 
 # isort: split
 
@@ -42,11 +42,9 @@ BEFORE = {"keyframe_events": "three", "anchor_checks": False}
 
 def clips() -> dict[str, ma.Motion]:
     out = {name.removesuffix(".bvh"): ma.load_bvh(DATA / name) for name in CLIPS}
-    long_clip = ma.load_bvh(ASSIMP_BVH / "01_03.bvh")
-    size = long_clip.frames // PIECES
-    for p in range(PIECES):
-        piece = long_clip.positions[p * size : (p + 1) * size]
-        out[f"assimp 01_03 [{p * size}, {(p + 1) * size})"] = long_clip.with_positions(piece)
+    for p, piece in enumerate(assimp_pieces("01_03.bvh", PIECES)):
+        size = piece.frames
+        out[f"assimp 01_03 [{p * size}, {(p + 1) * size})"] = piece
     return out
 
 

@@ -39,7 +39,7 @@ from math import gcd
 
 import numpy as np
 
-from common import ASSIMP_BVH, DATA, cpu_name
+from common import DATA, assimp_pieces, cpu_name
 
 # isort: split
 
@@ -109,10 +109,7 @@ def held_out() -> None:
     print("| capture | pairs | halved | pose drop, stiffness 8 kept | default | change min / max |")
     print("|---|---:|---:|---:|---:|---:|")
     for name in HELD_OUT:
-        motion = ma.load_bvh(ASSIMP_BVH / name)
-        size = motion.frames // 4
-        segments = [motion.with_positions(motion.positions[k * size : (k + 1) * size])
-                    for k in range(4)]  # fmt: skip
+        segments = assimp_pieces(name, 4)
         kept, default, changes = [], [], []
         for a, b in permutations(segments, 2):
             w = ma.align(a, b)

@@ -17,15 +17,12 @@ import numpy as np
 import motion_align as ma
 from motion_align.core.verdict import GOOD_BELOW, POOR_FROM
 
-from common import ASSIMP_BVH, DATA, cpu_name
+from common import ASSIMP_BVH, DATA, assimp_pieces, cpu_name
 
 
 def pieces(name: str, count: int) -> list[tuple[str, ma.Motion]]:
-    m = ma.load_bvh(ASSIMP_BVH / name)
-    n = m.frames // count
     stem = name.removesuffix(".bvh")
-    return [(f"{stem}[{i}]", m.with_positions(m.positions[i * n : (i + 1) * n])) for i in
-            range(count)]  # fmt: skip
+    return [(f"{stem}[{i}]", piece) for i, piece in enumerate(assimp_pieces(name, count))]
 
 
 def shares(pairs) -> list[tuple[str, str, float, str]]:
