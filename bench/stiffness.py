@@ -81,12 +81,19 @@ def speeds(align) -> tuple[float, float, float, float]:
     start = time.perf_counter()
     warp = align(reference, target)
     seconds = time.perf_counter() - start
+    lo, hi = speed_percentiles(reference, warp)
+    return lo, hi, pose_drop(reference, target, warp), seconds
+
+
+def speed_percentiles(reference: ma.Motion, warp: ma.Warp) -> tuple[float, float]:
+    """The target's speed as the warp plays it, over 5-frame windows in which the reference moves
+    (its joints' mean travel above a quarter of its median): the 1st and 99th percentile."""
     s = warp.samples
     p = reference.positions
     moved = np.linalg.norm(p[5:] - p[:-5], axis=2).mean(axis=1)
     speed = ((s[5:] - s[:-5]) / 5)[moved > 0.25 * np.median(moved)]
     lo, hi = np.percentile(speed, [1, 99])
-    return float(lo), float(hi), pose_drop(reference, target, warp), seconds
+    return float(lo), float(hi)
 
 
 def pose_drop(reference: ma.Motion, target: ma.Motion, warp: ma.Warp) -> float:

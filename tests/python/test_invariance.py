@@ -17,6 +17,7 @@ from conftest import DATA, ROOT
 
 sys.path.insert(0, str(ROOT / "bench"))
 import contacts  # bench/contacts.py: the takes' start and stop, one definition for both
+import stiffness  # bench/stiffness.py: the target's speed percentiles, likewise
 
 METHODS = ("keyframes", "srvt_r3", "gram", "moving_frames", "srvt_s2", "ctw")
 ANGLES = (0.0, 30.0, 90.0, 180.0)
@@ -198,12 +199,7 @@ def test_the_cmu_131_pair_plays_at_a_plausible_speed_and_stops_with_the_target(s
         samples["cmu_131_02_start_walk_stop.bvh"],
     )
     warp = ma.align(reference, target)
-    s = warp.samples
-    p = reference.positions
-    moved = np.linalg.norm(p[5:] - p[:-5], axis=2).mean(axis=1)
-    moving = moved > 0.25 * np.median(moved)
-    speed = ((s[5:] - s[:-5]) / 5)[moving]
-    lo, hi = np.percentile(speed, [1, 99])
+    lo, hi = stiffness.speed_percentiles(reference, warp)
     assert SPEED_LIMITS[0] <= lo and hi <= SPEED_LIMITS[1], (lo, hi)
     stop = contacts.walking(reference)[1]
     assert abs(warp(stop) - contacts.walking(target)[1]) <= STOP_SECONDS * target.fps
