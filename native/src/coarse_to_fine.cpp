@@ -74,40 +74,8 @@ Window multiresolution_window(const Grid& grid, const DpPlan& plan, Ends ends, E
       }
     }
     if (level == 0) break;
-    DpPlan level_plan = plan;
-    DpOptions& o = level_plan.options;
-    DpTerms& terms = level_plan.terms;
-    o.keep_energy_field = false;
-    o.window = window;
-    for (auto& [a, b] : o.anchors) {
-      a *= (g.n - 1.0) / (grid.n - 1);
-      b *= (g.m - 1.0) / (grid.m - 1);
-    }
-    if (!o.anchor_tolerances.empty()) {  // a frame of play at least; points that meet, once
-      std::vector<std::pair<double, double>> kept;
-      std::vector<double> tolerances;
-      for (std::size_t k = 0; k < o.anchors.size() && k < o.anchor_tolerances.size(); ++k) {
-        const auto [a, b] = o.anchors[k];
-        if (!kept.empty() &&
-            (std::lround(a) <= std::lround(kept.back().first) || b - kept.back().second < 1.0)) {
-          continue;
-        }
-        kept.emplace_back(a, b);
-        tolerances.push_back(std::max(1.0, o.anchor_tolerances[k] * (g.m - 1.0) / (grid.m - 1)));
-      }
-      o.anchors = std::move(kept);
-      o.anchor_tolerances = std::move(tolerances);
-    }
-    if (terms.prior_rate > 0) {  // the same speed in frames at a level of other frame counts
-      terms.prior_rate *= ((g.m - 1.0) / (grid.m - 1)) / ((g.n - 1.0) / (grid.n - 1));
-    }
-    if (!terms.slope_prior.empty()) {
-      const Warp prior(Eigen::Map<const Eigen::VectorXd>(plan.terms.slope_prior.data(),
-                                                         static_cast<Eigen::Index>(grid.n)),
-                       grid.m);
-      const Eigen::VectorXd at_level = resample(prior, g.n, g.m).samples();
-      terms.slope_prior.assign(at_level.data(), at_level.data() + at_level.size());
-    }
+    DpPlan level_plan = plan_at_level(plan, grid, g);
+    level_plan.options.window = window;
     coarse = grid_dp(g, level_plan, Combine::Stacked, ends, reference_ends);  // the band's centre
     *cells_done += coarse.cells;
     ++*levels;

@@ -276,13 +276,58 @@ std::int64_t estimate_size(const Grid& grid, const AlignOptions& options) {
   return std::min({grid.cells(), share, options.estimate_cells});
 }
 
-Estimate estimate(const Grid& grid, const AlignOptions& options, std::int64_t cells) {
+Grid estimate_grid(const Grid& grid, std::int64_t cells) {
   const auto [nc, mc] = coarse_size(grid, cells);
-  const Grid g = nc == grid.n && mc == grid.m ? grid : coarse_grid(grid, nc, mc);
+  return nc == grid.n && mc == grid.m ? grid : coarse_grid(grid, nc, mc);
+}
+
+DpPlan estimate_plan(const AlignOptions& options) {
   DpPlan plan;
   plan.options.neighbourhood = options.dp.neighbourhood;
   plan.options.threads = options.dp.threads;
-  const LevelResult r = grid_dp(g, plan, Combine::Stacked, options.ends, options.reference_ends);
+  return plan;
+}
+
+DpPlan plan_at_level(const DpPlan& plan, const Grid& grid, const Grid& level) {
+  DpPlan out = plan;
+  DpOptions& o = out.options;
+  DpTerms& terms = out.terms;
+  o.keep_energy_field = false;
+  const double sr = (level.n - 1.0) / (grid.n - 1), st = (level.m - 1.0) / (grid.m - 1);
+  for (auto& [a, b] : o.anchors) {
+    a *= sr;
+    b *= st;
+  }
+  if (!o.anchor_tolerances.empty()) {  // a frame of play at least; points that meet, once
+    std::vector<std::pair<double, double>> kept;
+    std::vector<double> tolerances;
+    for (std::size_t k = 0; k < o.anchors.size() && k < o.anchor_tolerances.size(); ++k) {
+      const auto [a, b] = o.anchors[k];
+      if (!kept.empty() &&
+          (std::lround(a) <= std::lround(kept.back().first) || b - kept.back().second < 1.0)) {
+        continue;
+      }
+      kept.emplace_back(a, b);
+      tolerances.push_back(std::max(1.0, o.anchor_tolerances[k] * st));
+    }
+    o.anchors = std::move(kept);
+    o.anchor_tolerances = std::move(tolerances);
+  }
+  if (terms.prior_rate > 0) terms.prior_rate *= st / sr;  // the same speed in the level's frames
+  if (!terms.slope_prior.empty()) {
+    const Warp prior(Eigen::Map<const Eigen::VectorXd>(plan.terms.slope_prior.data(),
+                                                       static_cast<Eigen::Index>(grid.n)),
+                     grid.m);
+    const Eigen::VectorXd at_level = resample(prior, level.n, level.m).samples();
+    terms.slope_prior.assign(at_level.data(), at_level.data() + at_level.size());
+  }
+  return out;
+}
+
+Estimate estimate(const Grid& grid, const AlignOptions& options, std::int64_t cells) {
+  const Grid g = estimate_grid(grid, cells);
+  const LevelResult r =
+      grid_dp(g, estimate_plan(options), Combine::Stacked, options.ends, options.reference_ends);
   Estimate out;
   out.cells = r.cells;
   out.normalized_energy = r.normalized_energy;

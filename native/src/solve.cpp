@@ -378,25 +378,52 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
       }
       return solved;
     };
-    LevelResult solved = run();
     // The default stiffness halved while its warp's energy rises more than stiffness_rise above
     // the mismatch (the unconstrained alignment's): the penalty then chose the route.
     // Anchors and windows raise the energy themselves: only a free DP is judged. A halving that
     // does not bring the rise down by a quarter is undone (the rise was not the penalty's).
-    const bool relaxable = o.stiffness < 0 && terms.slope_penalty > 0 && problem.mismatch > 0 &&
-                           dp.anchors.empty() && !user_window &&
-                           (grid.frame_cost || o.combine == Combine::Stacked);
+    // Where the estimate's grid is a 16th of the grid or less (1,000,000 cells and more) and the
+    // solve runs on the whole grid, the rise is judged there, where the mismatch was measured: a
+    // trial DP costs a 16th of the solve, and the solve runs once, at the stiffness chosen.
+    // Elsewhere (smaller grids, coarse-to-fine) the solve itself is judged and run again.
+    auto relaxable_now = [&] {  // after run(): the corridor check may have dropped every anchor
+      return o.stiffness < 0 && terms.slope_penalty > 0 && problem.mismatch > 0 &&
+             dp.anchors.empty() && !user_window &&
+             (grid.frame_cost || o.combine == Combine::Stacked);
+    };
     auto rise_of = [&](const LevelResult& r) {
       const double e = freed ? r.normalized_energy : internal::ratio(r.energy, r.energy_scale);
       return e / problem.mismatch - 1.0;
     };
+    const std::int64_t estimate_cells = internal::estimate_size(grid, o);
+    const bool on_estimate =
+        relaxable_now() && !coarse && estimate_cells * internal::kEstimateShare <= grid.cells();
+    internal::Grid trial_grid;
+    if (on_estimate) trial_grid = internal::estimate_grid(grid, estimate_cells);
+    // The rise at a slope penalty, on the estimate's grid.
+    auto trial = [&](double penalty) {
+      internal::DpPlan t = internal::estimate_plan(o);
+      t.terms = terms;
+      t.terms.slope_penalty = penalty;
+      t = internal::plan_at_level(t, grid, trial_grid);
+      const LevelResult r =
+          internal::grid_dp(trial_grid, t, Combine::Stacked, ends, reference_ends);
+      result.cells += r.cells;
+      return rise_of(r);
+    };
+    LevelResult solved;
+    double rise = 0.0;
+    if (!on_estimate) solved = run();
+    const bool relaxable = on_estimate || relaxable_now();
+    if (relaxable) rise = on_estimate ? trial(terms.slope_penalty) : rise_of(solved);
     for (int halving = 0; relaxable && halving < kStiffnessHalvings; ++halving) {
-      const double rise = rise_of(solved);
       if (!(rise > o.stiffness_rise)) break;
       const double before = result.stiffness;
       terms.slope_penalty /= 2;
-      LevelResult relaxed = run();
-      if (!(rise_of(relaxed) < kHalvedRiseShare * rise)) {
+      LevelResult relaxed;
+      const double relaxed_rise =
+          on_estimate ? trial(terms.slope_penalty) : rise_of(relaxed = run());
+      if (!(relaxed_rise < kHalvedRiseShare * rise)) {
         result.cells += relaxed.cells;  // undone
         terms.slope_penalty *= 2;
         break;
@@ -412,7 +439,9 @@ AlignResult solve(const Problem& problem, const Constraints& constraints) {
                     "route",
                     before, result.stiffness, before, 100 * rise, 100 * o.stiffness_rise);
       result.fallbacks.emplace_back(why);
+      rise = relaxed_rise;
     }
+    if (on_estimate) solved = run();
     if (check_anchors && result.keyframes.empty()) {
       result.fallbacks.emplace_back(
           "dp: no keyframe passed the anchor checks (dropped_anchors says why), so the anchored "

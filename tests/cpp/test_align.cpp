@@ -183,6 +183,13 @@ TEST(Align, TheDefaultStiffnessIsHalvedWhereItChoosesTheRoute) {
   const ma::AlignResult kept = ma::align(a, b, given);
   EXPECT_EQ(kept.stiffness, 8.0);
   EXPECT_EQ(kept.warp.samples(), stiff.warp.samples());
+  // 994 x 1247 frames: the halving is judged on the estimate's grid (a 16th of the cells a
+  // trial) and the solve runs once, at 4: the warp of stiffness 4 given, for a few more cells.
+  ma::AlignOptions half;
+  half.stiffness = 4.0;
+  const ma::AlignResult four = ma::align(a, b, half);
+  EXPECT_EQ(relaxed.warp.samples(), four.warp.samples());
+  EXPECT_LT(static_cast<double>(relaxed.cells), 1.25 * static_cast<double>(four.cells));
 }
 
 // A retimed copy leaves the penalty nothing to choose: the default runs as it is.

@@ -156,7 +156,11 @@ struct AlignOptions {
   /// Pinned ends compare E / energy_scale, free ends E / S. Not with anchors (sync points, the
   /// anchored DP's), a window or per-joint combine, which raise the energy themselves; a halving
   /// that does not bring the rise down by a quarter is undone; an explicit stiffness is kept as
-  /// given. >= 0; inf: never. AlignResult::stiffness and fallbacks say what ran.
+  /// given. Judged on the solve itself (run again at each halving), except where the estimate's
+  /// grid is a 16th of the grid or less and no coarse-to-fine runs (1,000,000 to 4,000,000
+  /// cells): there on the estimate's grid, where the mismatch was measured, by trial DPs of a
+  /// 16th of the solve each, and the solve runs once. >= 0; inf: never. AlignResult::stiffness
+  /// and fallbacks say what ran.
   double stiffness_rise = 0.2;
   /// Grid cells of the coarse alignments prepare() runs for its own estimates (the stiffness'
   /// mismatch, the floor's turn, mirror "auto"): the motions are resampled onto 1/16 of the

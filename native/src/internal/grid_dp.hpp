@@ -87,6 +87,18 @@ struct Estimate {
 };
 Estimate estimate(const Grid& grid, const AlignOptions& options, std::int64_t cells);
 
+/// The grid an estimate on at most `cells` cells runs on: the grid itself where it is no
+/// larger, else its coarse version of coarse_size(grid, cells) nodes.
+Grid estimate_grid(const Grid& grid, std::int64_t cells);
+
+/// The plan of an estimate: the options' slope neighbourhood and threads, nothing else (no
+/// window, anchors or penalty).
+DpPlan estimate_plan(const AlignOptions& options);
+
+/// `plan` for a coarser version `level` of `grid`: the anchors, their tolerances (a frame at
+/// least) and the slope penalty's prior in the level's frames, no energy field kept.
+DpPlan plan_at_level(const DpPlan& plan, const Grid& grid, const Grid& level);
+
 /// The cells prepare()'s estimates run on (the stiffness' mismatch, the floor's last turn round,
 /// mirror "auto"): 1 / kEstimateShare of the grid's, but no fewer than kEstimateFloor (coarser,
 /// a retimed copy's mismatch grows: 0.005 on the Table 1 pair at full size, 0.018 at 1/16) and
