@@ -5,6 +5,7 @@ add_library(motion_align_core STATIC
   src/dp.cpp
   src/dp_kernel.cpp
   src/dp_sweep.cpp
+  src/cross.cpp
   src/dp_windows.cpp
   src/options.cpp
   src/joint_pairs.cpp
@@ -34,4 +35,5 @@ target_link_libraries(motion_align_core PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(motion_align_core PRIVATE ${MOTION_ALIGN_WARNINGS})
 # The kernel's inner loop is built for several instruction sets (dp_sweep.cpp); none may fuse a
 # multiply and an add, so that every CPU computes the same scores.
-set_source_files_properties(src/dp_sweep.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(src/dp_sweep.cpp src/cross.cpp PROPERTIES COMPILE_OPTIONS
+                            -ffp-contract=off)

@@ -1,5 +1,6 @@
 #include "motion_align/dp.hpp"
 #include "internal/banded.hpp"
+#include "internal/cross.hpp"
 #include "internal/kernel.hpp"
 #include "internal/parallel.hpp"
 #include "internal/stencil.hpp"
@@ -132,6 +133,7 @@ Solution run_dp(const GridView& whole, SubView&& sub, DpCost cost, const DpOptio
     penalty.weight = (cost == DpCost::Frame ? 1.0 : 0.5) * terms.slope_penalty * energy_scale;
     for (const Slope& s : slopes) {
       penalty.slope.push_back((s.b * h2) / (s.a * h1));
+      penalty.root.push_back(std::sqrt(penalty.slope.back()));
       penalty.span.push_back(s.a * h1);
     }
     const Eigen::VectorXd p = prior_slopes(terms, n, m);
@@ -495,7 +497,7 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   const bool narrow = !options.window.lo.empty() &&
                       window_cells(options.window) < static_cast<std::int64_t>(n) * m / 2;
   if (!narrow) {
-    const RowMatrix gram = q1 * q2.transpose();
+    const RowMatrix gram = internal::cross_products(q1, q2);
     Solution s = run_dp(
         full_view(gram.data(), gram.cols(), n, m, 0, 0, on_frames),
         [&](int i0, int j0, int sn, int sm) {
@@ -507,10 +509,10 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   // A narrow window: compute G = q1 q2^T only where the DP reads it (linear memory).
   BandedMatrix band = banded_layout(options.window, options.neighbourhood, n, m, on_frames);
   band.data.resize(band.size());
+  const RowMatrix q2t = q2.transpose();
   for (int r = 0; r < band.rows; ++r) {
     const int c0 = band.col_begin[r], width = band.col_end[r] - c0 + 1;
-    Eigen::Map<Eigen::VectorXd>(band.data.data() + band.offset[r], width) =
-        q2.middleRows(c0, width) * q1.row(r).transpose();
+    internal::cross_row(q1, r, q2t, c0, width, band.data.data() + band.offset[r]);
   }
   Solution s = run_dp(
       band_view(band, on_frames),

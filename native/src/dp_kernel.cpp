@@ -132,20 +132,27 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
     std::vector<const double*> term_rows(first_term.back());
     std::vector<int> term_offsets(first_term.back());
     std::vector<double> term_weights(first_term.back());
-    std::vector<SlopeSweep> sweeps;
-    sweeps.reserve(slopes.size());
+    for (std::size_t s = 0; s < stencils.size(); ++s) {
+      for (std::size_t t = 0; t < stencils[s].size(); ++t) {
+        term_weights[first_term[s] + t] = stencils[s][t].weight;
+      }
+    }
+    std::vector<SlopeSweep> sweeps(slopes.size());
+    std::vector<const double*> prev_rows(max_a + 1);  // row i - a's scores, per a
     for (int i = 1; i < n; ++i) {
       gate.wait(i);
       double* cur = row_of(i);
-      std::fill(cur + c0, cur + c1 + 1, kNegInf);
+      for (int a = 1; a <= max_a && a <= i; ++a) prev_rows[a] = row_of(i - a);
       const int lo = std::max(window.lo[i], c0);
       const int hi = std::min(window.hi[i], c1);
+      // Only the window's cells: a slope reads row k only inside row k's window.
+      if (lo <= hi) std::fill(cur + lo, cur + hi + 1, kNegInf);
       std::uint8_t* bp = back.data() + offset[i] - window.lo[i];
       if (ends.reference_start && window.lo[i] == 0 && c0 == 0) {
         cur[0] = 0.0;
         bp[0] = kStart;
       }
-      sweeps.clear();
+      int count = 0;
       for (std::size_t s = 0; s < slopes.size(); ++s) {
         const int a = slopes[s].a;
         const int b = slopes[s].b;
@@ -159,17 +166,25 @@ Solution run_kernel(const GridView& score, const std::vector<Slope>& slopes,
         for (std::size_t t = 0; t < stencil.size(); ++t) {
           term_rows[t0 + t] = score.rows[k + stencil[t].u];
           term_offsets[t0 + t] = stencil[t].v - b - score.col0[k + stencil[t].u];
-          term_weights[t0 + t] = stencil[t].weight;
         }
-        sweeps.push_back({row_of(k), b, term_rows.data() + t0, term_offsets.data() + t0,
-                          term_weights.data() + t0, static_cast<int>(stencil.size()),
-                          penalty.weight == 0.0 ? 0.0 : penalty.step(s, k, i), ends.tau,
-                          costs ? ends.p1[i] - ends.p1[k] : 0.0, costs ? ends.p2 : nullptr, j_begin,
-                          j_end, static_cast<std::uint8_t>(s)});
+        SlopeSweep& sweep = sweeps[count++];
+        sweep.prev = prev_rows[a];
+        sweep.b = b;
+        sweep.rows = term_rows.data() + t0;
+        sweep.offsets = term_offsets.data() + t0;
+        sweep.weights = term_weights.data() + t0;
+        sweep.terms = static_cast<int>(stencil.size());
+        sweep.fixed = penalty.weight == 0.0 ? 0.0 : penalty.step(s, k, i);
+        sweep.tau = ends.tau;
+        sweep.rows_norm = costs ? ends.p1[i] - ends.p1[k] : 0.0;
+        sweep.p2 = costs ? ends.p2 : nullptr;
+        sweep.j_begin = j_begin;
+        sweep.j_end = j_end;
+        sweep.tag = static_cast<std::uint8_t>(s);
       }
       // Every slope into the row in one pass over its columns (sweep_row: in blocks, the row's
       // best held in registers across the slopes, each slope's terms summed there too).
-      if (lo <= hi) sweep_row({sweeps.data(), static_cast<int>(sweeps.size()), lo, hi, cur, bp});
+      if (lo <= hi) sweep_row({sweeps.data(), count, lo, hi, cur, bp});
       if (field) {
         double* f = field + i * field_stride;
         for (int j = lo; j <= hi; ++j) f[j] = cur[j] == kNegInf ? kNaN : cur[j];

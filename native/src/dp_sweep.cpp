@@ -8,6 +8,10 @@
 #include <string>
 
 #include "internal/sweep.hpp"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#endif
 #include "motion_align/dp.hpp"
 
 // Lanes pass by value only between always-inline functions of this file, inside one target
@@ -37,6 +41,10 @@ MOTION_ALIGN_VECTORS(2)
 MOTION_ALIGN_VECTORS(4)
 MOTION_ALIGN_VECTORS(8)
 #undef MOTION_ALIGN_VECTORS
+
+/// Columns [from, to] of a row through every slope, each lane only inside the slope's range
+/// (Simd::row's `masked`).
+using MaskedColumns = void (*)(const RowSweep& r, int from, int to);
 
 template <int W>
 struct Simd {
@@ -83,6 +91,13 @@ struct Simd {
     std::memcpy(back + j0, &t, sizeof t);
   }
 
+  /// 0, 1, .., W - 1.
+  static MOTION_ALIGN_INLINE Mask iota() {
+    Mask m{};
+    for (int l = 0; l < W; ++l) m[l] = l;
+    return m;
+  }
+
   /// Every lane set: a whole vector kept.
   static MOTION_ALIGN_INLINE Mask all() { return Mask{} - 1; }
 
@@ -103,8 +118,7 @@ struct Simd {
     for (; j + W - 1 <= to; j += W) vector(s, j, all(), cur, back);
     if (j > to) return;
     const int j0 = std::min(j, s.j_end - W + 1);
-    Mask lane;
-    for (int l = 0; l < W; ++l) lane[l] = j0 + l;
+    const Mask lane = iota() + static_cast<std::int64_t>(j0);
     vector(s, j0, (lane >= j) & (lane <= to), cur, back);
   }
 
@@ -181,7 +195,10 @@ struct Simd {
   /// cover run slope by slope, in order, before and after, in vectors of W that stay inside each
   /// slope's range and keep only those columns (edge()). A window narrower than W: each slope
   /// over its range, in order.
-  template <int Chains>
+  /// With `masked` (an instruction set with masked loads and stores), the columns only some
+  /// slopes cover, and a window narrower than W, run through it instead: every slope in order on
+  /// blocks of W columns held in registers, each lane only where the slope's range holds it.
+  template <int Chains, MaskedColumns masked = nullptr>
   static MOTION_ALIGN_INLINE void row(const RowSweep& r) {
     int inner_lo = r.lo, inner_hi = r.hi;
     for (int q = 0; q < r.count; ++q) {
@@ -189,22 +206,34 @@ struct Simd {
       inner_hi = std::min(inner_hi, r.slopes[q].j_end);
     }
     if (inner_hi - inner_lo + 1 < W) {
-      for (int q = 0; q < r.count; ++q) {
-        const SlopeSweep& s = r.slopes[q];
-        stretch(s, s.j_begin, s.j_end, r.cur, r.back);
+      if constexpr (masked != nullptr) {
+        masked(r, r.lo, r.hi);
+      } else {
+        for (int q = 0; q < r.count; ++q) {
+          const SlopeSweep& s = r.slopes[q];
+          stretch(s, s.j_begin, s.j_end, r.cur, r.back);
+        }
       }
       return;
     }
-    for (int q = 0; q < r.count; ++q) {
-      const SlopeSweep& s = r.slopes[q];
-      if (s.j_begin < inner_lo) edge(s, s.j_begin, inner_lo - 1, r.cur, r.back);
+    if constexpr (masked != nullptr) {
+      if (r.lo < inner_lo) masked(r, r.lo, inner_lo - 1);
+    } else {
+      for (int q = 0; q < r.count; ++q) {
+        const SlopeSweep& s = r.slopes[q];
+        if (s.j_begin < inner_lo) edge(s, s.j_begin, inner_lo - 1, r.cur, r.back);
+      }
     }
     int j0 = inner_lo;
     blocks<Chains>(r, j0, inner_hi);
     if (j0 <= inner_hi) block<1>(r, inner_hi - W + 1);
-    for (int q = 0; q < r.count; ++q) {
-      const SlopeSweep& s = r.slopes[q];
-      if (s.j_end > inner_hi) edge(s, inner_hi + 1, s.j_end, r.cur, r.back);
+    if constexpr (masked != nullptr) {
+      if (inner_hi < r.hi) masked(r, inner_hi + 1, r.hi);
+    } else {
+      for (int q = 0; q < r.count; ++q) {
+        const SlopeSweep& s = r.slopes[q];
+        if (s.j_end > inner_hi) edge(s, inner_hi + 1, s.j_end, r.cur, r.back);
+      }
     }
   }
 };
@@ -221,11 +250,95 @@ using Sweep = void (*)(const RowSweep&);
 #define MOTION_ALIGN_X86_DISPATCH 1
 /// 4 chains of 4 columns in AVX2's 16 registers, 8 chains of 8 in AVX-512's 32 (sums, best
 /// scores and back-pointers: 3 registers a chain).
+/// MaskedColumns on AVX-512: blocks of 8 columns from `from`, the lanes past `to` and outside
+/// each slope's range masked (masked loads read nothing there, masked stores write nothing),
+/// each slope's sum in the order of Simd's (no fused multiply-add: the same bits).
+__attribute__((target("avx512f"))) void masked_avx512(const RowSweep& r, int from, int to) {
+  const __m512i iota = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+  for (int j0 = from; j0 <= to; j0 += 8) {
+    const int last = std::min(to, j0 + 7);
+    const __mmask8 active = static_cast<__mmask8>((1u << (last - j0 + 1)) - 1);
+    const __m512i lane = _mm512_add_epi64(_mm512_set1_epi64(j0), iota);
+    __m512d best = _mm512_maskz_loadu_pd(active, r.cur + j0);
+    __m512i tag = _mm512_setzero_si512();
+    __mmask8 won = 0;
+    for (int q = 0; q < r.count; ++q) {
+      const SlopeSweep& s = r.slopes[q];
+      if (s.j_end < j0 || s.j_begin > last) continue;
+      const __mmask8 in = active & _mm512_cmpge_epi64_mask(lane, _mm512_set1_epi64(s.j_begin)) &
+                          _mm512_cmple_epi64_mask(lane, _mm512_set1_epi64(s.j_end));
+      __m512d sum =
+          _mm512_sub_pd(_mm512_maskz_loadu_pd(in, s.prev - s.b + j0), _mm512_set1_pd(s.fixed));
+      for (int t = 0; t < s.terms; ++t) {
+        const __m512d x = _mm512_maskz_loadu_pd(in, s.rows[t] + (j0 + s.offsets[t]));
+        sum = _mm512_add_pd(sum, _mm512_mul_pd(_mm512_set1_pd(s.weights[t]), x));
+      }
+      if (s.p2) {
+        const __m512d ends = _mm512_sub_pd(
+            _mm512_add_pd(_mm512_set1_pd(s.rows_norm), _mm512_maskz_loadu_pd(in, s.p2 + j0)),
+            _mm512_maskz_loadu_pd(in, s.p2 + j0 - s.b));
+        sum = _mm512_sub_pd(sum, _mm512_mul_pd(_mm512_set1_pd(s.tau), ends));
+      }
+      const __mmask8 wins = _mm512_mask_cmp_pd_mask(in, sum, best, _CMP_GT_OQ);
+      best = _mm512_mask_mov_pd(best, wins, sum);
+      tag = _mm512_mask_mov_epi64(tag, wins, _mm512_set1_epi64(s.tag));
+      won = static_cast<__mmask8>(won | wins);
+    }
+    _mm512_mask_storeu_pd(r.cur + j0, won, best);
+    _mm512_mask_cvtepi64_storeu_epi8(r.back + j0, won, tag);
+  }
+}
+
+/// MaskedColumns on AVX2: the same on blocks of 4 (masks as lanes of all ones; the won
+/// back-pointers stored one by one).
+__attribute__((target("avx2"))) void masked_avx2(const RowSweep& r, int from, int to) {
+  const __m256i iota = _mm256_set_epi64x(3, 2, 1, 0);
+  for (int j0 = from; j0 <= to; j0 += 4) {
+    const int last = std::min(to, j0 + 3);
+    const __m256i lane = _mm256_add_epi64(_mm256_set1_epi64x(j0), iota);
+    const __m256i active = _mm256_cmpgt_epi64(_mm256_set1_epi64x(last + 1), lane);
+    __m256d best = _mm256_maskload_pd(r.cur + j0, active);
+    __m256i tag = _mm256_setzero_si256();
+    __m256i won = _mm256_setzero_si256();
+    for (int q = 0; q < r.count; ++q) {
+      const SlopeSweep& s = r.slopes[q];
+      if (s.j_end < j0 || s.j_begin > last) continue;
+      const __m256i in = _mm256_and_si256(
+          active, _mm256_and_si256(_mm256_cmpgt_epi64(lane, _mm256_set1_epi64x(s.j_begin - 1)),
+                                   _mm256_cmpgt_epi64(_mm256_set1_epi64x(s.j_end + 1), lane)));
+      __m256d sum =
+          _mm256_sub_pd(_mm256_maskload_pd(s.prev - s.b + j0, in), _mm256_set1_pd(s.fixed));
+      for (int t = 0; t < s.terms; ++t) {
+        const __m256d x = _mm256_maskload_pd(s.rows[t] + (j0 + s.offsets[t]), in);
+        sum = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_set1_pd(s.weights[t]), x));
+      }
+      if (s.p2) {
+        const __m256d ends = _mm256_sub_pd(
+            _mm256_add_pd(_mm256_set1_pd(s.rows_norm), _mm256_maskload_pd(s.p2 + j0, in)),
+            _mm256_maskload_pd(s.p2 + j0 - s.b, in));
+        sum = _mm256_sub_pd(sum, _mm256_mul_pd(_mm256_set1_pd(s.tau), ends));
+      }
+      const __m256i wins =
+          _mm256_and_si256(in, _mm256_castpd_si256(_mm256_cmp_pd(sum, best, _CMP_GT_OQ)));
+      best = _mm256_blendv_pd(best, sum, _mm256_castsi256_pd(wins));
+      tag = _mm256_blendv_epi8(tag, _mm256_set1_epi64x(s.tag), wins);
+      won = _mm256_or_si256(won, wins);
+    }
+    _mm256_maskstore_pd(r.cur + j0, won, best);
+    const int bits = _mm256_movemask_pd(_mm256_castsi256_pd(won));
+    alignas(32) std::int64_t tags[4];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(tags), tag);
+    for (int l = 0; l < 4; ++l) {
+      if (bits >> l & 1) r.back[j0 + l] = static_cast<std::uint8_t>(tags[l]);
+    }
+  }
+}
+
 __attribute__((target("avx2"))) void row_avx2(const RowSweep& r) {
-  Simd<4>::row<4>(r);
+  Simd<4>::row<4, masked_avx2>(r);
 }
 __attribute__((target("avx512f"))) void row_avx512(const RowSweep& r) {
-  Simd<8>::row<8>(r);
+  Simd<8>::row<8, masked_avx512>(r);
 }
 #endif
 
@@ -256,6 +369,15 @@ std::atomic<Sweep>& chosen() {
 
 void sweep_row(const RowSweep& r) {
   chosen().load(std::memory_order_relaxed)(r);
+}
+
+InstructionSet current_instruction_set() {
+#ifdef MOTION_ALIGN_X86_DISPATCH
+  const Sweep fn = chosen().load(std::memory_order_relaxed);
+  if (fn == row_avx512) return InstructionSet::Avx512;
+  if (fn == row_avx2) return InstructionSet::Avx2;
+#endif
+  return InstructionSet::Default;
 }
 
 }  // namespace motion_align::internal

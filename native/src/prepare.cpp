@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "internal/cross.hpp"
 #include "internal/grid_dp.hpp"
 #include "internal/joint_pairs.hpp"
 #include "internal/joint_sets.hpp"
@@ -465,7 +466,7 @@ Problem prepare(const Motion& reference, const Motion& target, const AlignOption
     if (stacked && grid <= o.coarse_to_fine_cells) {
       p.cross = std::make_shared<const RowMatrix>(
           o.method == Method::Gram ? gram_frame_costs(p.gram_reference, p.gram_target)
-                                   : RowMatrix(p.q1 * p.q2.transpose()));
+                                   : internal::cross_products(p.q1, p.q2));
     }
     if (stiffness_of(o) > 0) {
       if (!estimated) {

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "internal/banded.hpp"
+#include "internal/cross.hpp"
 #include "internal/stencil.hpp"
 #include "motion_align/dp.hpp"
 
@@ -252,6 +253,79 @@ TEST(Dp, MatchesACellByCellReferenceOnWideGrids) {
     }
   }
   ma::set_dp_instruction_set(baseline);
+}
+
+// Bands from 1 to 20 frames either side, narrower and wider than a vector: the columns only some
+// slopes reach (the whole row in the narrowest) run in masked blocks on AVX2 and AVX-512; every
+// variant gives the baseline's energy and path bit for bit, with a slope penalty and free ends.
+TEST(Dp, NarrowBandsGiveTheSameBitsOnEveryInstructionSet) {
+  std::mt19937_64 rng(11);
+  const ma::RowMatrix q1 = random_features(89, 3, rng);
+  const ma::RowMatrix q2 = random_features(109, 3, rng);
+  const std::string baseline = ma::dp_instruction_set();
+  int compared = 0;
+  for (int radius : {1, 2, 3, 4, 5, 7, 9, 12, 20}) {
+    ma::DpOptions o;
+    o.window = diagonal_band(90, 110, radius);
+    std::vector<ma::DpTerms> terms(3);
+    terms[1].slope_penalty = 0.3;
+    terms[2].free_target_start = terms[2].free_target_end = true;
+    terms[2].free_end_weight = 0.2;
+    for (const ma::DpTerms& t : terms) {
+      ma::set_dp_instruction_set("default");
+      const ma::DpResult want = ma::elastic_dp(q1, q2, o, t);
+      for (const char* isa : {"avx2", "avx512"}) {
+        try {
+          ma::set_dp_instruction_set(isa);
+        } catch (const std::invalid_argument&) {
+          continue;  // this CPU does not run it
+        }
+        const ma::DpResult got = ma::elastic_dp(q1, q2, o, t);
+        EXPECT_EQ(got.energy, want.energy) << isa << " radius " << radius;  // bit for bit
+        EXPECT_EQ(got.path, want.path) << isa << " radius " << radius;
+        ++compared;
+      }
+    }
+  }
+  ma::set_dp_instruction_set(baseline);
+  RecordProperty("variants_compared", compared);
+}
+
+// The DP's scores, q1 q2^T: Eigen's product within rounding, the same bits on every instruction
+// set, and a band's rows (cross_row) the same bits as the whole matrix's, on sizes that are no
+// multiple of the vectors, tiles or panels.
+TEST(Dp, CrossProductsGiveTheSameBitsEverywhere) {
+  constexpr double kRounding = 1e-12;
+  std::mt19937_64 rng(12);
+  const std::string baseline = ma::dp_instruction_set();
+  for (const auto& [n, m, d] : {std::tuple{1, 1, 1}, std::tuple{5, 3, 2}, std::tuple{37, 301, 30},
+                                std::tuple{130, 17, 93}}) {
+    const ma::RowMatrix a = random_features(n, d, rng);
+    const ma::RowMatrix b = random_features(m, d, rng);
+    ma::set_dp_instruction_set("default");
+    const ma::RowMatrix want = ma::internal::cross_products(a, b);
+    const ma::RowMatrix eigen = a * b.transpose();
+    EXPECT_LE((want - eigen).cwiseAbs().maxCoeff(),
+              kRounding * (1.0 + eigen.cwiseAbs().maxCoeff()));
+    for (const char* isa : {"default", "avx2", "avx512"}) {
+      try {
+        ma::set_dp_instruction_set(isa);
+      } catch (const std::invalid_argument&) {
+        continue;  // this CPU does not run it
+      }
+      EXPECT_EQ(ma::internal::cross_products(a, b), want) << isa << " " << n << " x " << m;
+      const ma::RowMatrix bt = b.transpose();
+      for (int r = 0; r < n; ++r) {
+        const int c0 = r % m, width = m - c0;
+        std::vector<double> row(width);
+        ma::internal::cross_row(a, r, bt, c0, width, row.data());
+        for (int c = 0; c < width; ++c) ASSERT_EQ(row[c], want(r, c0 + c)) << isa << " row " << r;
+      }
+    }
+  }
+  ma::set_dp_instruction_set(baseline);
+  EXPECT_THROW(ma::internal::cross_products(ma::RowMatrix(3, 2), ma::RowMatrix(3, 3)),
+               std::invalid_argument);
 }
 
 TEST(Dp, IdentityIsOptimalForEqualFeatures) {

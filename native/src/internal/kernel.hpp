@@ -63,12 +63,12 @@ struct FreeEnds {
 struct SlopePenalty {
   double weight = 0.0;        ///< 0: none
   std::vector<double> slope;  ///< per slope of the neighbourhood: m
+  std::vector<double> root;   ///< per slope: sqrt(m)
   std::vector<double> span;   ///< per slope: t_i - t_k = a h1
   const double* r1 = nullptr;
   const double* r2 = nullptr;
   double step(std::size_t s, int k, int i) const {
-    return weight *
-           (slope[s] * span[s] - 2.0 * std::sqrt(slope[s]) * (r1[i] - r1[k]) + (r2[i] - r2[k]));
+    return weight * (slope[s] * span[s] - 2.0 * root[s] * (r1[i] - r1[k]) + (r2[i] - r2[k]));
   }
 };
 

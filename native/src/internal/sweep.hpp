@@ -43,4 +43,9 @@ struct RowSweep {
 /// are bit for bit the same on every CPU.
 void sweep_row(const RowSweep& row);
 
+/// The instruction set sweep_row runs on (dp_instruction_set()): the other kernels built for
+/// several (cross_products) follow it.
+enum class InstructionSet { Default, Avx2, Avx512 };
+InstructionSet current_instruction_set();
+
 }  // namespace motion_align::internal
