@@ -79,9 +79,14 @@ void bind_align(py::module_& m) {
         py::arg("warp"), py::arg("dimensions"), py::arg("regularization"),
         py::call_guard<py::gil_scoped_release>());
   m.def("mirrored_name", &mirrored_name, py::arg("name"));
-  m.def("motion_in_frame", &motion_in_frame, py::arg("motion"), py::arg("frame"),
-        py::arg_v("overrides", JointMapOverrides{}, "JointMapOverrides()"),
-        py::call_guard<py::gil_scoped_release>());
+  m.def(
+      "motion_in_frame",
+      [](const Motion& motion, FeatureFrame frame, const JointMapOverrides& overrides) {
+        return motion_in_frame(motion, frame, overrides);
+      },
+      py::arg("motion"), py::arg("frame"),
+      py::arg_v("overrides", JointMapOverrides{}, "JointMapOverrides()"),
+      py::call_guard<py::gil_scoped_release>());
   m.def("mirrored_motion", &mirrored_motion, py::arg("motion"),
         py::arg_v("overrides", JointMapOverrides{}, "JointMapOverrides()"),
         py::call_guard<py::gil_scoped_release>());

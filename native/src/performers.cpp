@@ -163,6 +163,13 @@ RowMatrix regularised(const RowMatrix& c, double regularization) {
   return out;
 }
 
+// The hips' horizontal position per frame (F x 2).
+Eigen::MatrixX2d hips_of(const Motion& motion, const BodyJoints& b) {
+  Eigen::MatrixX2d out(motion.frames(), 2);
+  for (int k = 0; k < motion.frames(); ++k) out.row(k) = b.position(motion, b.hips, k).head<2>();
+  return out;
+}
+
 }  // namespace
 
 const char* feature_frame_name(FeatureFrame frame) {
@@ -234,14 +241,16 @@ bool has_body(const Motion& motion, const JointMapOverrides& overrides) {
 }
 
 Eigen::MatrixX2d body_hips(const Motion& motion, const JointMapOverrides& overrides) {
-  const BodyJoints b = body_joints(motion, overrides);
-  Eigen::MatrixX2d out(motion.frames(), 2);
-  for (int k = 0; k < motion.frames(); ++k) out.row(k) = b.position(motion, b.hips, k).head<2>();
-  return out;
+  return hips_of(motion, body_joints(motion, overrides));
 }
 
-Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
-                       const JointMapOverrides& overrides) {
+BodyTrack body_track(const Motion& motion, const JointMapOverrides& overrides) {
+  const BodyJoints b = body_joints(motion, overrides);
+  return {heading_of(lateral(motion, b)), hips_of(motion, b)};
+}
+
+Motion motion_in_frame(const Motion& motion, FeatureFrame frame, const JointMapOverrides& overrides,
+                       const BodyTrack* track) {
   if (frame == FeatureFrame::World || frame == FeatureFrame::Floor) return motion;
   if (frame == FeatureFrame::Auto) {
     throw std::invalid_argument("motion_in_frame: frame 'auto' is resolved by align() per pair");
@@ -256,11 +265,10 @@ Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
     out.positions /= h;
     return out;
   }
-  const BodyJoints b = body_joints(motion, overrides);  // mapped once for hips and heading
-  const Eigen::VectorXd heading = heading_of(lateral(motion, b));
+  const BodyTrack body = track ? *track : body_track(motion, overrides);
   for (int k = 0; k < motion.frames(); ++k) {
-    const double c = std::cos(-heading[k]), s = std::sin(-heading[k]);
-    const Eigen::Vector2d hips = b.position(motion, b.hips, k).head<2>();
+    const double c = std::cos(-body.heading[k]), s = std::sin(-body.heading[k]);
+    const Eigen::Vector2d hips = body.hips.row(k).transpose();
     for (int j = 0; j < motion.joints(); ++j) {
       const Eigen::Vector2d p = motion.position(k, j).head<2>() - hips;
       out.positions(k, 3 * j) = (c * p.x() - s * p.y()) / h;

@@ -123,11 +123,14 @@ Variant corresponded(const Motion& reference, const Motion& target, const AlignO
   // turn is fitted later, with the warp).
   const bool per_frame = frame == FeatureFrame::Body || frame == FeatureFrame::Height;
   const FeatureFrame transform = per_frame ? frame : FeatureFrame::World;
+  BodyTrack reference_body, target_body;
   if (frame == FeatureFrame::Body) {
-    p.reference_heading = body_heading(reference, o.reference_map);
-    p.target_heading = body_heading(tgt, o.target_map);
-    p.reference_hips = body_hips(reference, o.reference_map);
-    p.target_hips = body_hips(tgt, o.target_map);
+    reference_body = body_track(reference, o.reference_map);
+    target_body = body_track(tgt, o.target_map);
+    p.reference_heading = reference_body.heading;
+    p.target_heading = target_body.heading;
+    p.reference_hips = reference_body.hips;
+    p.target_hips = target_body.hips;
   }
   p.match = resolved_match(reference, tgt, o);
   // Each side's own joint per column of full_a / full_b (their names, or "#j").
@@ -168,8 +171,11 @@ Variant corresponded(const Motion& reference, const Motion& target, const AlignO
     p.reference_map = rm;
     p.target_map = tm;
   } else {
-    v.full_a = motion_in_frame(reference, transform, o.reference_map);
-    v.full_b = motion_in_frame(tgt, transform, o.target_map);
+    // The motions themselves: their body tracks are known.
+    const bool body = frame == FeatureFrame::Body;
+    v.full_a =
+        motion_in_frame(reference, transform, o.reference_map, body ? &reference_body : nullptr);
+    v.full_b = motion_in_frame(tgt, transform, o.target_map, body ? &target_body : nullptr);
     for (int j = 0; j < v.full_a.joints(); ++j) own_a.push_back(internal::joint_label(v.full_a, j));
     for (int j = 0; j < v.full_b.joints(); ++j) own_b.push_back(internal::joint_label(v.full_b, j));
   }

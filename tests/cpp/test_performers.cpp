@@ -76,6 +76,17 @@ TEST(Performers, BodyFrameForgetsPlaceAndFacing) {
   EXPECT_NEAR(body.positions(10, 0), 0.0, kExact);
 }
 
+// body_track maps the joints once for both, and motion_in_frame takes it: the same bits as each
+// on its own.
+TEST(Performers, TheBodyTrackIsTheHeadingAndHipsOfOneMapping) {
+  const ma::Motion m = walker(60);
+  const ma::BodyTrack track = ma::body_track(m);
+  EXPECT_EQ(track.heading, ma::body_heading(m));
+  EXPECT_EQ(track.hips, ma::body_hips(m));
+  EXPECT_EQ(ma::motion_in_frame(m, ma::FeatureFrame::Body, {}, &track).positions,
+            ma::motion_in_frame(m, ma::FeatureFrame::Body).positions);
+}
+
 TEST(Performers, MirrorTwiceIsTheMotionAndSwapsTheFeet) {
   const ma::Motion m = walker(40);
   const ma::Motion once = ma::mirrored_motion(m), twice = ma::mirrored_motion(once);

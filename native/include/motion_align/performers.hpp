@@ -63,11 +63,19 @@ bool has_body(const Motion& motion, const JointMapOverrides& overrides = {});
 /// The horizontal position of the body's hips at each frame (F x 2; see body_heading).
 Eigen::MatrixX2d body_hips(const Motion& motion, const JointMapOverrides& overrides = {});
 
+/// body_heading (F) and body_hips (F x 2) of one motion, from one map_joints.
+struct BodyTrack {
+  Eigen::VectorXd heading;
+  Eigen::MatrixX2d hips;
+};
+BodyTrack body_track(const Motion& motion, const JointMapOverrides& overrides = {});
+
 /// `motion` in the coordinates features read in `frame` (see FeatureFrame); joint names,
 /// parents and fps kept. World and Floor return it as is (the floor's turn is fitted per pair by
 /// align()); Auto, resolved per pair, is refused (std::invalid_argument).
+/// `track`, when given for the body frame, is body_track(motion, overrides), already known.
 Motion motion_in_frame(const Motion& motion, FeatureFrame frame,
-                       const JointMapOverrides& overrides = {});
+                       const JointMapOverrides& overrides = {}, const BodyTrack* track = nullptr);
 
 /// The mirror image of `motion`: each joint takes its other side's name (mirrored_name, when
 /// that joint exists) and its position is reflected across the body's sagittal plane at each
