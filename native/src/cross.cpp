@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "internal/parallel.hpp"
 #include "internal/sweep.hpp"
 
 #if defined(__GNUC__) && !defined(__clang__)
@@ -135,7 +136,7 @@ Kernel kernel() {
 
 }  // namespace
 
-RowMatrix cross_products(const RowMatrix& a, const RowMatrix& b) {
+RowMatrix cross_products(const RowMatrix& a, const RowMatrix& b, int threads) {
   if (a.cols() != b.cols()) {
     throw std::invalid_argument("cross_products: " + std::to_string(a.cols()) + " and " +
                                 std::to_string(b.cols()) + " feature columns");
@@ -147,8 +148,19 @@ RowMatrix cross_products(const RowMatrix& a, const RowMatrix& b) {
     out.setZero();
     return out;
   }
-  kernel()(a, 0, static_cast<int>(a.rows()), bt, 0, static_cast<int>(b.rows()), out.data(),
-           out.cols());
+  const Kernel run = kernel();
+  const int n = static_cast<int>(a.rows()), m = static_cast<int>(b.rows());
+  const double products = static_cast<double>(n) * m * a.cols();
+  const int parts = threads == 1 || products < kSplitProducts ? 1 : std::min(n / 4, 8);
+  if (parts <= 1) {
+    run(a, 0, n, bt, 0, m, out.data(), out.cols());
+    return out;
+  }
+  const int rows = (n / parts + 3) / 4 * 4;  // whole tiles of 4 rows
+  parallel_for((n + rows - 1) / rows, threads, [&](int part) {
+    const int i0 = part * rows;
+    run(a, i0, std::min(rows, n - i0), bt, 0, m, out.data() + i0 * out.cols(), out.cols());
+  });
   return out;
 }
 

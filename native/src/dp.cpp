@@ -497,7 +497,7 @@ DpResult elastic_dp(const RowMatrix& q1, const RowMatrix& q2, const DpOptions& o
   const bool narrow = !options.window.lo.empty() &&
                       window_cells(options.window) < static_cast<std::int64_t>(n) * m / 2;
   if (!narrow) {
-    const RowMatrix gram = internal::cross_products(q1, q2);
+    const RowMatrix gram = internal::cross_products(q1, q2, options.threads);
     Solution s = run_dp(
         full_view(gram.data(), gram.cols(), n, m, 0, 0, on_frames),
         [&](int i0, int j0, int sn, int sm) {

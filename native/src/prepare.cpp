@@ -472,7 +472,7 @@ Problem prepare(const Motion& reference, const Motion& target, const AlignOption
     if (stacked && grid <= o.coarse_to_fine_cells) {
       p.cross = std::make_shared<const RowMatrix>(
           o.method == Method::Gram ? gram_frame_costs(p.gram_reference, p.gram_target)
-                                   : internal::cross_products(p.q1, p.q2));
+                                   : internal::cross_products(p.q1, p.q2, o.dp.threads));
     }
     if (stiffness_of(o) > 0) {
       if (!estimated) {

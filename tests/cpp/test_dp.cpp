@@ -299,7 +299,7 @@ TEST(Dp, CrossProductsGiveTheSameBitsEverywhere) {
   std::mt19937_64 rng(12);
   const std::string baseline = ma::dp_instruction_set();
   for (const auto& [n, m, d] : {std::tuple{1, 1, 1}, std::tuple{5, 3, 2}, std::tuple{37, 301, 30},
-                                std::tuple{130, 17, 93}}) {
+                                std::tuple{130, 17, 93}, std::tuple{403, 350, 31}}) {
     const ma::RowMatrix a = random_features(n, d, rng);
     const ma::RowMatrix b = random_features(m, d, rng);
     ma::set_dp_instruction_set("default");
@@ -314,6 +314,7 @@ TEST(Dp, CrossProductsGiveTheSameBitsEverywhere) {
         continue;  // this CPU does not run it
       }
       EXPECT_EQ(ma::internal::cross_products(a, b), want) << isa << " " << n << " x " << m;
+      EXPECT_EQ(ma::internal::cross_products(a, b, 2), want) << isa << " on two threads";
       const ma::RowMatrix bt = b.transpose();
       for (int r = 0; r < n; ++r) {
         const int c0 = r % m, width = m - c0;
