@@ -10,6 +10,9 @@ warping path: a simpler problem, three moves and no slopes; one thread, as ours)
 compared on fdasrsf's discretisation: fdasrsf's group action of gamma on q2 and its inner
 product (`group_action_by_gamma`, `innerprod_q2`), the same evaluator for both warps.
 
+Then the DP on bands of a 2000 x 2000 grid (the finer levels of coarse-to-fine, the anchored
+DP's corridor), against the baseline variant, which runs a band's edges slope by slope.
+
 Then through `ma.align` (features, prepare()'s estimates, the DP, the warp), one thread: the raw
 DP (srvt_r3 on the world frame, no stiffness) against the default, the anchored DP and keyframes,
 on the Table 1 pair and the karate, CMU 131 and salsa pairs (issue 33's table); and one joint of
@@ -116,8 +119,44 @@ def main() -> int:
             f"{head} {t_ours:.2f} | {t_theirs:.1f} | {t_theirs / t_ours:.0f} | {t_dtw:.2f} | "
             f"{e_ours:.4g} / {e_theirs:.4g} ({verdict}) |"
         )
+    bands(motion)
     through_align(motion, dtw_ndim)
     return 0
+
+
+#: The bands of the bands table: target frames either side of the diagonal.
+BAND_RADII = (4, 8, 16, 64)
+
+
+def bands(motion: ma.Motion) -> None:
+    """The DP on a band around the diagonal of a 2000 x 2000 grid (what coarse-to-fine's finer
+    levels, the anchored DP's corridor and ctw's refinement run), one thread: the columns only
+    some slopes reach, and a row narrower than a vector, run in masked register blocks on AVX-512
+    and AVX2; the baseline runs them slope by slope."""
+    n = 2000
+    ref = motion.resampled(n)
+    tgt = ma.reparameterize(ref, ma.random_warp(n, n, strength=0.5, seed=1))
+    srvt = _native.SrvtOptions()
+    srvt.smoothing, srvt.speed_guard = 0, 1e-3
+    q1, q2 = _native.srvt(ref.positions[:, 0], srvt), _native.srvt(tgt.positions[:, 0], srvt)
+    print(f"\nA band of ±r target frames around the diagonal, N = M = {n}, one thread, medians\n")
+    print("| r | cells | ms | Mcells/s | baseline ms | baseline Mcells/s |")
+    print("|---:|---:|---:|---:|---:|---:|")
+    for r in BAND_RADII:
+        o = _native.DpOptions()
+        o.neighbourhood, o.threads = 7, 1
+        w = _native.Window()
+        w.lo = [max(0, i - r) for i in range(n)]
+        w.hi = [min(n - 1, i + r) for i in range(n)]
+        w.lo[0], w.hi[n - 1] = 0, n - 1
+        o.window = w
+        cells = _native.elastic_dp(q1, q2, o).cells
+        t = median_ms(timed(lambda o=o: _native.elastic_dp(q1, q2, o), 9))
+        _native.set_dp_instruction_set("default")
+        base = median_ms(timed(lambda o=o: _native.elastic_dp(q1, q2, o), 9))
+        _native.set_dp_instruction_set("")
+        print(f"| {r} | {cells} | {t:.2f} | {cells / t / 1e3:.1f} | {base:.2f} | "
+              f"{cells / base / 1e3:.1f} |")  # fmt: skip
 
 
 #: The pairs of issue 33's table and Table 1's, through ma.align (what a user calls).
