@@ -11,7 +11,9 @@
 #include "internal/parallel.hpp"
 #include "internal/sweep.hpp"
 
-#if defined(__GNUC__) && !defined(__clang__)
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wpsabi"
+#elif defined(__GNUC__)
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 

@@ -16,7 +16,9 @@
 
 // Lanes pass by value only between always-inline functions of this file, inside one target
 // variant each: no call crosses the ABI the warning is about.
-#if defined(__GNUC__) && !defined(__clang__)
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wpsabi"
+#elif defined(__GNUC__)
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 
