@@ -35,5 +35,7 @@ target_link_libraries(motion_align_core PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(motion_align_core PRIVATE ${MOTION_ALIGN_WARNINGS})
 # The kernel's inner loop is built for several instruction sets (dp_sweep.cpp); none may fuse a
 # multiply and an add, so that every CPU computes the same scores.
+# Their vectors pass by value only between always-inline functions of one instruction set:
+# GCC's note on the ABI of such arguments (-Wpsabi) does not apply.
 set_source_files_properties(src/dp_sweep.cpp src/cross.cpp PROPERTIES COMPILE_OPTIONS
-                            -ffp-contract=off)
+                            "-ffp-contract=off;-Wno-psabi")

@@ -11,12 +11,6 @@
 #include "internal/parallel.hpp"
 #include "internal/sweep.hpp"
 
-#if defined(__clang__)
-#pragma clang diagnostic ignored "-Wpsabi"
-#elif defined(__GNUC__)
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
-
 namespace motion_align::internal {
 namespace {
 

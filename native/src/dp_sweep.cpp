@@ -14,14 +14,6 @@
 #endif
 #include "motion_align/dp.hpp"
 
-// Lanes pass by value only between always-inline functions of this file, inside one target
-// variant each: no call crosses the ABI the warning is about.
-#if defined(__clang__)
-#pragma clang diagnostic ignored "-Wpsabi"
-#elif defined(__GNUC__)
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
-
 namespace motion_align::internal {
 namespace {
 
